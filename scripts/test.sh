@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Every test of CoSMO Lab. Installs what it needs on a machine with Rust and Node: the wasm32
+# target and wasm-bindgen-cli at the version in Cargo.lock.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+rustup target add wasm32-unknown-unknown
+wb=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+if ! wasm-bindgen-test-runner --version 2>/dev/null | grep -qx "wasm-bindgen-test-runner $wb"; then
+  # --locked fails: the cli's lockfile pins a crate version the registry no longer has.
+  cargo install wasm-bindgen-cli --version "$wb"
+fi
+
+cargo fmt --all -- --check
+cargo clippy --all-targets -- -D warnings
+cargo clippy --target wasm32-unknown-unknown --lib --tests -- -D warnings
+
+# The wasm build through its JavaScript bindings, against the native CLI, bit for bit.
+cargo build --target wasm32-unknown-unknown --lib
+wasm-bindgen --target nodejs --out-dir target/pkg-node target/wasm32-unknown-unknown/debug/cosmo.wasm
+cargo build --bin cosmo
+node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo
+
+cargo test
+cargo test --target wasm32-unknown-unknown --test wasm

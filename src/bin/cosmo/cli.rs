@@ -1,0 +1,330 @@
+//! The CLI: subcommands, argument parsing, reading files, printing reports.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use cosmo::cpg::{GaitFile, Primitive};
+use cosmo::experiment::{self, SimulateRequest, SimulationReport};
+use cosmo::failure::FailureSet;
+use cosmo::robot::Robot;
+use cosmo::sim::SimParams;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "cosmo",
+    version,
+    about = "CoSMO Lab: simulate CoSMO modular robots"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a robot file and print a summary.
+    Check {
+        /// A robot file, or the name of a shipped robot (cross, dog, s-shape, snake, caterpillar, lizard).
+        robot: String,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Simulate a robot under a gait.
+    Simulate {
+        /// A robot file, or the name of a shipped robot.
+        robot: String,
+        /// A gait file (JSON); without it, the default travelling-wave gait runs.
+        #[arg(long)]
+        gait: Option<String>,
+        /// The primitive to run (and to measure progress along).
+        #[arg(long, default_value = "forward")]
+        primitive: Primitive,
+        /// Simulated time, in seconds.
+        #[arg(long, default_value_t = 15.0)]
+        seconds: f64,
+        /// Broken modules, e.g. 3:fix,5:free.
+        #[arg(long, default_value = "")]
+        fail: String,
+        /// When the failures happen, in seconds (default: from the start).
+        #[arg(long, default_value_t = 0.0)]
+        fail_at: f64,
+        /// Measure ground penetration too.
+        #[arg(long)]
+        penetration: bool,
+        #[command(flatten)]
+        physics: PhysicsArgs,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Measure simulation throughput for a robot (default: the 9-module cross), natively.
+    Bench {
+        /// A robot file, or the name of a shipped robot.
+        #[arg(default_value = "cross")]
+        robot: String,
+        /// How many 15 s evaluations to time.
+        #[arg(long, default_value_t = 10)]
+        repeats: usize,
+        #[command(flatten)]
+        physics: PhysicsArgs,
+        /// Print the figures as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(clap::Args)]
+struct PhysicsArgs {
+    /// Time step, in seconds (default 1/120).
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Solver iterations per step (default 4).
+    #[arg(long)]
+    solver_iterations: Option<usize>,
+    /// Inner Gauss-Seidel passes per solver iteration (default 1).
+    #[arg(long)]
+    pgs_iterations: Option<usize>,
+    /// Warm-start joint impulses (default true).
+    #[arg(long)]
+    warmstart_joints: Option<bool>,
+    /// rapier's length unit, in metres (default 1).
+    #[arg(long)]
+    length_unit: Option<f64>,
+    /// Servo gains kp (N·m/rad), kd (N·m·s/rad), as KP,KD.
+    #[arg(long, value_parser = parse_pair)]
+    servo_gains: Option<(f64, f64)>,
+}
+
+fn parse_pair(s: &str) -> Result<(f64, f64), String> {
+    let (a, b) = s.split_once(',').ok_or("expected two numbers A,B")?;
+    Ok((
+        a.trim().parse().map_err(|e| format!("{a}: {e}"))?,
+        b.trim().parse().map_err(|e| format!("{b}: {e}"))?,
+    ))
+}
+
+impl PhysicsArgs {
+    fn params(&self) -> SimParams {
+        let mut p = SimParams::default();
+        if let Some(dt) = self.dt {
+            p.dt_s = dt;
+        }
+        if let Some(i) = self.solver_iterations {
+            p.solver_iterations = i;
+        }
+        if let Some(i) = self.pgs_iterations {
+            p.pgs_iterations = i;
+        }
+        if let Some(l) = self.length_unit {
+            p.length_unit_m = l;
+        }
+        if let Some(w) = self.warmstart_joints {
+            p.warmstart_joints = w;
+        }
+        if let Some((kp, kd)) = self.servo_gains {
+            p.servo.stiffness_nm_per_rad = kp;
+            p.servo.damping_nms_per_rad = kd;
+        }
+        p
+    }
+}
+
+/// Exit status for invalid input (a robot file that does not parse, a bad option value).
+const EXIT_INVALID: u8 = 2;
+
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("{e:#}");
+            ExitCode::from(EXIT_INVALID)
+        }
+    }
+}
+
+fn load_robot(arg: &str) -> Result<Robot> {
+    if let Some(r) = experiment::shipped_robot(arg) {
+        if !std::path::Path::new(arg).exists() {
+            return Ok(r?);
+        }
+    }
+    let text = std::fs::read_to_string(arg)
+        .with_context(|| format!("{arg}: cannot read robot file (nor is it a shipped robot)"))?;
+    Ok(experiment::load_robot(&text, arg)?)
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Check { robot, json } => {
+            let r = load_robot(&robot)?;
+            let groups = r.rigid_groups();
+            if json {
+                let v = serde_json::json!({
+                    "name": r.name,
+                    "modules": r.len(),
+                    "docks": r.docks.len(),
+                    "bodies": groups.bodies,
+                    "line_shaped": r.is_line(),
+                    "primitives": Primitive::for_robot(&r),
+                });
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                println!(
+                    "{}: {} modules, {} docks, {} rigid bodies, primitives {}",
+                    r.name,
+                    r.len(),
+                    r.docks.len(),
+                    groups.bodies,
+                    Primitive::for_robot(&r)
+                        .iter()
+                        .map(|p| p.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+        }
+        Command::Simulate {
+            robot,
+            gait,
+            primitive,
+            seconds,
+            fail,
+            fail_at,
+            penetration,
+            physics,
+            json,
+        } => {
+            let r = load_robot(&robot)?;
+            let failures = FailureSet::parse(&fail, &r).context("--fail")?;
+            let mut req = SimulateRequest::new(r);
+            req.primitive = primitive;
+            req.seconds = seconds;
+            req.failures = failures;
+            req.fail_at_s = fail_at;
+            req.params = physics.params();
+            req.params.track_penetration = penetration;
+            if let Some(path) = gait {
+                let text = std::fs::read_to_string(&path)
+                    .with_context(|| format!("{path}: cannot read gait file"))?;
+                let file = GaitFile::from_json(&text, &format!("gait file {path}"))?;
+                req = req
+                    .with_gait_file(&file, primitive)
+                    .with_context(|| format!("gait file {path}"))?;
+            }
+            let report = experiment::simulate(&req)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&report)?);
+            } else {
+                print_report(&report);
+            }
+        }
+        Command::Bench {
+            robot,
+            repeats,
+            physics,
+            json,
+        } => bench(&load_robot(&robot)?, repeats.max(1), physics.params(), json)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn print_report(r: &SimulationReport) {
+    println!(
+        "{} {}{} for {:.2} s ({} steps of {:.4} s){}",
+        r.robot,
+        r.primitive,
+        if r.default_gait {
+            " (default travelling wave)"
+        } else {
+            ""
+        },
+        r.seconds,
+        r.steps,
+        r.dt_s,
+        if r.failures.is_empty() {
+            String::new()
+        } else {
+            format!(", failures {} at {} s", r.failures, r.fail_at_s)
+        }
+    );
+    println!(
+        "  displacement ({:+.3}, {:+.3}) units, progress {:+.3} units, position ({:.3}, {:.3})",
+        r.displacement[0], r.displacement[1], r.progress, r.position[0], r.position[1]
+    );
+    let a = &r.accuracy;
+    println!(
+        "  hinge separation max {:.3} mm; servo tracking error max {:.3} rad, rms {:.3} rad",
+        a.max_hinge_separation_m * 1e3,
+        a.max_tracking_error_rad,
+        a.rms_tracking_error_rad
+    );
+    match &r.divergence {
+        Some(d) => println!("  DIVERGED: {d}"),
+        None => println!("  stable"),
+    }
+}
+
+fn bench(robot: &Robot, repeats: usize, params: SimParams, json: bool) -> Result<()> {
+    let mut req = SimulateRequest::new(robot.clone());
+    req.params = params;
+    let mut times = Vec::with_capacity(repeats);
+    let mut last = None;
+    // One warm-up evaluation, then the timed ones.
+    experiment::simulate(&req)?;
+    for _ in 0..repeats {
+        let t0 = Instant::now();
+        let r = experiment::simulate(&req)?;
+        times.push(t0.elapsed().as_secs_f64());
+        last = Some(r);
+    }
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    let r = last.context("no evaluation ran")?;
+    let throughput = r.seconds / median;
+    if json {
+        let v = serde_json::json!({
+            "robot": robot.name,
+            "repeats": repeats,
+            "dt_s": r.dt_s,
+            "solver_iterations": req.params.solver_iterations,
+            "steps": r.steps,
+            "median_ms_per_evaluation": median * 1e3,
+            "min_ms_per_evaluation": times[0] * 1e3,
+            "max_ms_per_evaluation": times[times.len() - 1] * 1e3,
+            "simulated_seconds_per_wall_second": throughput,
+            "max_hinge_separation_mm": r.accuracy.max_hinge_separation_m * 1e3,
+            "max_tracking_error_rad": r.accuracy.max_tracking_error_rad,
+            "rms_tracking_error_rad": r.accuracy.rms_tracking_error_rad,
+            "progress_units": r.progress,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "{}: {} bodies, {} hinges, dt = {:.4} s, {} solver iterations, {} steps per {:.0} s evaluation",
+            robot.name, r.bodies, r.hinges, r.dt_s, req.params.solver_iterations, r.steps, r.seconds
+        );
+        println!(
+            "  wall time per evaluation: median {:.2} ms (min {:.2}, max {:.2}) over {} runs",
+            median * 1e3,
+            times[0] * 1e3,
+            times[times.len() - 1] * 1e3,
+            repeats
+        );
+        println!(
+            "  throughput: {:.0} simulated seconds per wall second ({:.1} µs per step)",
+            throughput,
+            median / r.steps as f64 * 1e6
+        );
+        println!(
+            "  accuracy: hinge separation max {:.3} mm; tracking error max {:.3} rad, rms {:.3} rad; progress {:+.3} units",
+            r.accuracy.max_hinge_separation_m * 1e3,
+            r.accuracy.max_tracking_error_rad,
+            r.accuracy.rms_tracking_error_rad,
+            r.progress
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,356 @@
+//! Controllers that turn time into desired hinge angles: the sine CPG of E2.1, gait vectors
+//! (E3.2), motion primitives and gait files (SPEC §4).
+//!
+//! A controller knows nothing of the physics engine: [`crate::sim`] asks it for targets each
+//! step through the [`Controller`] trait, so a second CPG (the coupled Hopf oscillators of
+//! E2.6) can sit beside [`SineCpg`] later.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use std::fmt;
+
+/// Bounds of the amplitude A_i and offset B_i, in radians (SPEC §4).
+pub const AMPLITUDE_BOUNDS: (f64, f64) = (-FRAC_PI_4, FRAC_PI_4);
+/// Bounds of the frequency ω_i, in hertz (SPEC §4).
+pub const FREQUENCY_BOUNDS_HZ: (f64, f64) = (0.3, 0.7);
+/// Bounds of the phase φ_i, in radians (SPEC §4).
+pub const PHASE_BOUNDS: (f64, f64) = (-PI, PI);
+/// The hinge's mechanical range, in radians; desired angles are clamped to it (SPEC §2).
+pub const HINGE_RANGE: (f64, f64) = (-FRAC_PI_2, FRAC_PI_2);
+/// Parameters per module in a gait vector: (A, ω, φ, B) (E3.2).
+pub const PARAMS_PER_MODULE: usize = 4;
+
+/// The lower and upper bound of every entry of a gait vector for `modules` modules, in the
+/// layout of E3.2. Optimisers clamp to these.
+pub fn gait_bounds(modules: usize) -> (Vec<f64>, Vec<f64>) {
+    let lo = [
+        AMPLITUDE_BOUNDS.0,
+        FREQUENCY_BOUNDS_HZ.0,
+        PHASE_BOUNDS.0,
+        AMPLITUDE_BOUNDS.0,
+    ];
+    let hi = [
+        AMPLITUDE_BOUNDS.1,
+        FREQUENCY_BOUNDS_HZ.1,
+        PHASE_BOUNDS.1,
+        AMPLITUDE_BOUNDS.1,
+    ];
+    (lo.repeat(modules), hi.repeat(modules))
+}
+
+/// A controller: a stateful source of desired hinge angles (Revolve2's "brain instance").
+pub trait Controller {
+    /// Write the desired angle of every hinge (radians, clamped to [`HINGE_RANGE`]) at time
+    /// `t_s` (seconds since the controller started) into `out`, one entry per module.
+    fn targets(&mut self, t_s: f64, out: &mut [f64]);
+}
+
+/// What is wrong with a gait.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GaitError {
+    /// The vector does not have 4 entries per module.
+    #[error("gait has {found} parameters but the robot's {modules} modules need {expected} (4 per module: A, ω, φ, B)")]
+    WrongLength {
+        /// Entries found.
+        found: usize,
+        /// Modules of the robot.
+        modules: usize,
+        /// Entries expected.
+        expected: usize,
+    },
+    /// An entry is outside its bound or not finite.
+    #[error("gait parameter {index} ({name} of module {module}) is {value}, outside [{lo}, {hi}]")]
+    OutOfBounds {
+        /// Index in the vector.
+        index: usize,
+        /// Module it belongs to.
+        module: usize,
+        /// "A", "ω", "φ" or "B".
+        name: &'static str,
+        /// The value.
+        value: f64,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// A gait file has no gait for the primitive asked for.
+    #[error("gait file has no '{0}' primitive")]
+    MissingPrimitive(Primitive),
+}
+
+/// A gait: the 4n-vector (A_1, ω_1, φ_1, B_1, …) of E3.2, validated against the bounds of
+/// SPEC §4.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Gait(Vec<f64>);
+
+impl Gait {
+    /// Validate a gait vector for a robot of `modules` modules.
+    pub fn new(params: Vec<f64>, modules: usize) -> Result<Gait, GaitError> {
+        let expected = modules * PARAMS_PER_MODULE;
+        if params.len() != expected {
+            return Err(GaitError::WrongLength {
+                found: params.len(),
+                modules,
+                expected,
+            });
+        }
+        let (lo, hi) = gait_bounds(modules);
+        const NAMES: [&str; 4] = ["A", "ω", "φ", "B"];
+        for (i, &v) in params.iter().enumerate() {
+            // A tiny tolerance so a gait written out and read back in decimal is accepted.
+            let tol = 1e-9;
+            if !v.is_finite() || v < lo[i] - tol || v > hi[i] + tol {
+                return Err(GaitError::OutOfBounds {
+                    index: i,
+                    module: i / PARAMS_PER_MODULE,
+                    name: NAMES[i % PARAMS_PER_MODULE],
+                    value: v,
+                    lo: lo[i],
+                    hi: hi[i],
+                });
+            }
+        }
+        Ok(Gait(params))
+    }
+
+    /// The default travelling-wave gait: every hinge swings with amplitude 0.5 rad at 0.5 Hz,
+    /// no offset, with a phase lag of π/2 per unit of distance against the walking direction
+    /// (x for forward, y for left; mirrored for backward and right): φ_i = −π/2 · d_i, d_i the
+    /// module's coordinate along the direction. The wave of bending this makes carries the
+    /// cross 3.5 units forward in 15 s (SPEC §4 leaves the default open).
+    pub fn travelling_wave(robot: &crate::robot::Robot, primitive: Primitive) -> Gait {
+        let mut p = Vec::with_capacity(robot.len() * PARAMS_PER_MODULE);
+        for m in &robot.modules {
+            let along = match primitive {
+                Primitive::Forward => f64::from(m.cell.x),
+                Primitive::Backward => -f64::from(m.cell.x),
+                Primitive::Left => f64::from(m.cell.y),
+                Primitive::Right => -f64::from(m.cell.y),
+            };
+            // Wrap into [−π, π] so the gait stays within the phase bounds.
+            let phase = libm::remainder(-along * FRAC_PI_2, 2.0 * PI);
+            p.extend_from_slice(&[0.5, 0.5, phase, 0.0]);
+        }
+        Gait(p)
+    }
+
+    /// The parameter vector.
+    pub fn params(&self) -> &[f64] {
+        &self.0
+    }
+
+    /// Number of modules the gait drives.
+    pub fn modules(&self) -> usize {
+        self.0.len() / PARAMS_PER_MODULE
+    }
+}
+
+/// The sine CPG of E2.1: u_i(t) = A_i · sin(2π·ω_i·t + φ_i) + B_i, clamped to the hinge range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SineCpg {
+    gait: Gait,
+}
+
+impl SineCpg {
+    /// A CPG running `gait`.
+    pub fn new(gait: Gait) -> SineCpg {
+        SineCpg { gait }
+    }
+
+    /// The gait it runs.
+    pub fn gait(&self) -> &Gait {
+        &self.gait
+    }
+}
+
+impl Controller for SineCpg {
+    fn targets(&mut self, t_s: f64, out: &mut [f64]) {
+        for (o, p) in out
+            .iter_mut()
+            .zip(self.gait.0.chunks_exact(PARAMS_PER_MODULE))
+        {
+            let (a, w, phi, b) = (p[0], p[1], p[2], p[3]);
+            // libm, not std: std's sin is the platform's and may differ in the last bit
+            // between native and wasm (SPEC §10).
+            let u = a * libm::sin(2.0 * PI * w * t_s + phi) + b;
+            *o = u.clamp(HINGE_RANGE.0, HINGE_RANGE.1);
+        }
+    }
+}
+
+/// A motion primitive: a gait learned for one direction (SPEC §1, §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Primitive {
+    /// +x.
+    Forward,
+    /// −x.
+    Backward,
+    /// +y.
+    Left,
+    /// −y.
+    Right,
+}
+
+impl Primitive {
+    /// All four, in the thesis's order.
+    pub const ALL: [Primitive; 4] = [
+        Primitive::Forward,
+        Primitive::Backward,
+        Primitive::Left,
+        Primitive::Right,
+    ];
+
+    /// The primitives of a robot: line-shaped robots have forward and backward only.
+    pub fn for_robot(robot: &crate::robot::Robot) -> &'static [Primitive] {
+        if robot.is_line() {
+            &Self::ALL[..2]
+        } else {
+            &Self::ALL
+        }
+    }
+
+    /// The signed displacement along this primitive's direction (A3: a·(x_k(end) − x_k(start))),
+    /// from a displacement (dx, dy).
+    pub fn progress(self, displacement: [f64; 2]) -> f64 {
+        match self {
+            Primitive::Forward => displacement[0],
+            Primitive::Backward => -displacement[0],
+            Primitive::Left => displacement[1],
+            Primitive::Right => -displacement[1],
+        }
+    }
+
+    /// Its name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Primitive::Forward => "forward",
+            Primitive::Backward => "backward",
+            Primitive::Left => "left",
+            Primitive::Right => "right",
+        }
+    }
+}
+
+impl fmt::Display for Primitive {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Primitive {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Primitive::ALL
+            .into_iter()
+            .find(|p| p.name() == s)
+            .ok_or_else(|| {
+                format!("unknown primitive '{s}' (expected forward, backward, left or right)")
+            })
+    }
+}
+
+/// One primitive's entry in a gait file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrimitiveGait {
+    /// The gait vector (E3.2).
+    pub params: Vec<f64>,
+    /// Its fitness (A3, units), when it was learned.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fitness: Option<f64>,
+}
+
+/// A gait file: per primitive, a gait for one robot. Gait learning adds its settings and
+/// history beside these fields; readers ignore what they do not know.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GaitFile {
+    /// The robot's name.
+    pub robot: String,
+    /// The gait of each primitive.
+    pub primitives: BTreeMap<Primitive, PrimitiveGait>,
+}
+
+impl GaitFile {
+    /// Read a gait file; `what` names it in errors.
+    pub fn from_json(text: &str, what: &str) -> crate::Result<GaitFile> {
+        serde_json::from_str(text).map_err(|e| crate::Error::Json {
+            what: what.to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The validated gait of a primitive for a robot of `modules` modules.
+    pub fn gait(&self, primitive: Primitive, modules: usize) -> Result<Gait, GaitError> {
+        let p = self
+            .primitives
+            .get(&primitive)
+            .ok_or(GaitError::MissingPrimitive(primitive))?;
+        Gait::new(p.params.clone(), modules)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sine_cpg_follows_e2_1_and_clamps() {
+        let g = Gait::new(vec![0.5, 0.5, 0.0, 0.25, 0.785, 0.3, 1.0, 0.785], 2).unwrap();
+        let mut cpg = SineCpg::new(g);
+        let mut out = [0.0; 2];
+        cpg.targets(0.5, &mut out);
+        // 0.5·sin(2π·0.5·0.5) + 0.25 = 0.75
+        assert!((out[0] - 0.75).abs() < 1e-12);
+        // 0.785·sin(…) + 0.785 can exceed π/2: clamped.
+        for t in 0..100 {
+            cpg.targets(f64::from(t) * 0.1, &mut out);
+            assert!(out[1] <= FRAC_PI_2 && out[1] >= -FRAC_PI_2);
+        }
+    }
+
+    #[test]
+    fn gait_validation_names_the_parameter() {
+        let e = Gait::new(vec![0.5, 0.9, 0.0, 0.0], 1).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                GaitError::OutOfBounds {
+                    index: 1,
+                    name: "ω",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(matches!(
+            Gait::new(vec![0.0; 3], 1),
+            Err(GaitError::WrongLength { expected: 4, .. })
+        ));
+        assert!(Gait::new(vec![f64::NAN, 0.5, 0.0, 0.0], 1).is_err());
+    }
+
+    #[test]
+    fn default_wave_is_within_bounds() {
+        let r = crate::robot::builtin("lizard").unwrap().unwrap();
+        for p in Primitive::ALL {
+            let g = Gait::travelling_wave(&r, p);
+            assert!(Gait::new(g.params().to_vec(), r.len()).is_ok());
+        }
+    }
+
+    #[test]
+    fn gait_file_round_trips() {
+        let text = r#"{"robot":"x","primitives":{"forward":{"params":[0.1,0.5,0,0],"fitness":1.5}},"seed":3}"#;
+        let f = GaitFile::from_json(text, "t").unwrap();
+        assert_eq!(f.gait(Primitive::Forward, 1).unwrap().params()[0], 0.1);
+        assert!(matches!(
+            f.gait(Primitive::Left, 1),
+            Err(GaitError::MissingPrimitive(Primitive::Left))
+        ));
+        let back = GaitFile::from_json(&serde_json::to_string(&f).unwrap(), "t").unwrap();
+        assert_eq!(back, f);
+    }
+}

@@ -1,0 +1,34 @@
+//! The crate's error type: one variant per boundary, each naming what went wrong and where.
+
+use crate::cpg::GaitError;
+use crate::failure::FailureError;
+use crate::robot::ParseError;
+use crate::sim::BuildError;
+
+/// Every error the core can return.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A robot file could not be read as a robot (file, line, problem).
+    #[error(transparent)]
+    Parse(#[from] ParseError),
+    /// A gait does not fit the robot or the CPG bounds.
+    #[error(transparent)]
+    Gait(#[from] GaitError),
+    /// A failure specification names a module that does not exist, or is malformed.
+    #[error(transparent)]
+    Failure(#[from] FailureError),
+    /// A simulation could not be built from the robot and parameters.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// A JSON document (gait file, ...) could not be read.
+    #[error("{what}: {message}")]
+    Json {
+        /// What was being read ("gait file cross.json").
+        what: String,
+        /// The serde_json message, with its line and column.
+        message: String,
+    },
+}
+
+/// The crate's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

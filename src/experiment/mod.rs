@@ -1,0 +1,187 @@
+//! The facade over the core that the CLI and the WebAssembly bindings both drive: plain data in
+//! (robot text, gait file, options), plain data out (reports that serialise to JSON).
+
+use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
+use crate::failure::FailureSet;
+use crate::robot::{builtin, parse_robot, Robot};
+use crate::sim::{Accuracy, Divergence, HingeState, SimParams, Simulation, POSE_FLOATS};
+use crate::Result;
+use serde::Serialize;
+
+/// Load a robot from file text; `file` names it in errors.
+pub fn load_robot(text: &str, file: &str) -> Result<Robot> {
+    Ok(parse_robot(text, file)?)
+}
+
+/// A shipped robot by name.
+pub fn shipped_robot(name: &str) -> Option<Result<Robot>> {
+    builtin(name).map(|r| r.map_err(Into::into))
+}
+
+/// What to simulate.
+#[derive(Debug, Clone)]
+pub struct SimulateRequest {
+    /// The robot.
+    pub robot: Robot,
+    /// The gait to run; `None` runs [`Gait::travelling_wave`] for the primitive.
+    pub gait: Option<Gait>,
+    /// The primitive whose direction the progress is measured along.
+    pub primitive: Primitive,
+    /// Simulated time, in seconds. Default 15 s (T_sim of A3).
+    pub seconds: f64,
+    /// Broken modules.
+    pub failures: FailureSet,
+    /// When the failures happen, in seconds (0: present from the start).
+    pub fail_at_s: f64,
+    /// Simulation parameters.
+    pub params: SimParams,
+}
+
+impl SimulateRequest {
+    /// A 15 s healthy run of `robot` with the default gait, forward.
+    pub fn new(robot: Robot) -> SimulateRequest {
+        SimulateRequest {
+            robot,
+            gait: None,
+            primitive: Primitive::Forward,
+            seconds: 15.0,
+            failures: FailureSet::healthy(),
+            fail_at_s: 0.0,
+            params: SimParams::default(),
+        }
+    }
+
+    /// Use the gait of `primitive` from a gait file.
+    pub fn with_gait_file(mut self, file: &GaitFile, primitive: Primitive) -> Result<Self> {
+        self.gait = Some(file.gait(primitive, self.robot.len())?);
+        self.primitive = primitive;
+        Ok(self)
+    }
+}
+
+/// The outcome of a simulation.
+#[derive(Debug, Clone, Serialize)]
+pub struct SimulationReport {
+    /// The robot's name.
+    pub robot: String,
+    /// The primitive the progress is measured for.
+    pub primitive: Primitive,
+    /// Whether the default travelling-wave gait ran (no gait given).
+    pub default_gait: bool,
+    /// The gait vector that ran.
+    pub gait: Vec<f64>,
+    /// Broken modules, as "3:fix,5:free".
+    pub failures: String,
+    /// When they happened, in seconds.
+    pub fail_at_s: f64,
+    /// Simulated seconds.
+    pub seconds: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Step size, in seconds.
+    pub dt_s: f64,
+    /// Start position (units, SPEC §1).
+    pub start: [f64; 2],
+    /// End position (units).
+    pub position: [f64; 2],
+    /// End − start, in units.
+    pub displacement: [f64; 2],
+    /// Signed displacement along the primitive's direction, in units (the fitness of A3).
+    pub progress: f64,
+    /// Whether the simulation diverged.
+    pub diverged: bool,
+    /// When and why, if it did.
+    pub divergence: Option<Divergence>,
+    /// Accuracy figures of the run.
+    pub accuracy: Accuracy,
+    /// Rigid bodies of the robot (docked halves merged).
+    pub bodies: usize,
+    /// Hinges that can move.
+    pub hinges: usize,
+    /// Each module's hinge state at the end.
+    pub hinge_states: Vec<HingeState>,
+    /// FNV-1a hash of the bits of every body pose at every step: equal hashes mean equal
+    /// trajectories, bit for bit (SPEC §10).
+    pub trajectory_hash: String,
+}
+
+/// Run a simulation to the end (or to its divergence).
+pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
+    let default_gait = req.gait.is_none();
+    let gait = req
+        .gait
+        .clone()
+        .unwrap_or_else(|| Gait::travelling_wave(&req.robot, req.primitive));
+    if gait.modules() != req.robot.len() {
+        // Re-validate against this robot so a gait for another robot is a clear error.
+        Gait::new(gait.params().to_vec(), req.robot.len())?;
+    }
+    if !(req.seconds.is_finite() && req.seconds >= 0.0 && req.seconds <= 3600.0) {
+        return Err(crate::sim::BuildError::InvalidParam {
+            name: "seconds",
+            value: req.seconds,
+            expected: "a duration from 0 to 3600 s",
+        }
+        .into());
+    }
+    let mut sim = if req.fail_at_s > 0.0 {
+        let mut s = Simulation::new(&req.robot, &FailureSet::healthy(), &req.params)?;
+        s.schedule_failures(&req.failures, req.fail_at_s)?;
+        s
+    } else {
+        Simulation::new(&req.robot, &req.failures, &req.params)?
+    };
+    let mut cpg = SineCpg::new(gait.clone());
+    let start = sim.position();
+    let steps = libm::round(req.seconds / req.params.dt_s) as u64;
+    let mut poses = vec![0f32; sim.body_count() * POSE_FLOATS];
+    let mut hash = Fnv::new();
+    for _ in 0..steps {
+        if sim.step(&mut cpg).is_err() {
+            break;
+        }
+        sim.body_poses(&mut poses);
+        for p in &poses {
+            hash.write(&p.to_bits().to_le_bytes());
+        }
+    }
+    let position = sim.position();
+    let displacement = [position[0] - start[0], position[1] - start[1]];
+    Ok(SimulationReport {
+        robot: req.robot.name.clone(),
+        primitive: req.primitive,
+        default_gait,
+        gait: gait.params().to_vec(),
+        failures: req.failures.to_string(),
+        fail_at_s: req.fail_at_s,
+        seconds: sim.time_s(),
+        steps: sim.steps(),
+        dt_s: req.params.dt_s,
+        start,
+        position,
+        displacement,
+        progress: req.primitive.progress(displacement),
+        diverged: sim.divergence().is_some(),
+        divergence: sim.divergence().cloned(),
+        accuracy: sim.accuracy().clone(),
+        bodies: sim.body_count(),
+        hinges: sim.hinge_count(),
+        hinge_states: sim.hinge_states().collect(),
+        trajectory_hash: format!("{:016x}", hash.0),
+    })
+}
+
+/// FNV-1a, 64 bits: a fixed, platform-independent hash (std's hasher is randomly seeded).
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Fnv {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= u64::from(b);
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}

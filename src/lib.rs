@@ -1,0 +1,21 @@
+//! CoSMO Lab's core: simulation, control and (later) learning and planning of CoSMO modular
+//! robots. See SPEC.md for the method; this crate has no IO and no platform code.
+//!
+//! - [`robot`]: robot descriptions and the robot file format (SPEC §2–§3)
+//! - [`cpg`]: the CPG of E2.1, gaits and motion primitives (SPEC §4)
+//! - [`failure`]: joint failures (SPEC §7)
+//! - [`sim`]: the physics simulation (the only module that touches rapier)
+//! - [`experiment`]: the facade the CLI and the WebAssembly bindings drive
+
+#![warn(missing_docs)]
+
+pub mod cpg;
+mod error;
+pub mod experiment;
+pub mod failure;
+pub mod robot;
+pub mod sim;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
+
+pub use error::{Error, Result};

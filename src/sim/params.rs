@@ -1,0 +1,207 @@
+//! Tunables of the simulation, each with its documented default (chosen by measurement: see
+//! README.md, "Step size and solver iterations").
+
+use super::BuildError;
+use std::f64::consts::PI;
+
+/// The hinge servo (SPEC §2): a position servo tracking the desired angle within a speed and a
+/// torque limit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ServoParams {
+    /// Fastest the setpoint may move, in rad/s. Default 2π/3 rad/s, the module's maximal
+    /// hinge speed (SPEC §2).
+    pub max_speed_rad_s: f64,
+    /// Largest torque the motor gives, in N·m. Default 5 N·m: a hobby-grade metal-gear servo
+    /// of the module's size stalls at 3–6 N·m; 5 N·m lifts a two-module arm (2.5 kg at
+    /// 0.16 m needs 3.9 N·m) with some margin, and is the limit of the MuJoCo reference model.
+    pub max_torque_nm: f64,
+    /// Proportional gain, in N·m/rad. Default 40 N·m/rad: stiff enough that the hinge follows
+    /// a 2π/3 rad/s setpoint within a few hundredths of a radian under load, soft enough to stay
+    /// stable at the default step.
+    pub stiffness_nm_per_rad: f64,
+    /// Derivative gain, in N·m·s/rad. Default 1.0 N·m·s/rad: damps the hinge without slowing
+    /// its tracking of the speed-limited setpoint.
+    pub damping_nms_per_rad: f64,
+}
+
+impl Default for ServoParams {
+    fn default() -> Self {
+        ServoParams {
+            max_speed_rad_s: 2.0 * PI / 3.0,
+            max_torque_nm: 5.0,
+            stiffness_nm_per_rad: 40.0,
+            damping_nms_per_rad: 1.0,
+        }
+    }
+}
+
+/// When a simulation counts as diverged (SPEC §5: NaN, a body far away, a torn joint).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DivergenceParams {
+    /// A body farther than this from the origin horizontally, in metres. Default 100 m: ten
+    /// times the planning area's half-width (50 units = 5.25 m), so no real gait reaches it.
+    pub max_distance_m: f64,
+    /// A body faster than this, in m/s. Default 20 m/s: a module's hinge tip moves at most
+    /// 2π/3 rad/s × 0.16 m ≈ 0.35 m/s; twenty metres a second is an explosion.
+    pub max_speed_m_s: f64,
+    /// A hinge whose two anchors drift apart by more than this is torn, in metres. Default
+    /// 10 mm, ten times the accuracy bar of 1 mm that a healthy run keeps.
+    pub max_hinge_separation_m: f64,
+}
+
+impl Default for DivergenceParams {
+    fn default() -> Self {
+        DivergenceParams {
+            max_distance_m: 100.0,
+            max_speed_m_s: 20.0,
+            max_hinge_separation_m: 0.010,
+        }
+    }
+}
+
+/// Everything that sets how a robot is simulated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimParams {
+    /// Time step, in seconds. Default 1/120 s: the cheapest step and iteration count measured
+    /// to hold every shipped robot's hinges within 1 mm (README.md, "Step size and solver
+    /// iterations").
+    pub dt_s: f64,
+    /// Solver iterations per step. Default 4: see [`Self::dt_s`].
+    pub solver_iterations: usize,
+    /// Inner Gauss-Seidel passes per solver iteration. Default 1 (rapier's).
+    pub pgs_iterations: usize,
+    /// Warm-start joint impulses from the previous step. Default true: rapier's
+    /// recommendation for stiff joint assemblies; measured no slower here.
+    pub warmstart_joints: bool,
+    /// rapier's length unit, in metres: its slop, prediction distance and contact-recycling
+    /// tolerances scale with it. Default 1 m (rapier's): one module (0.105 m) was measured to
+    /// gain nothing (cross at the default step: hinges 0.69 vs 0.68 mm, penetration 0.93 vs
+    /// 0.92 mm).
+    pub length_unit_m: f64,
+    /// Friction coefficient of module and ground surfaces (SPEC §1: about 1). Default 1.0.
+    pub friction: f64,
+    /// Gravity along −z, in m/s². Default 9.81 (SPEC §1).
+    pub gravity_m_s2: f64,
+    /// The hinge servo.
+    pub servo: ServoParams,
+    /// When a run counts as diverged.
+    pub divergence: DivergenceParams,
+    /// Measure the deepest ground penetration every step (costs a pass over the ground's
+    /// contacts). Default false: fitness evaluations do not need it.
+    pub track_penetration: bool,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            dt_s: 1.0 / 120.0,
+            solver_iterations: 4,
+            pgs_iterations: 1,
+            length_unit_m: 1.0,
+            warmstart_joints: true,
+            friction: 1.0,
+            gravity_m_s2: 9.81,
+            servo: ServoParams::default(),
+            divergence: DivergenceParams::default(),
+            track_penetration: false,
+        }
+    }
+}
+
+impl SimParams {
+    /// Check every value is in its range, once, so the step loop cannot fail on them.
+    pub fn validate(&self) -> Result<(), BuildError> {
+        let check = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
+            if ok && value.is_finite() {
+                Ok(())
+            } else {
+                Err(BuildError::InvalidParam {
+                    name,
+                    value,
+                    expected,
+                })
+            }
+        };
+        check(
+            "dt_s",
+            self.dt_s,
+            self.dt_s > 0.0 && self.dt_s <= 0.05,
+            "a step in (0, 0.05] s",
+        )?;
+        check(
+            "solver_iterations",
+            self.solver_iterations as f64,
+            (1..=100).contains(&self.solver_iterations),
+            "1 to 100 iterations",
+        )?;
+        check(
+            "pgs_iterations",
+            self.pgs_iterations as f64,
+            (1..=100).contains(&self.pgs_iterations),
+            "1 to 100 iterations",
+        )?;
+        check(
+            "length_unit_m",
+            self.length_unit_m,
+            self.length_unit_m > 0.0,
+            "a length > 0",
+        )?;
+        check(
+            "friction",
+            self.friction,
+            self.friction >= 0.0,
+            "a coefficient ≥ 0",
+        )?;
+        check(
+            "gravity_m_s2",
+            self.gravity_m_s2,
+            true,
+            "a finite acceleration",
+        )?;
+        let s = &self.servo;
+        check(
+            "servo.max_speed_rad_s",
+            s.max_speed_rad_s,
+            s.max_speed_rad_s > 0.0,
+            "a speed > 0",
+        )?;
+        check(
+            "servo.max_torque_nm",
+            s.max_torque_nm,
+            s.max_torque_nm >= 0.0,
+            "a torque ≥ 0",
+        )?;
+        check(
+            "servo.stiffness_nm_per_rad",
+            s.stiffness_nm_per_rad,
+            s.stiffness_nm_per_rad >= 0.0,
+            "a gain ≥ 0",
+        )?;
+        check(
+            "servo.damping_nms_per_rad",
+            s.damping_nms_per_rad,
+            s.damping_nms_per_rad >= 0.0,
+            "a gain ≥ 0",
+        )?;
+        let d = &self.divergence;
+        check(
+            "divergence.max_distance_m",
+            d.max_distance_m,
+            d.max_distance_m > 0.0,
+            "a distance > 0",
+        )?;
+        check(
+            "divergence.max_speed_m_s",
+            d.max_speed_m_s,
+            d.max_speed_m_s > 0.0,
+            "a speed > 0",
+        )?;
+        check(
+            "divergence.max_hinge_separation_m",
+            d.max_hinge_separation_m,
+            d.max_hinge_separation_m > 0.0,
+            "a distance > 0",
+        )?;
+        Ok(())
+    }
+}

@@ -1,0 +1,137 @@
+//! The `cosmo` binary: exit codes, error format, JSON output.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::process::Command;
+
+fn cosmo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn check_prints_a_summary() {
+    let out = cosmo(&["check", "cross", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["name"], "cross");
+    assert_eq!(v["modules"], 9);
+    assert_eq!(v["docks"], 8);
+    assert_eq!(v["bodies"], 10);
+}
+
+#[test]
+fn check_reports_file_and_line_and_exits_2() {
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.robot");
+    std::fs::write(
+        &path,
+        "name bad\nmodule a 0 0 pitch-y\nmodule b 0 0 pitch-x\n",
+    )
+    .unwrap();
+    let out = cosmo(&["check", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(
+        err.trim(),
+        format!(
+            "{}:3: two modules in cell (0, 0, 0): 'a' (line 2) is already there",
+            path.display()
+        )
+    );
+    let out = cosmo(&["check", "no/such/file.robot"]);
+    assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn simulate_json_has_the_documented_fields() {
+    let out = cosmo(&[
+        "simulate",
+        "cross",
+        "--seconds",
+        "2",
+        "--fail",
+        "3:fix",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["steps"], 240);
+    assert_eq!(v["diverged"], false);
+    assert_eq!(v["failures"], "3:fix");
+    assert_eq!(v["displacement"].as_array().unwrap().len(), 2);
+    assert_eq!(v["position"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn simulate_rejects_bad_failures_and_gaits_clearly() {
+    let out = cosmo(&["simulate", "cross", "--fail", "12:fix"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("module 12") && err.contains("0 to 8"), "{err}");
+
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-gait-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gait = dir.join("g.json");
+    std::fs::write(
+        &gait,
+        r#"{"robot":"cross","primitives":{"forward":{"params":[0.1]}}}"#,
+    )
+    .unwrap();
+    let out = cosmo(&["simulate", "cross", "--gait", gait.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("gait has 1 parameters"), "{err}");
+    let out = cosmo(&[
+        "simulate",
+        "cross",
+        "--gait",
+        gait.to_str().unwrap(),
+        "--primitive",
+        "left",
+    ]);
+    assert!(String::from_utf8(out.stderr)
+        .unwrap()
+        .contains("no 'left' primitive"));
+}
+
+#[test]
+fn a_gait_file_drives_the_simulation() {
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-gait2-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let gait = dir.join("g.json");
+    // The default forward wave, written as a gait file: the same report as without --gait.
+    let params: Vec<String> = (0..9).map(|_| "0.5,0.5,0.0,0.0".to_string()).collect();
+    std::fs::write(
+        &gait,
+        format!(
+            r#"{{"robot":"cross","primitives":{{"forward":{{"params":[{}]}}}}}}"#,
+            params.join(",")
+        ),
+    )
+    .unwrap();
+    let with = cosmo(&[
+        "simulate",
+        "cross",
+        "--seconds",
+        "1",
+        "--gait",
+        gait.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        with.status.success(),
+        "{}",
+        String::from_utf8_lossy(&with.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&with.stdout).unwrap();
+    assert_eq!(v["default_gait"], false);
+    assert_eq!(v["gait"].as_array().unwrap().len(), 36);
+}

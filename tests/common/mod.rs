@@ -1,0 +1,82 @@
+//! Shared by the native and the wasm determinism tests: the reference cases and how to run one.
+
+use cosmo::cpg::Primitive;
+use cosmo::experiment::{self, SimulateRequest};
+use cosmo::failure::FailureSet;
+use serde::{Deserialize, Serialize};
+
+/// The golden file: what the native build computed for each case, bit for bit.
+pub const REFERENCE: &str = include_str!("../data/reference.json");
+
+/// One reference case.
+pub struct Case {
+    pub name: &'static str,
+    pub robot: &'static str,
+    pub primitive: Primitive,
+    pub seconds: f64,
+    pub failures: &'static str,
+    pub fail_at_s: f64,
+}
+
+pub const CASES: [Case; 3] = [
+    Case {
+        name: "cross-forward",
+        robot: "cross",
+        primitive: Primitive::Forward,
+        seconds: 3.0,
+        failures: "",
+        fail_at_s: 0.0,
+    },
+    Case {
+        name: "cross-failures-injected",
+        robot: "cross",
+        primitive: Primitive::Left,
+        seconds: 3.0,
+        failures: "2:fix,5:free",
+        fail_at_s: 1.0,
+    },
+    Case {
+        name: "snake-backward",
+        robot: "snake",
+        primitive: Primitive::Backward,
+        seconds: 2.0,
+        failures: "1:fix",
+        fail_at_s: 0.0,
+    },
+];
+
+/// What is compared, as exact bit patterns.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Outcome {
+    pub name: String,
+    pub trajectory_hash: String,
+    pub position_bits: [String; 2],
+    pub progress_bits: String,
+    pub steps: u64,
+}
+
+pub fn run(case: &Case) -> Outcome {
+    let robot = experiment::shipped_robot(case.robot).unwrap().unwrap();
+    let failures = FailureSet::parse(case.failures, &robot).unwrap();
+    let mut req = SimulateRequest::new(robot);
+    req.primitive = case.primitive;
+    req.seconds = case.seconds;
+    req.failures = failures;
+    req.fail_at_s = case.fail_at_s;
+    let r = experiment::simulate(&req).unwrap();
+    assert!(!r.diverged, "{}: {:?}", case.name, r.divergence);
+    Outcome {
+        name: case.name.to_string(),
+        trajectory_hash: r.trajectory_hash,
+        position_bits: [
+            format!("{:016x}", r.position[0].to_bits()),
+            format!("{:016x}", r.position[1].to_bits()),
+        ],
+        progress_bits: format!("{:016x}", r.progress.to_bits()),
+        steps: r.steps,
+    }
+}
+
+pub fn reference() -> Vec<Outcome> {
+    serde_json::from_str(REFERENCE).expect("tests/data/reference.json is a list of outcomes")
+}

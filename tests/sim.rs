@@ -1,0 +1,258 @@
+//! The simulator through its public API: walking, failures, snapshots, divergence, accuracy.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use cosmo::cpg::{Controller, Gait, Primitive, SineCpg};
+use cosmo::experiment::{simulate, SimulateRequest};
+use cosmo::failure::{Failure, FailureKind, FailureSet};
+use cosmo::robot::{builtin, ModuleId, Robot};
+use cosmo::sim::{BuildError, SimParams, Simulation, POSE_FLOATS};
+
+fn cross() -> Robot {
+    builtin("cross").unwrap().unwrap()
+}
+
+/// Holds every hinge at a fixed angle, except that `module` follows `angle_of(t)`.
+struct Hold {
+    module: usize,
+    angle_of: fn(f64) -> f64,
+}
+
+impl Controller for Hold {
+    fn targets(&mut self, t_s: f64, out: &mut [f64]) {
+        out.fill(0.0);
+        out[self.module] = (self.angle_of)(t_s);
+    }
+}
+
+#[test]
+fn healthy_cross_walks_with_the_default_gait_within_the_accuracy_bars() {
+    let mut req = SimulateRequest::new(cross());
+    req.params.track_penetration = true;
+    let r = simulate(&req).unwrap();
+    assert!(!r.diverged, "{:?}", r.divergence);
+    assert!(
+        r.progress > 1.0,
+        "the cross should walk forward, went {} units",
+        r.progress
+    );
+    assert_eq!(r.steps, 1800);
+    // SPEC §2 accuracy bars.
+    assert!(r.accuracy.max_hinge_separation_m < 1e-3, "{:?}", r.accuracy);
+    assert!(r.accuracy.max_penetration_m < 3e-3, "{:?}", r.accuracy);
+    // The servo tracks: reported, and small on average.
+    assert!(r.accuracy.rms_tracking_error_rad > 0.0);
+    assert!(r.accuracy.rms_tracking_error_rad < 0.15, "{:?}", r.accuracy);
+}
+
+#[test]
+fn primitives_move_the_cross_their_way() {
+    for p in [Primitive::Backward, Primitive::Left] {
+        let mut req = SimulateRequest::new(cross());
+        req.primitive = p;
+        req.seconds = 8.0;
+        let r = simulate(&req).unwrap();
+        assert!(r.progress > 0.3, "{p}: {} units", r.progress);
+    }
+}
+
+#[test]
+fn fix_joint_keeps_its_angle_and_free_joint_falls_under_gravity() {
+    // Module 2 is the tip of the forward arm: lift its outer half to −0.8 rad (negative lifts it
+    // off the ground), break it at 2 s, then ask it to go to +0.3 rad. A healthy hinge follows,
+    // a fixed one stays, a free one falls back to the ground.
+    let r = cross();
+    let run = |kind: Option<FailureKind>| {
+        let mut sim = Simulation::new(&r, &FailureSet::healthy(), &SimParams::default()).unwrap();
+        if let Some(kind) = kind {
+            let f = FailureSet::new(
+                vec![Failure {
+                    module: ModuleId(2),
+                    kind,
+                }],
+                &r,
+            )
+            .unwrap();
+            sim.schedule_failures(&f, 2.0).unwrap();
+        }
+        let mut c = Hold {
+            module: 2,
+            angle_of: |t| if t < 2.0 { -0.8 } else { 0.3 },
+        };
+        assert!(sim.run(&mut c, 2.0).is_none());
+        let before = sim.hinge_angle(2);
+        assert!(sim.run(&mut c, 1.5).is_none());
+        (before, sim.hinge_angle(2), sim)
+    };
+    let (before, healthy_after, _) = run(None);
+    assert!(before.abs() > 0.5, "the arm tip lifted: {before}");
+    assert!(
+        (healthy_after - 0.3).abs() < 0.1,
+        "healthy follows: {healthy_after}"
+    );
+
+    let (before, fixed_after, sim) = run(Some(FailureKind::Fix));
+    assert!(
+        (fixed_after - before).abs() < 0.01,
+        "fixed stays: {before} → {fixed_after}"
+    );
+    assert!(matches!(
+        sim.hinge_states().nth(2),
+        Some(cosmo::sim::HingeState::Fixed { .. })
+    ));
+
+    let (before, free_after, _) = run(Some(FailureKind::Free));
+    assert!(
+        before < -0.5 && free_after.abs() < 0.1,
+        "free falls flat: {before} → {free_after}"
+    );
+}
+
+#[test]
+fn fix_joint_from_the_start_holds_the_initial_angle() {
+    let r = cross();
+    let all_fixed: Vec<Failure> = (0..r.len())
+        .map(|m| Failure {
+            module: ModuleId(m),
+            kind: FailureKind::Fix,
+        })
+        .collect();
+    let f = FailureSet::new(all_fixed, &r).unwrap();
+    let mut req = SimulateRequest::new(r);
+    req.failures = f;
+    req.seconds = 4.0;
+    let rep = simulate(&req).unwrap();
+    assert!(!rep.diverged);
+    // Every hinge locked at 0: the default gait cannot move the robot.
+    assert!(rep.progress.abs() < 0.05, "{}", rep.progress);
+}
+
+#[test]
+fn snapshot_restore_continues_bit_identically() {
+    let r = cross();
+    let gait = Gait::travelling_wave(&r, Primitive::Forward);
+    let params = SimParams::default();
+    let failures = FailureSet::parse("5:free", &r).unwrap();
+    let poses = |sim: &Simulation| {
+        let mut v = vec![0f32; sim.body_count() * POSE_FLOATS];
+        sim.body_poses(&mut v);
+        v.iter().map(|x| x.to_bits()).collect::<Vec<u32>>()
+    };
+
+    // Straight through: 2 s, with a failure scheduled at 1.5 s.
+    let mut straight = Simulation::new(&r, &FailureSet::healthy(), &params).unwrap();
+    straight.schedule_failures(&failures, 1.5).unwrap();
+    let mut cpg = SineCpg::new(gait.clone());
+    straight.run(&mut cpg, 2.0);
+
+    // 1 s, snapshot, wander off for 0.7 s, restore, then the remaining 1 s.
+    let mut sim = Simulation::new(&r, &FailureSet::healthy(), &params).unwrap();
+    sim.schedule_failures(&failures, 1.5).unwrap();
+    let mut cpg = SineCpg::new(gait.clone());
+    sim.run(&mut cpg, 1.0);
+    let snap = sim.snapshot();
+    assert_eq!(snap.step(), 120);
+    sim.run(&mut cpg, 0.7);
+    assert_ne!(poses(&sim), poses(&straight));
+    sim.restore(&snap);
+    sim.run(&mut cpg, 1.0);
+
+    assert_eq!(sim.steps(), straight.steps());
+    assert_eq!(poses(&sim), poses(&straight));
+    assert_eq!(
+        sim.position().map(f64::to_bits),
+        straight.position().map(f64::to_bits)
+    );
+    assert_eq!(
+        sim.hinge_states().collect::<Vec<_>>(),
+        straight.hinge_states().collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn divergence_is_reported_as_a_value_and_stops_the_run() {
+    let r = cross();
+    // An absurd gravity flings the robot into the ground and apart.
+    let params = SimParams {
+        gravity_m_s2: 1e6,
+        ..SimParams::default()
+    };
+    let mut req = SimulateRequest::new(r.clone());
+    req.params = params.clone();
+    let rep = simulate(&req).unwrap();
+    assert!(rep.diverged);
+    let d = rep.divergence.unwrap();
+    assert!(
+        rep.steps < 1800 && d.step == rep.steps,
+        "stopped at the divergence: {d}"
+    );
+    assert!(d.to_string().contains("diverged at t ="));
+
+    // A diverged simulation refuses to step and keeps its state.
+    let mut sim = Simulation::new(&r, &FailureSet::healthy(), &params).unwrap();
+    let mut cpg = SineCpg::new(Gait::travelling_wave(&r, Primitive::Forward));
+    assert!(sim.run(&mut cpg, 15.0).is_some());
+    let steps = sim.steps();
+    assert!(sim.step(&mut cpg).is_err());
+    assert_eq!(sim.steps(), steps);
+}
+
+#[test]
+fn bad_parameters_are_clear_errors() {
+    let r = cross();
+    let p = SimParams {
+        dt_s: 0.0,
+        ..SimParams::default()
+    };
+    let e = Simulation::new(&r, &FailureSet::healthy(), &p)
+        .err()
+        .unwrap();
+    assert!(matches!(e, BuildError::InvalidParam { name: "dt_s", .. }));
+    assert!(e.to_string().contains("dt_s = 0"));
+    let mut p = SimParams::default();
+    p.servo.max_torque_nm = f64::NAN;
+    assert!(Simulation::new(&r, &FailureSet::healthy(), &p).is_err());
+
+    let mut sim = Simulation::new(&r, &FailureSet::healthy(), &SimParams::default()).unwrap();
+    assert!(sim.schedule_failures(&FailureSet::healthy(), -1.0).is_err());
+    let mut req = SimulateRequest::new(r);
+    req.gait = Some(Gait::new(vec![0.0, 0.5, 0.0, 0.0], 1).unwrap());
+    let e = simulate(&req).unwrap_err();
+    assert!(e.to_string().contains("need 36"), "{e}");
+}
+
+#[test]
+fn the_servo_respects_its_speed_limit() {
+    let r = cross();
+    let mut sim = Simulation::new(&r, &FailureSet::healthy(), &SimParams::default()).unwrap();
+    let mut c = Hold {
+        module: 0,
+        angle_of: |_| 1.5,
+    };
+    let max_step = sim.params().servo.max_speed_rad_s * sim.params().dt_s;
+    let mut last = sim.setpoint(0);
+    for _ in 0..60 {
+        sim.step(&mut c).unwrap();
+        let s = sim.setpoint(0);
+        assert!(s - last <= max_step + 1e-12);
+        last = s;
+    }
+    // Half a second at 2π/3 rad/s: π/3 rad.
+    assert!((last - std::f64::consts::FRAC_PI_3).abs() < 1e-9, "{last}");
+}
+
+#[test]
+fn every_shipped_robot_walks_a_little_without_diverging() {
+    for name in cosmo::robot::builtin_names() {
+        let r = builtin(name).unwrap().unwrap();
+        let mut req = SimulateRequest::new(r);
+        req.seconds = 5.0;
+        let rep = simulate(&req).unwrap();
+        assert!(!rep.diverged, "{name}: {:?}", rep.divergence);
+        assert!(
+            rep.accuracy.max_hinge_separation_m < 1e-3,
+            "{name}: {:?}",
+            rep.accuracy
+        );
+    }
+}

@@ -171,6 +171,69 @@ pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
     })
 }
 
+/// The outcome of a lean evaluation (no per-step bookkeeping beyond the simulator's own).
+#[derive(Debug, Clone, Serialize)]
+pub struct Evaluation {
+    /// Signed displacement along the primitive, in units (A3).
+    pub progress: f64,
+    /// End − start, in units.
+    pub displacement: [f64; 2],
+    /// Steps taken.
+    pub steps: u64,
+    /// Whether the run diverged.
+    pub diverged: bool,
+    /// Accuracy figures.
+    pub accuracy: Accuracy,
+}
+
+/// Run a request as a fitness evaluation does: build, run, measure progress; nothing else per
+/// step. This is what `cosmo bench` times.
+pub fn evaluate(req: &SimulateRequest) -> Result<Evaluation> {
+    let gait = match &req.gait {
+        Some(g) => g.clone(),
+        None => Gait::travelling_wave(&req.robot, req.primitive),
+    };
+    Gait::new(gait.params().to_vec(), req.robot.len())?;
+    let mut sim = Simulation::new(&req.robot, &req.failures, &req.params)?;
+    let mut cpg = SineCpg::new(gait);
+    let start = sim.position();
+    sim.run(&mut cpg, req.seconds);
+    let end = sim.position();
+    let displacement = [end[0] - start[0], end[1] - start[1]];
+    Ok(Evaluation {
+        progress: req.primitive.progress(displacement),
+        displacement,
+        steps: sim.steps(),
+        diverged: sim.divergence().is_some(),
+        accuracy: sim.accuracy().clone(),
+    })
+}
+
+/// Mean contact statistics per step over a run of `req` (for the benchmark's report).
+pub fn contact_profile(req: &SimulateRequest) -> Result<[f64; 4]> {
+    let gait = match &req.gait {
+        Some(g) => g.clone(),
+        None => Gait::travelling_wave(&req.robot, req.primitive),
+    };
+    let mut sim = Simulation::new(&req.robot, &req.failures, &req.params)?;
+    let mut cpg = SineCpg::new(gait);
+    let steps = libm::round(req.seconds / req.params.dt_s) as u64;
+    let mut sum = [0.0; 4];
+    for _ in 0..steps {
+        if sim.step(&mut cpg).is_err() {
+            break;
+        }
+        let c = sim.contact_stats();
+        for (s, v) in sum
+            .iter_mut()
+            .zip([c.pairs, c.touching_pairs, c.manifolds, c.points])
+        {
+            *s += v as f64;
+        }
+    }
+    Ok(sum.map(|s| s / sim.steps().max(1) as f64))
+}
+
 /// FNV-1a, 64 bits: a fixed, platform-independent hash (std's hasher is randomly seeded).
 struct Fnv(u64);
 

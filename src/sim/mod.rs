@@ -7,13 +7,14 @@
 //! by a speed- and torque-limited position servo.
 
 mod params;
+pub mod scene;
 
 pub use params::{DivergenceParams, ServoParams, SimParams};
 
 use crate::cpg::{Controller, HINGE_RANGE};
 use crate::failure::{Failure, FailureKind, FailureSet};
-use crate::robot::{Half, HalfId, ModuleId, Robot, MODULE_MASS_KG, MODULE_SIZE_M};
-use rapier3d::math::{Mat3, Pose, Rotation, Vector};
+use crate::robot::{Robot, MODULE_SIZE_M};
+use rapier3d::math::{Pose, Rotation, Vector};
 use rapier3d::prelude::*;
 use serde::Serialize;
 use std::fmt;
@@ -147,6 +148,19 @@ pub struct Accuracy {
     tracking_samples: u64,
 }
 
+/// What the contact pipeline holds after a step.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct ContactStats {
+    /// Collider pairs the narrow phase tracks (their bounding boxes overlap).
+    pub pairs: usize,
+    /// Pairs with at least one contact point.
+    pub touching_pairs: usize,
+    /// Contact manifolds with points.
+    pub manifolds: usize,
+    /// Contact points.
+    pub points: usize,
+}
+
 #[derive(Debug, Clone)]
 struct Hinge {
     joint: Option<ImpulseJointHandle>,
@@ -214,38 +228,12 @@ pub struct Simulation {
     diverged: Option<Divergence>,
 }
 
-/// Half the edge of a module, in metres.
-const H: f32 = (MODULE_SIZE_M / 2.0) as f32;
-
-/// The two boxes of each half's L in the module's local frame: (centre, half extents). Half A
-/// is the −x half of the floor plus the upper part of the −x face plate; B mirrors it (SPEC §2:
-/// two boxes per half). The top centre is the notch where the hinge mechanism sits. Only the
-/// floor box of a lying half touches the ground, which halves the ground contacts against a
-/// plate-plus-foot split of the same L.
-fn half_boxes(half: Half) -> [(Vector, Vector); 2] {
-    let s = if half == Half::A { -1.0 } else { 1.0 };
-    [
-        (
-            Vector::new(s * 0.5 * H, 0.0, -0.5 * H),
-            Vector::new(0.5 * H, H, 0.5 * H),
-        ),
-        (
-            Vector::new(s * 0.75 * H, 0.0, 0.5 * H),
-            Vector::new(0.25 * H, H, 0.5 * H),
-        ),
-    ]
+fn vec3(v: [f64; 3]) -> Vector {
+    Vector::new(v[0] as f32, v[1] as f32, v[2] as f32)
 }
 
-fn module_rotation(robot: &Robot, m: usize) -> Rotation {
-    let r = robot.modules[m].orientation.rotation();
-    let col = |j: usize| Vector::new(r[0][j] as f32, r[1][j] as f32, r[2][j] as f32);
-    Rotation::from_mat3(&Mat3::from_cols(col(0), col(1), col(2)))
-}
-
-fn module_centre(robot: &Robot, m: usize) -> Vector {
-    let c = robot.modules[m].cell;
-    let s = MODULE_SIZE_M as f32;
-    Vector::new(c.x as f32 * s, c.y as f32 * s, c.z as f32 * s + H)
+fn quat(q: [f64; 4]) -> Rotation {
+    Rotation::from_xyzw(q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32)
 }
 
 /// Angle of a revolute joint (rad), as rapier's `RevoluteJoint::angle` but with libm's asin so
@@ -271,7 +259,8 @@ impl Simulation {
         params: &SimParams,
     ) -> Result<Simulation, BuildError> {
         params.validate()?;
-        let groups = robot.rigid_groups();
+        let scene = scene::scene(robot);
+        let n = robot.len();
         let mut physics = Physics {
             islands: IslandManager::new(),
             broad_phase: BroadPhaseBvh::new(),
@@ -295,114 +284,66 @@ impl Simulation {
             &mut physics.bodies,
         );
 
-        // Body origins: the centre of the first module with a half in the body.
-        let n = robot.len();
-        let mut origin = vec![None; groups.bodies];
-        for m in 0..n {
-            for half in [Half::A, Half::B] {
-                let b = groups.body(HalfId {
-                    module: ModuleId(m),
-                    half,
-                });
-                origin[b].get_or_insert(module_centre(robot, m));
-            }
+        // One body per group of docked halves, with one compound collider of all its boxes:
+        // the broad phase then tracks body pairs, not box pairs (the cross: about 23 pairs per
+        // step instead of 200 with a collider per box, 95 instead of 122 ms per evaluation).
+        let mut bodies = Vec::with_capacity(scene.bodies.len());
+        for (b, body) in scene.bodies.iter().enumerate() {
+            let handle = physics.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(vec3(body.origin))
+                    .can_sleep(false)
+                    .ccd_enabled(false),
+            );
+            let parts: Vec<(Pose, SharedShape)> = body
+                .boxes
+                .iter()
+                .map(|bx| {
+                    let he = vec3(bx.half_extents);
+                    (
+                        Pose::from_parts(vec3(bx.centre), quat(bx.rotation)),
+                        SharedShape::cuboid(he.x, he.y, he.z),
+                    )
+                })
+                .collect();
+            // Every box of a body has the same density, so the compound's mass is the sum.
+            let volume: f64 = body
+                .boxes
+                .iter()
+                .map(|bx| 8.0 * bx.half_extents.iter().product::<f64>())
+                .sum();
+            physics.colliders.insert_with_parent(
+                ColliderBuilder::compound(parts)
+                    .density((body.mass_kg / volume) as f32)
+                    .friction(friction)
+                    .user_data(b as u128),
+                handle,
+                &mut physics.bodies,
+            );
+            bodies.push(handle);
         }
-        let bodies: Vec<RigidBodyHandle> = origin
+        let half_in_body: Vec<Pose> = scene
+            .halves
             .iter()
-            .map(|o| {
-                physics.bodies.insert(
-                    RigidBodyBuilder::dynamic()
-                        .translation(o.unwrap_or(Vector::ZERO))
-                        .can_sleep(false)
-                        .ccd_enabled(false),
-                )
-            })
+            .map(|h| Pose::from_parts(vec3(h.centre), quat(h.rotation)))
             .collect();
-
-        // Colliders: two boxes per half, density so each half weighs half a module.
-        // Floor box h·2h·h plus plate h/2·2h·h: 3h³ per half.
-        let half_volume = 3.0 * f64::from(H).powi(3);
-        let density = (MODULE_MASS_KG / 2.0 / half_volume) as f32;
-        let mut half_in_body = Vec::with_capacity(2 * n);
-        for m in 0..n {
-            let rot = module_rotation(robot, m);
-            let centre = module_centre(robot, m);
-            for half in [Half::A, Half::B] {
-                let b = groups.body(HalfId {
-                    module: ModuleId(m),
-                    half,
-                });
-                let o = origin[b].unwrap_or(Vector::ZERO);
-                half_in_body.push(Pose::from_parts(centre - o, rot));
-                for (c, he) in half_boxes(half) {
-                    let pos = Pose::from_parts(centre - o + rot * c, rot);
-                    physics.colliders.insert_with_parent(
-                        ColliderBuilder::cuboid(he.x, he.y, he.z)
-                            .position(pos)
-                            .density(density)
-                            .friction(friction)
-                            .user_data(b as u128),
-                        bodies[b],
-                        &mut physics.bodies,
-                    );
-                }
-            }
-        }
+        let body_of_half: Vec<usize> = scene.halves.iter().map(|h| h.body).collect();
 
         // Contact exclusions (SPEC §2): bodies holding halves of one module or of docked
         // neighbours never touch.
-        let mut excluded = vec![false; groups.bodies * groups.bodies];
-        let mut exclude_modules = |m1: usize, m2: usize| {
-            for h1 in [Half::A, Half::B] {
-                for h2 in [Half::A, Half::B] {
-                    let b1 = groups.body(HalfId {
-                        module: ModuleId(m1),
-                        half: h1,
-                    });
-                    let b2 = groups.body(HalfId {
-                        module: ModuleId(m2),
-                        half: h2,
-                    });
-                    if b1 != b2 {
-                        excluded[b1.min(b2) * groups.bodies + b1.max(b2)] = true;
-                    }
-                }
-            }
-        };
-        for m in 0..n {
-            exclude_modules(m, m);
-        }
-        for d in &robot.docks {
-            exclude_modules(d.a.0, d.b.0);
-        }
-        // A module's own hinge already separates its two bodies.
-        for m in 0..n {
-            let b1 = groups.body(HalfId {
-                module: ModuleId(m),
-                half: Half::A,
-            });
-            let b2 = groups.body(HalfId {
-                module: ModuleId(m),
-                half: Half::B,
-            });
-            if b1 != b2 {
-                excluded[b1.min(b2) * groups.bodies + b1.max(b2)] = false;
-            }
-        }
-        let nb = groups.bodies;
+        let nb = bodies.len();
         if nb < 32 {
             // Exact with collision groups: body i is bit i, the ground bit 31, and each body's
             // filter drops the bits of the bodies it must not touch.
+            let mut filter = vec![u32::MAX; nb];
+            for &[b1, b2] in &scene.excluded_pairs {
+                filter[b1] &= !(1u32 << b2);
+                filter[b2] &= !(1u32 << b1);
+            }
             for (b, &handle) in bodies.iter().enumerate() {
-                let mut filter = u32::MAX;
-                for other in 0..nb {
-                    if excluded[b.min(other) * nb + b.max(other)] {
-                        filter &= !(1u32 << other);
-                    }
-                }
                 let groups = InteractionGroups::new(
                     Group::from_bits_truncate(1 << b),
-                    Group::from_bits_truncate(filter),
+                    Group::from_bits_truncate(filter[b]),
                     InteractionTestMode::And,
                 );
                 for &c in physics.bodies[handle].colliders() {
@@ -420,17 +361,13 @@ impl Simulation {
             }
         } else {
             // Too many bodies for 32 group bits: a constraint-free joint per excluded pair makes
-            // rapier skip their contacts (a contact hook would stop ground-contact recycling).
-            for b1 in 0..nb {
-                for b2 in b1 + 1..nb {
-                    if excluded[b1 * nb + b2] {
-                        let free = GenericJointBuilder::new(JointAxesMask::empty())
-                            .contacts_enabled(false);
-                        physics
-                            .impulse_joints
-                            .insert(bodies[b1], bodies[b2], free, true);
-                    }
-                }
+            // rapier skip their contacts. (A contact hook would work too, but rapier never
+            // recycles the contacts of hooked pairs, ground contacts included.)
+            for &[b1, b2] in &scene.excluded_pairs {
+                let free = GenericJointBuilder::new(JointAxesMask::empty()).contacts_enabled(false);
+                physics
+                    .impulse_joints
+                    .insert(bodies[b1], bodies[b2], free, true);
             }
         }
 
@@ -439,15 +376,8 @@ impl Simulation {
         // contact coupling, no better at holding the hinges; see README.md.)
         let servo = &params.servo;
         let mut hinges = Vec::with_capacity(n);
-        for m in 0..n {
-            let b1 = groups.body(HalfId {
-                module: ModuleId(m),
-                half: Half::A,
-            });
-            let b2 = groups.body(HalfId {
-                module: ModuleId(m),
-                half: Half::B,
-            });
+        for h in &scene.hinges {
+            let (b1, b2) = (h.body_a, h.body_b);
             if b1 == b2 {
                 hinges.push(Hinge {
                     joint: None,
@@ -457,11 +387,10 @@ impl Simulation {
                 });
                 continue;
             }
-            let centre = module_centre(robot, m);
-            let axis = module_rotation(robot, m) * Vector::Y;
-            let joint = RevoluteJointBuilder::new(axis)
-                .local_anchor1(centre - origin[b1].unwrap_or(Vector::ZERO))
-                .local_anchor2(centre - origin[b2].unwrap_or(Vector::ZERO))
+            let anchor = vec3(h.anchor);
+            let joint = RevoluteJointBuilder::new(vec3(h.axis))
+                .local_anchor1(anchor - vec3(scene.bodies[b1].origin))
+                .local_anchor2(anchor - vec3(scene.bodies[b2].origin))
                 .limits([HINGE_RANGE.0 as f32, HINGE_RANGE.1 as f32])
                 .motor_model(MotorModel::ForceBased)
                 .motor(
@@ -501,7 +430,7 @@ impl Simulation {
             gravity: Vector::new(0.0, 0.0, -params.gravity_m_s2 as f32),
             ground,
             bodies,
-            body_of_half: groups.body_of_half,
+            body_of_half,
             half_in_body,
             hinges,
             setpoints: vec![0.0; n],
@@ -670,6 +599,23 @@ impl Simulation {
             let body = self.physics.bodies[self.bodies[self.body_of_half[i]]].position();
             write_pose(o, &(*body * self.half_in_body[i]));
         }
+    }
+
+    /// Contact statistics of the last step: what the narrow phase and the solver work on.
+    pub fn contact_stats(&self) -> ContactStats {
+        let mut st = ContactStats::default();
+        for pair in self.physics.narrow_phase.contact_pairs() {
+            st.pairs += 1;
+            if let PairContacts::Rigid(c) = &pair.contacts {
+                let points: usize = c.manifolds.iter().map(|m| m.points.len()).sum();
+                if points > 0 {
+                    st.touching_pairs += 1;
+                    st.manifolds += c.manifolds.iter().filter(|m| !m.points.is_empty()).count();
+                    st.points += points;
+                }
+            }
+        }
+        st
     }
 
     /// The full state, to continue from later (SPEC §6.3).

@@ -31,6 +31,11 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print a robot's physical scene as JSON: bodies, boxes, hinges, excluded contact pairs.
+    Scene {
+        /// A robot file, or the name of a shipped robot.
+        robot: String,
+    },
     /// Simulate a robot under a gait.
     Simulate {
         /// A robot file, or the name of a shipped robot.
@@ -186,6 +191,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 );
             }
         }
+        Command::Scene { robot } => {
+            let r = load_robot(&robot)?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&cosmo::sim::scene::scene(&r))?
+            );
+        }
         Command::Simulate {
             robot,
             gait,
@@ -271,40 +283,50 @@ fn bench(robot: &Robot, repeats: usize, params: SimParams, json: bool) -> Result
     let mut req = SimulateRequest::new(robot.clone());
     req.params = params;
     let mut times = Vec::with_capacity(repeats);
-    let mut last = None;
     // One warm-up evaluation, then the timed ones.
-    experiment::simulate(&req)?;
+    let r = experiment::evaluate(&req)?;
     for _ in 0..repeats {
         let t0 = Instant::now();
-        let r = experiment::simulate(&req)?;
+        experiment::evaluate(&req)?;
         times.push(t0.elapsed().as_secs_f64());
-        last = Some(r);
     }
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
-    let r = last.context("no evaluation ran")?;
-    let throughput = r.seconds / median;
+    let throughput = req.seconds / median;
+    let [pairs, touching, manifolds, points] = experiment::contact_profile(&req)?;
+    let groups = robot.rigid_groups();
     if json {
         let v = serde_json::json!({
             "robot": robot.name,
             "repeats": repeats,
-            "dt_s": r.dt_s,
+            "dt_s": req.params.dt_s,
             "solver_iterations": req.params.solver_iterations,
             "steps": r.steps,
             "median_ms_per_evaluation": median * 1e3,
             "min_ms_per_evaluation": times[0] * 1e3,
             "max_ms_per_evaluation": times[times.len() - 1] * 1e3,
             "simulated_seconds_per_wall_second": throughput,
+            "us_per_step": median / r.steps as f64 * 1e6,
+            "mean_contact_pairs": pairs,
+            "mean_touching_pairs": touching,
+            "mean_manifolds": manifolds,
+            "mean_contact_points": points,
             "max_hinge_separation_mm": r.accuracy.max_hinge_separation_m * 1e3,
             "max_tracking_error_rad": r.accuracy.max_tracking_error_rad,
             "rms_tracking_error_rad": r.accuracy.rms_tracking_error_rad,
             "progress_units": r.progress,
+            "diverged": r.diverged,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
-            "{}: {} bodies, {} hinges, dt = {:.4} s, {} solver iterations, {} steps per {:.0} s evaluation",
-            robot.name, r.bodies, r.hinges, r.dt_s, req.params.solver_iterations, r.steps, r.seconds
+            "{}: {} bodies, dt = {:.4} s, {} solver iterations, {} steps per {:.0} s evaluation",
+            robot.name,
+            groups.bodies,
+            req.params.dt_s,
+            req.params.solver_iterations,
+            r.steps,
+            req.seconds
         );
         println!(
             "  wall time per evaluation: median {:.2} ms (min {:.2}, max {:.2}) over {} runs",
@@ -319,11 +341,15 @@ fn bench(robot: &Robot, repeats: usize, params: SimParams, json: bool) -> Result
             median / r.steps as f64 * 1e6
         );
         println!(
-            "  accuracy: hinge separation max {:.3} mm; tracking error max {:.3} rad, rms {:.3} rad; progress {:+.3} units",
+            "  contacts per step: {pairs:.1} collider pairs, {touching:.1} touching, {manifolds:.1} manifolds, {points:.1} points"
+        );
+        println!(
+            "  accuracy: hinge separation max {:.3} mm; tracking error max {:.3} rad, rms {:.3} rad; progress {:+.3} units{}",
             r.accuracy.max_hinge_separation_m * 1e3,
             r.accuracy.max_tracking_error_rad,
             r.accuracy.rms_tracking_error_rad,
-            r.progress
+            r.progress,
+            if r.diverged { " (DIVERGED)" } else { "" }
         );
     }
     Ok(())

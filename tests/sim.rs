@@ -256,3 +256,27 @@ fn every_shipped_robot_walks_a_little_without_diverging() {
         );
     }
 }
+
+#[test]
+fn hinges_stay_within_their_range() {
+    // Module 1 raises the forward arm's tip upright; the tip's own hinge (module 2) is free, so
+    // gravity folds its outer half over until the range limit (in the solver only near the
+    // ends) stops it.
+    let r = cross();
+    let free = FailureSet::parse("2:free", &r).unwrap();
+    let mut sim = Simulation::new(&r, &free, &SimParams::default()).unwrap();
+    let mut c = Hold {
+        module: 1,
+        angle_of: |_| -1.5,
+    };
+    let mut widest: f64 = 0.0;
+    for _ in 0..480 {
+        sim.step(&mut c).unwrap();
+        widest = widest.max(sim.hinge_angle(2).abs());
+    }
+    assert!(
+        widest > 1.4,
+        "the free hinge folded to the end of its range: {widest}"
+    );
+    assert!(widest < std::f64::consts::FRAC_PI_2 + 0.02, "{widest}");
+}

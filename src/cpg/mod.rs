@@ -120,7 +120,7 @@ impl Gait {
     /// no offset, with a phase lag of π/2 per unit of distance against the walking direction
     /// (x for forward, y for left; mirrored for backward and right): φ_i = −π/2 · d_i, d_i the
     /// module's coordinate along the direction. The wave of bending this makes carries the
-    /// cross 3.5 units forward in 15 s (SPEC §4 leaves the default open).
+    /// cross 3 units forward in 15 s (SPEC §4 leaves the default open).
     pub fn travelling_wave(robot: &crate::robot::Robot, primitive: Primitive) -> Gait {
         let mut p = Vec::with_capacity(robot.len() * PARAMS_PER_MODULE);
         for m in &robot.modules {

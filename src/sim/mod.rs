@@ -168,7 +168,17 @@ struct Hinge {
     body1: usize,
     body2: usize,
     state: HingeState,
+    /// The angle after the last step, in radians.
+    angle: f64,
+    /// Whether the joint's range limit is in the solver.
+    limited: bool,
 }
+
+/// A healthy or free hinge gets its range limit in the solver only within this many radians of
+/// the range's ends. A limit row costs as much as any other of the joint's seven rows, and it is
+/// idle everywhere else; the hinge cannot cover 0.3 rad in the steps before the check sees it
+/// (that would take 36 rad/s at dt = 1/120 s). Saves 8 % of the instructions per evaluation.
+const LIMIT_MARGIN_RAD: f64 = 0.3;
 
 /// The part of the state rapier owns: everything a snapshot must copy.
 #[derive(Clone)]
@@ -384,6 +394,8 @@ impl Simulation {
                     body1: b1,
                     body2: b2,
                     state: HingeState::Locked,
+                    angle: 0.0,
+                    limited: false,
                 });
                 continue;
             }
@@ -409,6 +421,8 @@ impl Simulation {
                 body1: b1,
                 body2: b2,
                 state: HingeState::Healthy,
+                angle: 0.0,
+                limited: true,
             });
         }
 
@@ -418,6 +432,8 @@ impl Simulation {
             num_internal_pgs_iterations: params.pgs_iterations,
             warmstart_joints: params.warmstart_joints,
             length_unit: params.length_unit_m as f32,
+            normalized_prediction_distance: (params.contact_prediction_m / params.length_unit_m)
+                as f32,
             ..IntegrationParameters::default()
         };
         let mut sim = Simulation {
@@ -491,6 +507,7 @@ impl Simulation {
             FailureKind::Fix => {
                 let a = angle as f32;
                 data.set_limits(JointAxis::AngX, [a, a]);
+                self.hinges[m].limited = true;
                 HingeState::Fixed { angle_rad: angle }
             }
             FailureKind::Free => HingeState::Free,
@@ -673,22 +690,37 @@ impl Simulation {
             self.params.servo.stiffness_nm_per_rad as f32,
             self.params.servo.damping_nms_per_rad as f32,
         );
-        for (m, h) in self.hinges.iter().enumerate() {
-            let (Some(handle), HingeState::Healthy) = (h.joint, h.state) else {
+        for (m, h) in self.hinges.iter_mut().enumerate() {
+            let Some(handle) = h.joint else { continue };
+            let Some(j) = self.physics.impulse_joints.get_mut(handle, false) else {
                 continue;
             };
+            let near_limit = h.angle.abs() > HINGE_RANGE.1 - LIMIT_MARGIN_RAD;
+            if !matches!(h.state, HingeState::Fixed { .. }) {
+                if near_limit && !h.limited {
+                    j.data.set_limits(
+                        JointAxis::AngX,
+                        [HINGE_RANGE.0 as f32, HINGE_RANGE.1 as f32],
+                    );
+                    h.limited = true;
+                } else if !near_limit && h.limited {
+                    j.data.limit_axes.remove(JointAxesMask::ANG_X);
+                    h.limited = false;
+                }
+            }
+            if h.state != HingeState::Healthy {
+                continue;
+            }
             let target = self.targets[m].clamp(HINGE_RANGE.0, HINGE_RANGE.1);
             let delta = (target - self.setpoints[m]).clamp(-max_delta, max_delta);
             self.setpoints[m] += delta;
-            if let Some(j) = self.physics.impulse_joints.get_mut(handle, false) {
-                j.data.set_motor(
-                    JointAxis::AngX,
-                    self.setpoints[m] as f32,
-                    (delta / dt) as f32,
-                    stiffness,
-                    damping,
-                );
-            }
+            j.data.set_motor(
+                JointAxis::AngX,
+                self.setpoints[m] as f32,
+                (delta / dt) as f32,
+                stiffness,
+                damping,
+            );
         }
 
         let p = &mut self.physics;
@@ -767,7 +799,7 @@ impl Simulation {
             }
         }
         let acc = &mut self.accuracy;
-        for (m, h) in self.hinges.iter().enumerate() {
+        for (m, h) in self.hinges.iter_mut().enumerate() {
             let Some(joint) = h.joint.and_then(|j| self.physics.impulse_joints.get(j)) else {
                 continue;
             };
@@ -786,8 +818,9 @@ impl Simulation {
                     separation_m: sep,
                 });
             }
+            let angle = joint_angle(joint, &p1.rotation, &p2.rotation);
+            h.angle = angle;
             if h.state == HingeState::Healthy {
-                let angle = joint_angle(joint, &p1.rotation, &p2.rotation);
                 let err = (self.setpoints[m] - angle).abs();
                 acc.max_tracking_error_rad = acc.max_tracking_error_rad.max(err);
                 acc.sum_sq_tracking += err * err;

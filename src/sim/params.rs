@@ -62,11 +62,11 @@ impl Default for DivergenceParams {
 /// Everything that sets how a robot is simulated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimParams {
-    /// Time step, in seconds. Default 1/120 s: the cheapest step and iteration count measured
-    /// to hold every shipped robot's hinges within 1 mm (README.md, "Step size and solver
-    /// iterations").
+    /// Time step, in seconds. Default 1/120 s: with 5 iterations, the cheapest setting measured
+    /// to hold the hinges within 1 mm in 19 of the 20 default-gait runs of the shipped robots
+    /// (README.md, "Step size and solver iterations").
     pub dt_s: f64,
-    /// Solver iterations per step. Default 4: see [`Self::dt_s`].
+    /// Solver iterations per step. Default 5: see [`Self::dt_s`].
     pub solver_iterations: usize,
     /// Inner Gauss-Seidel passes per solver iteration. Default 1 (rapier's).
     pub pgs_iterations: usize,
@@ -78,6 +78,11 @@ pub struct SimParams {
     /// gain nothing (cross at the default step: hinges 0.69 vs 0.68 mm, penetration 0.93 vs
     /// 0.92 mm).
     pub length_unit_m: f64,
+    /// How far ahead of touching rapier starts generating (speculative) contacts, in metres.
+    /// Default 1 mm. rapier's default, 2 cm, is a fifth of a module: speculative contacts that
+    /// far out gave 2–3.4 mm hinge separations when a falling arm met the ground (cross,
+    /// lizard and s-shape moving left), against 0.4–0.6 mm with 1 mm (README.md).
+    pub contact_prediction_m: f64,
     /// Friction coefficient of module and ground surfaces (SPEC §1: about 1). Default 1.0.
     pub friction: f64,
     /// Gravity along −z, in m/s². Default 9.81 (SPEC §1).
@@ -95,9 +100,10 @@ impl Default for SimParams {
     fn default() -> Self {
         SimParams {
             dt_s: 1.0 / 120.0,
-            solver_iterations: 4,
+            solver_iterations: 5,
             pgs_iterations: 1,
             length_unit_m: 1.0,
+            contact_prediction_m: 0.001,
             warmstart_joints: true,
             friction: 1.0,
             gravity_m_s2: 9.81,

@@ -74,6 +74,10 @@ enum Command {
         repeats: usize,
         #[command(flatten)]
         physics: PhysicsArgs,
+        /// Instead of timing one robot, measure accuracy: every shipped robot, every primitive,
+        /// 15 s of its default gait each.
+        #[arg(long)]
+        accuracy: bool,
         /// Print the figures as JSON.
         #[arg(long)]
         json: bool,
@@ -85,7 +89,7 @@ struct PhysicsArgs {
     /// Time step, in seconds (default 1/120).
     #[arg(long)]
     dt: Option<f64>,
-    /// Solver iterations per step (default 4).
+    /// Solver iterations per step (default 5).
     #[arg(long)]
     solver_iterations: Option<usize>,
     /// Inner Gauss-Seidel passes per solver iteration (default 1).
@@ -97,6 +101,9 @@ struct PhysicsArgs {
     /// rapier's length unit, in metres (default 1).
     #[arg(long)]
     length_unit: Option<f64>,
+    /// How far ahead rapier generates contacts, in metres (default 0.001).
+    #[arg(long)]
+    contact_prediction: Option<f64>,
     /// Servo gains kp (N·m/rad), kd (N·m·s/rad), as KP,KD.
     #[arg(long, value_parser = parse_pair)]
     servo_gains: Option<(f64, f64)>,
@@ -124,6 +131,9 @@ impl PhysicsArgs {
         }
         if let Some(l) = self.length_unit {
             p.length_unit_m = l;
+        }
+        if let Some(c) = self.contact_prediction {
+            p.contact_prediction_m = c;
         }
         if let Some(w) = self.warmstart_joints {
             p.warmstart_joints = w;
@@ -237,6 +247,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
             robot,
             repeats,
             physics,
+            accuracy: true,
+            json,
+        } => {
+            let _ = (robot, repeats);
+            accuracy_matrix(physics.params(), json)?
+        }
+        Command::Bench {
+            robot,
+            repeats,
+            physics,
+            accuracy: false,
             json,
         } => bench(&load_robot(&robot)?, repeats.max(1), physics.params(), json)?,
     }
@@ -352,5 +373,71 @@ fn bench(robot: &Robot, repeats: usize, params: SimParams, json: bool) -> Result
             if r.diverged { " (DIVERGED)" } else { "" }
         );
     }
+    Ok(())
+}
+
+fn accuracy_matrix(params: SimParams, json: bool) -> Result<()> {
+    let mut rows = Vec::new();
+    let t0 = Instant::now();
+    for name in cosmo::robot::builtin_names() {
+        let robot = load_robot(name)?;
+        for &p in Primitive::for_robot(&robot) {
+            let mut req = SimulateRequest::new(robot.clone());
+            req.primitive = p;
+            req.params = params.clone();
+            req.params.track_penetration = true;
+            let r = experiment::evaluate(&req)?;
+            rows.push((name, p, r));
+        }
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let worst = |f: &dyn Fn(&experiment::Evaluation) -> f64| {
+        rows.iter().map(|(_, _, r)| f(r)).fold(0.0, f64::max)
+    };
+    let max_sep = worst(&|r| r.accuracy.max_hinge_separation_m);
+    let max_pen = worst(&|r| r.accuracy.max_penetration_m);
+    if json {
+        let cases: Vec<_> = rows
+            .iter()
+            .map(|(n, p, r)| serde_json::json!({"robot": n, "primitive": p, "evaluation": r}))
+            .collect();
+        let v = serde_json::json!({
+            "dt_s": params.dt_s,
+            "solver_iterations": params.solver_iterations,
+            "max_hinge_separation_mm": max_sep * 1e3,
+            "max_penetration_mm": max_pen * 1e3,
+            "wall_s": wall,
+            "cases": cases,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!(
+        "dt = {:.5} s, {} solver iterations, contact prediction {} mm: every shipped robot, every primitive, 15 s",
+        params.dt_s,
+        params.solver_iterations,
+        params.contact_prediction_m * 1e3
+    );
+    println!("  robot        primitive  progress  hinge sep  penetration  tracking rms/max");
+    for (n, p, r) in &rows {
+        println!(
+            "  {:<12} {:<9} {:>+8.3}  {:>6.3} mm  {:>8.3} mm  {:.3}/{:.3} rad{}",
+            n,
+            p.name(),
+            r.progress,
+            r.accuracy.max_hinge_separation_m * 1e3,
+            r.accuracy.max_penetration_m * 1e3,
+            r.accuracy.rms_tracking_error_rad,
+            r.accuracy.max_tracking_error_rad,
+            if r.diverged { "  DIVERGED" } else { "" }
+        );
+    }
+    println!(
+        "  worst: hinge separation {:.3} mm, penetration {:.3} mm; {:.1} s wall for {} runs",
+        max_sep * 1e3,
+        max_pen * 1e3,
+        wall,
+        rows.len()
+    );
     Ok(())
 }

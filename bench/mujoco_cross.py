@@ -150,7 +150,7 @@ def main():
     print(f"{args.robot}: {len(scene['bodies'])} bodies, {len(module_order)} hinges, {args.seconds:g} s evaluations, "
           f"median of {args.repeats}")
     print(f"  CoSMO Lab (rapier, dt = {ours['dt_s']:.5f} s, {ours['solver_iterations']} iterations): "
-          f"{ours['median_ms_per_evaluation']:.2f} ms per evaluation, max hinge separation "
+          f"median {ours['median_ms_per_evaluation']:.2f} ms per evaluation (fastest {ours['min_ms_per_evaluation']:.2f}), max hinge separation "
           f"{ours['max_hinge_separation_mm']:.3f} mm, servo tracking error {ours['rms_tracking_error_rad']:.3f} rad rms, "
           f"progress {ours['progress_units']:+.3f} units")
 
@@ -171,6 +171,7 @@ def main():
                 mujoco.mj_step(model, data)
             times.append(time.perf_counter() - t0)
         loop_ms = statistics.median(times[1:]) * 1e3
+        loop_min_ms = min(times[1:]) * 1e3
         # The same in C: mujoco.rollout steps through the control sequence without Python.
         from mujoco import rollout
 
@@ -184,6 +185,7 @@ def main():
             rollout.rollout(model, data, state0, ctrl[None, :, :])
             rtimes.append(time.perf_counter() - t0)
         rollout_ms = statistics.median(rtimes[1:]) * 1e3
+        rollout_min_ms = min(rtimes[1:]) * 1e3
         # Progress and penetration of one run.
         mujoco.mj_resetData(model, data)
         mujoco.mj_forward(model, data)
@@ -199,16 +201,17 @@ def main():
             sq += float(((data.qpos[qadr] - ctrl[k]) ** 2).sum())
         rms = math.sqrt(sq / (steps * len(module_order)))
         progress = (com_xy(model, data) - start)[0] / scene["module_size_m"]
-        results[dt] = rollout_ms
-        print(f"  MuJoCo {mujoco.__version__} (dt = {dt:.5f} s): {rollout_ms:.2f} ms per evaluation in C (rollout), "
-              f"{loop_ms:.2f} ms with a Python loop; max penetration {pen * 1e3:.2f} mm, servo tracking error "
+        results[dt] = (min(rollout_ms, loop_ms), min(rollout_min_ms, loop_min_ms))
+        print(f"  MuJoCo {mujoco.__version__} (dt = {dt:.5f} s): median {rollout_ms:.2f} ms per evaluation in C (rollout), "
+              f"{loop_ms:.2f} ms with a Python loop (fastest runs {rollout_min_ms:.2f} / {loop_min_ms:.2f}); max penetration {pen * 1e3:.2f} mm, servo tracking error "
               f"{rms:.3f} rad rms, progress {progress:+.3f} units")
 
-    ratio = ours["median_ms_per_evaluation"] / results[ours["dt_s"]]
-    print(f"  ratio CoSMO Lab / MuJoCo at the same step: {ratio:.2f}x "
-          f"({ours['median_ms_per_evaluation']:.2f} / {results[ours['dt_s']]:.2f} ms)")
-    print(f"  ratio CoSMO Lab at its step / MuJoCo at 1/60 s: "
-          f"{ours['median_ms_per_evaluation'] / results[1.0 / 60.0]:.2f}x")
+    # MuJoCo's figure is the faster of its two loops; both medians and fastest runs are compared,
+    # since wall time on a shared machine varies between runs.
+    ours_med, ours_min = ours["median_ms_per_evaluation"], ours["min_ms_per_evaluation"]
+    for dt, (med, fastest) in sorted(results.items(), reverse=True):
+        print(f"  ratio CoSMO Lab (dt = {ours['dt_s']:.5f} s) / MuJoCo (dt = {dt:.5f} s): median {ours_med / med:.2f}x "
+              f"({ours_med:.2f} / {med:.2f} ms), fastest runs {ours_min / fastest:.2f}x ({ours_min:.2f} / {fastest:.2f} ms)")
 
 
 if __name__ == "__main__":

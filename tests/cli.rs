@@ -63,7 +63,7 @@ fn simulate_json_has_the_documented_fields() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["steps"], 240);
+    assert_eq!(v["steps"], 120);
     assert_eq!(v["diverged"], false);
     assert_eq!(v["failures"], "3:fix");
     assert_eq!(v["displacement"].as_array().unwrap().len(), 2);

@@ -36,7 +36,7 @@ fn healthy_cross_walks_with_the_default_gait_within_the_accuracy_bars() {
         "the cross should walk forward, went {} units",
         r.progress
     );
-    assert_eq!(r.steps, 1800);
+    assert_eq!(r.steps, 900);
     // SPEC §2 accuracy bars.
     assert!(r.accuracy.max_hinge_separation_m < 1e-3, "{:?}", r.accuracy);
     assert!(r.accuracy.max_penetration_m < 3e-3, "{:?}", r.accuracy);
@@ -151,7 +151,7 @@ fn snapshot_restore_continues_bit_identically() {
     let mut cpg = SineCpg::new(gait.clone());
     sim.run(&mut cpg, 1.0);
     let snap = sim.snapshot();
-    assert_eq!(snap.step(), 120);
+    assert_eq!(snap.step(), 60);
     sim.run(&mut cpg, 0.7);
     assert_ne!(poses(&sim), poses(&straight));
     sim.restore(&snap);
@@ -231,7 +231,7 @@ fn the_servo_respects_its_speed_limit() {
     };
     let max_step = sim.params().servo.max_speed_rad_s * sim.params().dt_s;
     let mut last = sim.setpoint(0);
-    for _ in 0..60 {
+    for _ in 0..30 {
         sim.step(&mut c).unwrap();
         let s = sim.setpoint(0);
         assert!(s - last <= max_step + 1e-12);
@@ -270,7 +270,7 @@ fn hinges_stay_within_their_range() {
         angle_of: |_| -1.5,
     };
     let mut widest: f64 = 0.0;
-    for _ in 0..480 {
+    for _ in 0..240 {
         sim.step(&mut c).unwrap();
         widest = widest.max(sim.hinge_angle(2).abs());
     }

@@ -177,7 +177,7 @@ struct Hinge {
 /// A healthy or free hinge gets its range limit in the solver only within this many radians of
 /// the range's ends. A limit row costs as much as any other of the joint's seven rows, and it is
 /// idle everywhere else; the hinge cannot cover 0.3 rad in the steps before the check sees it
-/// (that would take 36 rad/s at dt = 1/120 s). Saves 8 % of the instructions per evaluation.
+/// (that would take 18 rad/s at dt = 1/60 s). Saves 8 % of the instructions per evaluation.
 const LIMIT_MARGIN_RAD: f64 = 0.3;
 
 /// The part of the state rapier owns: everything a snapshot must copy.
@@ -283,11 +283,11 @@ impl Simulation {
         };
         let friction = params.friction as f32;
 
-        // Ground: a wide thin box whose top face is z = 0.
+        // Ground: the half-space z ≤ 0. (A 200 m box was measured too: its contacts with a
+        // falling arm separated hinges by up to 5 mm where the half-space's stay under 1 mm.)
         let ground_body = physics.bodies.insert(RigidBodyBuilder::fixed());
         let ground = physics.colliders.insert_with_parent(
-            ColliderBuilder::cuboid(100.0, 100.0, 0.5)
-                .translation(Vector::new(0.0, 0.0, -0.5))
+            ColliderBuilder::new(SharedShape::halfspace(Vector::Z))
                 .friction(friction)
                 .user_data(u128::MAX),
             ground_body,

@@ -62,11 +62,11 @@ impl Default for DivergenceParams {
 /// Everything that sets how a robot is simulated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimParams {
-    /// Time step, in seconds. Default 1/120 s: with 5 iterations, the cheapest setting measured
-    /// to hold the hinges within 1 mm in 19 of the 20 default-gait runs of the shipped robots
-    /// (README.md, "Step size and solver iterations").
+    /// Time step, in seconds. Default 1/60 s: with 9 iterations, the cheapest setting measured
+    /// to hold the hinges within 1 mm, with a margin, in all 20 default-gait runs of the
+    /// shipped robots (README.md, "Step size and solver iterations").
     pub dt_s: f64,
-    /// Solver iterations per step. Default 5: see [`Self::dt_s`].
+    /// Solver iterations per step. Default 9: see [`Self::dt_s`].
     pub solver_iterations: usize,
     /// Inner Gauss-Seidel passes per solver iteration. Default 1 (rapier's).
     pub pgs_iterations: usize,
@@ -79,9 +79,9 @@ pub struct SimParams {
     /// 0.92 mm).
     pub length_unit_m: f64,
     /// How far ahead of touching rapier starts generating (speculative) contacts, in metres.
-    /// Default 1 mm. rapier's default, 2 cm, is a fifth of a module: speculative contacts that
-    /// far out gave 2–3.4 mm hinge separations when a falling arm met the ground (cross,
-    /// lizard and s-shape moving left), against 0.4–0.6 mm with 1 mm (README.md).
+    /// Default 1 cm: 1 mm let falling arms sink up to 8 mm into the ground before their
+    /// contacts appeared; rapier's 2 cm holds the same accuracy at 5 % more instructions than
+    /// 1 cm (README.md).
     pub contact_prediction_m: f64,
     /// Friction coefficient of module and ground surfaces (SPEC §1: about 1). Default 1.0.
     pub friction: f64,
@@ -99,11 +99,11 @@ pub struct SimParams {
 impl Default for SimParams {
     fn default() -> Self {
         SimParams {
-            dt_s: 1.0 / 120.0,
-            solver_iterations: 5,
+            dt_s: 1.0 / 60.0,
+            solver_iterations: 9,
             pgs_iterations: 1,
             length_unit_m: 1.0,
-            contact_prediction_m: 0.001,
+            contact_prediction_m: 0.01,
             warmstart_joints: true,
             friction: 1.0,
             gravity_m_s2: 9.81,

@@ -86,10 +86,10 @@ enum Command {
 
 #[derive(clap::Args)]
 struct PhysicsArgs {
-    /// Time step, in seconds (default 1/120).
+    /// Time step, in seconds (default 1/60).
     #[arg(long)]
     dt: Option<f64>,
-    /// Solver iterations per step (default 5).
+    /// Solver iterations per step (default 9).
     #[arg(long)]
     solver_iterations: Option<usize>,
     /// Inner Gauss-Seidel passes per solver iteration (default 1).
@@ -101,7 +101,7 @@ struct PhysicsArgs {
     /// rapier's length unit, in metres (default 1).
     #[arg(long)]
     length_unit: Option<f64>,
-    /// How far ahead rapier generates contacts, in metres (default 0.001).
+    /// How far ahead rapier generates contacts, in metres (default 0.01).
     #[arg(long)]
     contact_prediction: Option<f64>,
     /// Servo gains kp (N·m/rad), kd (N·m·s/rad), as KP,KD.

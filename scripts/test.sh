@@ -15,11 +15,14 @@ cargo fmt --all -- --check
 cargo clippy --all-targets -- -D warnings
 cargo clippy --target wasm32-unknown-unknown --lib --tests -- -D warnings
 
-# The wasm build through its JavaScript bindings, against the native CLI, bit for bit.
+# The wasm build through its JavaScript bindings, against the native CLI in the debug and the
+# release profile, bit for bit.
 cargo build --target wasm32-unknown-unknown --lib
 wasm-bindgen --target nodejs --out-dir target/pkg-node target/wasm32-unknown-unknown/debug/cosmo.wasm
 cargo build --bin cosmo
+cargo build --release --bin cosmo
 node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo
+node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo
 
 cargo test
 cargo test --target wasm32-unknown-unknown --test wasm

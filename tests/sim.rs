@@ -242,18 +242,28 @@ fn the_servo_respects_its_speed_limit() {
 }
 
 #[test]
-fn every_shipped_robot_walks_a_little_without_diverging() {
+fn every_shipped_robot_and_primitive_keeps_the_accuracy_bars() {
+    // The matrix of README.md ("Step size and solver iterations") at the defaults: every
+    // shipped robot, every primitive, 15 s of the default gait.
     for name in cosmo::robot::builtin_names() {
         let r = builtin(name).unwrap().unwrap();
-        let mut req = SimulateRequest::new(r);
-        req.seconds = 5.0;
-        let rep = simulate(&req).unwrap();
-        assert!(!rep.diverged, "{name}: {:?}", rep.divergence);
-        assert!(
-            rep.accuracy.max_hinge_separation_m < 1e-3,
-            "{name}: {:?}",
-            rep.accuracy
-        );
+        for &p in Primitive::for_robot(&r) {
+            let mut req = SimulateRequest::new(r.clone());
+            req.primitive = p;
+            req.params.track_penetration = true;
+            let e = cosmo::experiment::evaluate(&req).unwrap();
+            assert!(!e.diverged, "{name} {p}");
+            assert!(
+                e.accuracy.max_hinge_separation_m < 1e-3,
+                "{name} {p}: {:?}",
+                e.accuracy
+            );
+            assert!(
+                e.accuracy.max_penetration_m < 4e-3,
+                "{name} {p}: {:?}",
+                e.accuracy
+            );
+        }
     }
 }
 

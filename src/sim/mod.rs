@@ -432,6 +432,10 @@ impl Simulation {
             num_internal_pgs_iterations: params.pgs_iterations,
             warmstart_joints: params.warmstart_joints,
             length_unit: params.length_unit_m as f32,
+            // No CCD at all, not even rapier's automatic CCD of fast bodies against fixed ones:
+            // it drags jointed bodies off their joints, and nothing here moves fast enough to
+            // tunnel through a half-space.
+            max_ccd_substeps: 0,
             normalized_prediction_distance: (params.contact_prediction_m / params.length_unit_m)
                 as f32,
             ..IntegrationParameters::default()
@@ -681,7 +685,36 @@ impl Simulation {
             }
         }
 
-        // Servo: move each healthy setpoint toward the CPG's target within the speed limit.
+        self.drive_servos(controller);
+
+        self.physics_step();
+        self.step += 1;
+        self.measure();
+        match &self.diverged {
+            Some(d) => Err(d.clone()),
+            None => Ok(()),
+        }
+    }
+
+    /// Run `seconds` of simulated time (rounded to whole steps) under `controller`; stops early
+    /// on divergence.
+    pub fn run<C: Controller + ?Sized>(
+        &mut self,
+        controller: &mut C,
+        seconds: f64,
+    ) -> Option<&Divergence> {
+        let steps = libm::round(seconds / self.params.dt_s) as u64;
+        for _ in 0..steps {
+            if self.step(controller).is_err() {
+                break;
+            }
+        }
+        self.diverged.as_ref()
+    }
+
+    /// Servo: move each healthy setpoint toward the controller's target within the speed limit,
+    /// and keep range limits in the solver only near the ends of the range.
+    fn drive_servos<C: Controller + ?Sized>(&mut self, controller: &mut C) {
         let dt = self.params.dt_s;
         let t = (self.step + 1 - self.clock_epoch) as f64 * dt;
         controller.targets(t, &mut self.targets);
@@ -722,7 +755,10 @@ impl Simulation {
                 damping,
             );
         }
+    }
 
+    /// One rapier step.
+    fn physics_step(&mut self) {
         let p = &mut self.physics;
         self.pipeline.step(
             self.gravity,
@@ -739,28 +775,6 @@ impl Simulation {
             &(),
             &(),
         );
-        self.step += 1;
-        self.measure();
-        match &self.diverged {
-            Some(d) => Err(d.clone()),
-            None => Ok(()),
-        }
-    }
-
-    /// Run `seconds` of simulated time (rounded to whole steps) under `controller`; stops early
-    /// on divergence.
-    pub fn run<C: Controller + ?Sized>(
-        &mut self,
-        controller: &mut C,
-        seconds: f64,
-    ) -> Option<&Divergence> {
-        let steps = libm::round(seconds / self.params.dt_s) as u64;
-        for _ in 0..steps {
-            if self.step(controller).is_err() {
-                break;
-            }
-        }
-        self.diverged.as_ref()
     }
 
     /// After a step: accuracy figures and divergence checks.
@@ -855,4 +869,66 @@ fn write_pose(o: &mut [f32], p: &Pose) {
     let t = p.translation;
     let q = p.rotation;
     o.copy_from_slice(&[t.x, t.y, t.z, q.x, q.y, q.z, q.w]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpg::{Gait, Primitive, SineCpg};
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+
+    /// Counts the allocations of the current thread (tests run in parallel threads).
+    struct Counting;
+
+    thread_local! {
+        static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    }
+
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            unsafe { System.dealloc(ptr, layout) }
+        }
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            let _ = ALLOCATIONS.try_with(|a| a.set(a.get() + 1));
+            unsafe { System.realloc(ptr, layout, new_size) }
+        }
+    }
+
+    #[global_allocator]
+    static GLOBAL: Counting = Counting;
+
+    fn allocations() -> usize {
+        ALLOCATIONS.with(Cell::get)
+    }
+
+    #[test]
+    fn our_part_of_a_step_allocates_nothing() {
+        let r = crate::robot::builtin("cross").unwrap().unwrap();
+        let failures = crate::failure::FailureSet::parse("3:free", &r).unwrap();
+        let mut sim = Simulation::new(&r, &failures, &SimParams::default()).unwrap();
+        let mut cpg = SineCpg::new(Gait::travelling_wave(&r, Primitive::Forward));
+        sim.run(&mut cpg, 2.0);
+        let (mut ours, mut physics) = (0, 0);
+        for _ in 0..300 {
+            let a0 = allocations();
+            sim.drive_servos(&mut cpg);
+            let a1 = allocations();
+            sim.physics_step();
+            let a2 = allocations();
+            sim.step += 1;
+            sim.measure();
+            let a3 = allocations();
+            ours += (a1 - a0) + (a3 - a2);
+            physics += a2 - a1;
+        }
+        assert_eq!(ours, 0, "servo and measurement allocated");
+        // rapier itself allocates inside its step (about 65 times per step for the cross, seen
+        // with rapier 0.36); nothing of ours adds to that.
+        assert!(physics > 0, "the counter counts");
+    }
 }

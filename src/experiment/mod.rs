@@ -105,17 +105,15 @@ pub struct SimulationReport {
     pub trajectory_hash: String,
 }
 
-/// Run a simulation to the end (or to its divergence).
-pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
-    let default_gait = req.gait.is_none();
-    let gait = req
-        .gait
-        .clone()
-        .unwrap_or_else(|| Gait::travelling_wave(&req.robot, req.primitive));
-    if gait.modules() != req.robot.len() {
+/// Validate a request and build its simulation and controller: the gait (or the default wave)
+/// checked against the robot, the duration checked, the failures present from the start or
+/// scheduled at `fail_at_s`.
+fn prepare(req: &SimulateRequest) -> Result<(Simulation, SineCpg)> {
+    let gait = match &req.gait {
         // Re-validate against this robot so a gait for another robot is a clear error.
-        Gait::new(gait.params().to_vec(), req.robot.len())?;
-    }
+        Some(g) => Gait::new(g.params().to_vec(), req.robot.len())?,
+        None => Gait::travelling_wave(&req.robot, req.primitive),
+    };
     if !(req.seconds.is_finite() && req.seconds >= 0.0 && req.seconds <= 3600.0) {
         return Err(crate::sim::BuildError::InvalidParam {
             name: "seconds",
@@ -124,14 +122,21 @@ pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
         }
         .into());
     }
-    let mut sim = if req.fail_at_s > 0.0 {
+    let sim = if req.fail_at_s != 0.0 {
         let mut s = Simulation::new(&req.robot, &FailureSet::healthy(), &req.params)?;
         s.schedule_failures(&req.failures, req.fail_at_s)?;
         s
     } else {
         Simulation::new(&req.robot, &req.failures, &req.params)?
     };
-    let mut cpg = SineCpg::new(gait.clone());
+    Ok((sim, SineCpg::new(gait)))
+}
+
+/// Run a simulation to the end (or to its divergence).
+pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
+    let (mut sim, mut cpg) = prepare(req)?;
+    let default_gait = req.gait.is_none();
+    let gait = cpg.gait().clone();
     let start = sim.position();
     let steps = libm::round(req.seconds / req.params.dt_s) as u64;
     let mut poses = vec![0f32; sim.body_count() * POSE_FLOATS];
@@ -189,13 +194,7 @@ pub struct Evaluation {
 /// Run a request as a fitness evaluation does: build, run, measure progress; nothing else per
 /// step. This is what `cosmo bench` times.
 pub fn evaluate(req: &SimulateRequest) -> Result<Evaluation> {
-    let gait = match &req.gait {
-        Some(g) => g.clone(),
-        None => Gait::travelling_wave(&req.robot, req.primitive),
-    };
-    Gait::new(gait.params().to_vec(), req.robot.len())?;
-    let mut sim = Simulation::new(&req.robot, &req.failures, &req.params)?;
-    let mut cpg = SineCpg::new(gait);
+    let (mut sim, mut cpg) = prepare(req)?;
     let start = sim.position();
     sim.run(&mut cpg, req.seconds);
     let end = sim.position();
@@ -211,12 +210,7 @@ pub fn evaluate(req: &SimulateRequest) -> Result<Evaluation> {
 
 /// Mean contact statistics per step over a run of `req` (for the benchmark's report).
 pub fn contact_profile(req: &SimulateRequest) -> Result<[f64; 4]> {
-    let gait = match &req.gait {
-        Some(g) => g.clone(),
-        None => Gait::travelling_wave(&req.robot, req.primitive),
-    };
-    let mut sim = Simulation::new(&req.robot, &req.failures, &req.params)?;
-    let mut cpg = SineCpg::new(gait);
+    let (mut sim, mut cpg) = prepare(req)?;
     let steps = libm::round(req.seconds / req.params.dt_s) as u64;
     let mut sum = [0.0; 4];
     for _ in 0..steps {

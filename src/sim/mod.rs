@@ -430,6 +430,7 @@ impl Simulation {
             dt: params.dt_s as f32,
             num_solver_iterations: params.solver_iterations,
             num_internal_pgs_iterations: params.pgs_iterations,
+            num_internal_stabilization_iterations: params.stabilization_iterations,
             warmstart_joints: params.warmstart_joints,
             length_unit: params.length_unit_m as f32,
             // No CCD at all, not even rapier's automatic CCD of fast bodies against fixed ones:

@@ -70,6 +70,8 @@ pub struct SimParams {
     pub solver_iterations: usize,
     /// Inner Gauss-Seidel passes per solver iteration. Default 1 (rapier's).
     pub pgs_iterations: usize,
+    /// Stabilisation (position-correction) passes per solver iteration. Default 1 (rapier's).
+    pub stabilization_iterations: usize,
     /// Warm-start joint impulses from the previous step. Default true: rapier's
     /// recommendation for stiff joint assemblies; measured no slower here.
     pub warmstart_joints: bool,
@@ -102,6 +104,7 @@ impl Default for SimParams {
             dt_s: 1.0 / 60.0,
             solver_iterations: 9,
             pgs_iterations: 1,
+            stabilization_iterations: 1,
             length_unit_m: 1.0,
             contact_prediction_m: 0.01,
             warmstart_joints: true,

@@ -95,6 +95,9 @@ struct PhysicsArgs {
     /// Inner Gauss-Seidel passes per solver iteration (default 1).
     #[arg(long)]
     pgs_iterations: Option<usize>,
+    /// Stabilisation passes per solver iteration (default 1).
+    #[arg(long)]
+    stabilization_iterations: Option<usize>,
     /// Warm-start joint impulses (default true).
     #[arg(long)]
     warmstart_joints: Option<bool>,
@@ -134,6 +137,9 @@ impl PhysicsArgs {
         }
         if let Some(c) = self.contact_prediction {
             p.contact_prediction_m = c;
+        }
+        if let Some(i) = self.stabilization_iterations {
+            p.stabilization_iterations = i;
         }
         if let Some(w) = self.warmstart_joints {
             p.warmstart_joints = w;

@@ -382,8 +382,8 @@ impl Simulation {
         }
 
         // Hinges: a revolute impulse joint per module between the bodies of its halves. (Multibody
-        // joints in reduced coordinates were measured too: slower per step and, through their
-        // contact coupling, no better at holding the hinges; see README.md.)
+        // joints in reduced coordinates were measured too: exact, but slower per step and no
+        // closer to converged gaits; see README.md.)
         let servo = &params.servo;
         let mut hinges = Vec::with_capacity(n);
         for h in &scene.hinges {

@@ -16,7 +16,12 @@ let failed = 0;
 for (const [robot, primitive, seconds, fail, failAt] of cases) {
   const text = readFileSync(`robots/${robot}.robot`, "utf8");
   const wasm = JSON.parse(
-    cosmo.simulateJson(text, `robots/${robot}.robot`, "", primitive, seconds, fail, failAt),
+    cosmo.simulateJson(text, `robots/${robot}.robot`, {
+      primitive,
+      seconds,
+      failures: fail,
+      failAtS: failAt,
+    }),
   );
   const args = ["simulate", robot, "--primitive", primitive, "--seconds", `${seconds}`, "--json"];
   if (fail) args.push("--fail", fail, "--fail-at", `${failAt}`);
@@ -30,6 +35,16 @@ for (const [robot, primitive, seconds, fail, failAt] of cases) {
     `${same ? "ok  " : "FAIL"} ${robot} ${primitive}: wasm ${wasm.trajectory_hash} native ${native.trajectory_hash}`,
   );
   if (!same) failed++;
+}
+// Unknown options are refused by name.
+try {
+  cosmo.simulateJson(readFileSync("robots/cross.robot", "utf8"), "cross", { secs: 1 });
+  console.log("FAIL unknown option accepted");
+  failed++;
+} catch (e) {
+  const ok = String(e.message).includes("unknown field `secs`");
+  console.log(`${ok ? "ok  " : "FAIL"} unknown option: ${e.message}`);
+  if (!ok) failed++;
 }
 // A malformed robot is an error with its line, not a crash.
 try {

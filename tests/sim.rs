@@ -290,3 +290,32 @@ fn hinges_stay_within_their_range() {
     );
     assert!(widest < std::f64::consts::FRAC_PI_2 + 0.02, "{widest}");
 }
+
+#[test]
+fn docks_never_separate() {
+    // Docked halves share one rigid body: after a walk, every pair of docked halves still sits
+    // exactly one module apart, as at the start.
+    let r = builtin("lizard").unwrap().unwrap();
+    let mut sim = Simulation::new(&r, &FailureSet::healthy(), &SimParams::default()).unwrap();
+    let mut cpg = SineCpg::new(Gait::travelling_wave(&r, Primitive::Forward));
+    assert!(sim.run(&mut cpg, 5.0).is_none());
+    let mut poses = vec![0f32; 2 * r.len() * POSE_FLOATS];
+    sim.half_poses(&mut poses);
+    let centre = |m: usize, half: usize| {
+        let o = (2 * m + half) * POSE_FLOATS;
+        [poses[o], poses[o + 1], poses[o + 2]]
+    };
+    let mut moved = 0.0f32;
+    for d in &r.docks {
+        let (ha, hb) = (
+            r.face_half(d.a, d.dir).unwrap(),
+            r.face_half(d.b, d.dir.opposite()).unwrap(),
+        );
+        let idx = |h: cosmo::robot::Half| usize::from(h == cosmo::robot::Half::B);
+        let (a, b) = (centre(d.a.0, idx(ha)), centre(d.b.0, idx(hb)));
+        let dist = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt();
+        assert!((dist - 0.105).abs() < 1e-5, "dock {:?}: {dist} m apart", d);
+        moved = moved.max((a[0] - r.modules[d.a.0].cell.x as f32 * 0.105).abs());
+    }
+    assert!(moved > 0.01, "the robot moved, so the check is not vacuous");
+}

@@ -11,13 +11,14 @@ pub struct ServoParams {
     /// Fastest the setpoint may move, in rad/s. Default 2π/3 rad/s, the module's maximal
     /// hinge speed (SPEC §2).
     pub max_speed_rad_s: f64,
-    /// Largest torque the motor gives, in N·m. Default 5 N·m: a hobby-grade metal-gear servo
-    /// of the module's size stalls at 3–6 N·m; 5 N·m lifts a two-module arm (2.5 kg at
-    /// 0.16 m needs 3.9 N·m) with some margin, and is the limit of the MuJoCo reference model.
+    /// Largest torque the motor gives, in N·m. Default 5 N·m: it lifts a two-module arm
+    /// (2.5 kg at 0.16 m needs 3.9 N·m) with some margin, and it is the limit of the MuJoCo
+    /// reference model.
     pub max_torque_nm: f64,
-    /// Proportional gain, in N·m/rad. Default 40 N·m/rad: stiff enough that the hinge follows
-    /// a 2π/3 rad/s setpoint within a few hundredths of a radian under load, soft enough to stay
-    /// stable at the default step.
+    /// Proportional gain, in N·m/rad. Default 40 N·m/rad: the motor reaches its torque limit at
+    /// 0.125 rad of error. Measured tracking with the default gaits: 0.05–0.21 rad RMS over the
+    /// shipped robots; on an early cross model, gains of 100, 300 and 1000 only lowered the RMS
+    /// error from 0.14 to 0.12, 0.09 and 0.08 rad, as the torque limit dominates.
     pub stiffness_nm_per_rad: f64,
     /// Derivative gain, in N·m·s/rad. Default 1.0 N·m·s/rad: damps the hinge without slowing
     /// its tracking of the speed-limited setpoint.

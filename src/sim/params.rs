@@ -73,8 +73,9 @@ pub struct SimParams {
     pub pgs_iterations: usize,
     /// Stabilisation (position-correction) passes per solver iteration. Default 1 (rapier's).
     pub stabilization_iterations: usize,
-    /// Warm-start joint impulses from the previous step. Default true: rapier's
-    /// recommendation for stiff joint assemblies; measured no slower here.
+    /// Warm-start joint impulses from the previous step. Default false (rapier's): on the
+    /// accuracy matrix warm starting changed no worst case (0.815 mm either way) and cost 6 %
+    /// more instructions.
     pub warmstart_joints: bool,
     /// rapier's length unit, in metres: its slop, prediction distance and contact-recycling
     /// tolerances scale with it. Default 1 m (rapier's): one module (0.105 m) was measured to
@@ -108,7 +109,7 @@ impl Default for SimParams {
             stabilization_iterations: 1,
             length_unit_m: 1.0,
             contact_prediction_m: 0.01,
-            warmstart_joints: true,
+            warmstart_joints: false,
             friction: 1.0,
             gravity_m_s2: 9.81,
             servo: ServoParams::default(),

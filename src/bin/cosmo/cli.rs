@@ -98,7 +98,7 @@ struct PhysicsArgs {
     /// Stabilisation passes per solver iteration (default 1).
     #[arg(long)]
     stabilization_iterations: Option<usize>,
-    /// Warm-start joint impulses (default true).
+    /// Warm-start joint impulses (default false).
     #[arg(long)]
     warmstart_joints: Option<bool>,
     /// rapier's length unit, in metres (default 1).

@@ -434,8 +434,8 @@ impl Simulation {
             warmstart_joints: params.warmstart_joints,
             length_unit: params.length_unit_m as f32,
             // No CCD at all, not even rapier's automatic CCD of fast bodies against fixed ones:
-            // it drags jointed bodies off their joints, and nothing here moves fast enough to
-            // tunnel through a half-space.
+            // it was seen to drag jointed bodies off their joints, and nothing here moves fast
+            // enough to tunnel through a half-space (the shipped runs give the same bits).
             max_ccd_substeps: 0,
             normalized_prediction_distance: (params.contact_prediction_m / params.length_unit_m)
                 as f32,

@@ -2,6 +2,7 @@
 
 use crate::cpg::GaitError;
 use crate::failure::FailureError;
+use crate::optimize::OptimizeError;
 use crate::robot::ParseError;
 use crate::sim::BuildError;
 
@@ -20,6 +21,9 @@ pub enum Error {
     /// A simulation could not be built from the robot and parameters.
     #[error(transparent)]
     Build(#[from] BuildError),
+    /// An optimiser was misused or misconfigured.
+    #[error(transparent)]
+    Optimize(#[from] OptimizeError),
     /// A JSON document (gait file, ...) could not be read.
     #[error("{what}: {message}")]
     Json {

@@ -5,6 +5,7 @@
 //! - [`cpg`]: the CPG of E2.1, gaits and motion primitives (SPEC §4)
 //! - [`failure`]: joint failures (SPEC §7)
 //! - [`sim`]: the physics simulation (the only module that touches rapier)
+//! - [`optimize`]: ask/tell optimisers (PSO, A1) and benchmark functions (SPEC §5)
 //! - [`experiment`]: the facade the CLI and the WebAssembly bindings drive
 
 #![warn(missing_docs)]
@@ -13,6 +14,7 @@ pub mod cpg;
 mod error;
 pub mod experiment;
 pub mod failure;
+pub mod optimize;
 pub mod robot;
 pub mod sim;
 #[cfg(target_arch = "wasm32")]

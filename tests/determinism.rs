@@ -14,11 +14,15 @@ fn repeated_runs_are_bit_identical() {
     for case in &common::CASES {
         assert_eq!(common::run(case), common::run(case), "{}", case.name);
     }
+    assert_eq!(common::run_pso(), common::run_pso());
 }
 
 #[test]
 fn native_matches_the_reference_bits() {
-    let outcomes: Vec<_> = common::CASES.iter().map(common::run).collect();
+    let outcomes = common::Reference {
+        simulations: common::CASES.iter().map(common::run).collect(),
+        optimizers: vec![common::run_pso()],
+    };
     if std::env::var_os("COSMO_BLESS").is_some() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/reference.json");
         std::fs::write(

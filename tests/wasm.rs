@@ -1,5 +1,5 @@
 //! Determinism in WebAssembly: run under `wasm-bindgen-test-runner` in node, the wasm build gives
-//! exactly the native reference bits (tests/data/reference.json, checked natively by
+//! exactly the native reference bits, simulations and a seeded PSO run alike (tests/data/reference.json, checked natively by
 //! tests/determinism.rs).
 
 #![cfg(target_arch = "wasm32")]
@@ -11,10 +11,11 @@ use wasm_bindgen_test::wasm_bindgen_test;
 #[wasm_bindgen_test]
 fn wasm_matches_the_native_reference_bits() {
     let reference = common::reference();
-    assert_eq!(reference.len(), common::CASES.len());
-    for (case, expected) in common::CASES.iter().zip(&reference) {
+    assert_eq!(reference.simulations.len(), common::CASES.len());
+    for (case, expected) in common::CASES.iter().zip(&reference.simulations) {
         assert_eq!(&common::run(case), expected, "{}", case.name);
     }
+    assert_eq!(vec![common::run_pso()], reference.optimizers);
 }
 
 #[wasm_bindgen_test]

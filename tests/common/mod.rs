@@ -77,6 +77,50 @@ pub fn run(case: &Case) -> Outcome {
     }
 }
 
-pub fn reference() -> Vec<Outcome> {
-    serde_json::from_str(REFERENCE).expect("tests/data/reference.json is a list of outcomes")
+/// A seeded PSO run on a benchmark function: every random choice and every float of the
+/// optimiser, reduced to the bits of its best candidate.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct OptimizerOutcome {
+    pub name: String,
+    pub best_fitness_bits: String,
+    pub best_params_bits: Vec<String>,
+    pub iterations: usize,
+}
+
+pub fn run_pso() -> OptimizerOutcome {
+    use cosmo::optimize::{functions::ackley, Optimizer, Pso, PsoParams};
+    let mut pso = Pso::new(
+        PsoParams::default(),
+        vec![-32.768; 4],
+        vec![32.768; 4],
+        2016,
+    )
+    .unwrap();
+    for _ in 0..50 {
+        let fitness: Vec<f64> = pso.ask().unwrap().iter().map(|x| -ackley(x)).collect();
+        pso.tell(&fitness).unwrap();
+    }
+    let best = pso.best().unwrap();
+    OptimizerOutcome {
+        name: "pso-ackley-4d".to_string(),
+        best_fitness_bits: format!("{:016x}", best.fitness.to_bits()),
+        best_params_bits: best
+            .params
+            .iter()
+            .map(|p| format!("{:016x}", p.to_bits()))
+            .collect(),
+        iterations: pso.iteration(),
+    }
+}
+
+/// The whole golden file.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Reference {
+    pub simulations: Vec<Outcome>,
+    pub optimizers: Vec<OptimizerOutcome>,
+}
+
+pub fn reference() -> Reference {
+    serde_json::from_str(REFERENCE)
+        .expect("tests/data/reference.json holds simulations and optimizers")
 }

@@ -253,6 +253,15 @@ impl std::str::FromStr for Primitive {
     }
 }
 
+/// The best and mean fitness of one optimiser iteration (units).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct HistoryPoint {
+    /// Best fitness found so far.
+    pub best: f64,
+    /// Mean fitness of the iteration's batch (diverged runs at their worst score).
+    pub mean: f64,
+}
+
 /// One primitive's entry in a gait file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PrimitiveGait {
@@ -261,14 +270,54 @@ pub struct PrimitiveGait {
     /// Its fitness (A3, units), when it was learned.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fitness: Option<f64>,
+    /// Fitness evaluations spent learning it.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub evaluations: u64,
+    /// How many of those diverged (and scored the worst value).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub diverged: u64,
+    /// The convergence history, one point per iteration.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub history: Vec<HistoryPoint>,
 }
 
-/// A gait file: per primitive, a gait for one robot. Gait learning adds its settings and
-/// history beside these fields; readers ignore what they do not know.
+fn is_zero(v: &u64) -> bool {
+    *v == 0
+}
+
+/// How a gait file was learned: everything needed to learn it again.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearningRecord {
+    /// The optimiser ("pso").
+    pub optimizer: String,
+    /// Its parameters, as the optimiser serialises them.
+    pub settings: serde_json::Value,
+    /// Iterations per primitive.
+    pub iterations: usize,
+    /// The seed; primitive k (in the order forward, backward, left, right) uses seed + k.
+    pub seed: u64,
+    /// Simulated seconds per evaluation (T_sim of A3).
+    pub seconds: f64,
+    /// Simulation step, in seconds, and solver iterations: gaits are learned for one physics.
+    pub dt_s: f64,
+    /// Solver iterations per step.
+    pub solver_iterations: usize,
+    /// The gait file it was warm-started from, if any (its robot name and primitives).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub warm_start: Option<String>,
+}
+
+/// A gait file: per primitive, a gait for one robot; learned files also say how.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct GaitFile {
     /// The robot's name.
     pub robot: String,
+    /// The broken modules the gaits were learned for, as "3:fix,5:free" (empty: healthy).
+    #[serde(default)]
+    pub failures: String,
+    /// How the gaits were learned, when they were.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learning: Option<LearningRecord>,
     /// The gait of each primitive.
     pub primitives: BTreeMap<Primitive, PrimitiveGait>,
 }
@@ -352,5 +401,15 @@ mod tests {
         ));
         let back = GaitFile::from_json(&serde_json::to_string(&f).unwrap(), "t").unwrap();
         assert_eq!(back, f);
+        // Floats survive the round trip bit for bit.
+        let mut g = f.clone();
+        g.primitives.get_mut(&Primitive::Forward).unwrap().fitness = Some(0.1 + 0.2);
+        let back = GaitFile::from_json(&serde_json::to_string(&g).unwrap(), "t").unwrap();
+        assert_eq!(
+            back.primitives[&Primitive::Forward]
+                .fitness
+                .map(f64::to_bits),
+            Some((0.1f64 + 0.2).to_bits())
+        );
     }
 }

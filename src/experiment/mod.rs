@@ -1,6 +1,8 @@
 //! The facade over the core that the CLI and the WebAssembly bindings both drive: plain data in
 //! (robot text, gait file, options), plain data out (reports that serialise to JSON).
 
+pub mod learn;
+
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;
 use crate::robot::{builtin, parse_robot, Robot};

@@ -64,6 +64,38 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Learn gaits with PSO (A1) for every primitive (or one), in parallel.
+    Learn {
+        /// A robot file, or the name of a shipped robot.
+        robot: String,
+        /// The primitive to learn, or all the robot has (line-shaped robots: forward, backward).
+        #[arg(long, default_value = "all")]
+        primitive: String,
+        /// Swarm size.
+        #[arg(long, default_value_t = 20)]
+        particles: usize,
+        /// Iterations per primitive.
+        #[arg(long, default_value_t = 200)]
+        iterations: usize,
+        /// Broken modules, e.g. 3:fix,5:free (present from the start).
+        #[arg(long, default_value = "")]
+        fail: String,
+        /// A gait file to warm-start from (SPEC §5).
+        #[arg(long)]
+        warm_start: Option<String>,
+        /// Seed of every random choice.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Worker threads for evaluations (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Simulated seconds per evaluation (T_sim).
+        #[arg(long, default_value_t = 15.0)]
+        seconds: f64,
+        /// Write the gait file here (default: standard output).
+        #[arg(long)]
+        out: Option<String>,
+    },
     /// Measure simulation throughput for a robot (default: the 9-module cross), natively.
     Bench {
         /// A robot file, or the name of a shipped robot.
@@ -205,6 +237,49 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         .collect::<Vec<_>>()
                         .join(", ")
                 );
+            }
+        }
+        Command::Learn {
+            robot,
+            primitive,
+            particles,
+            iterations,
+            fail,
+            warm_start,
+            seed,
+            threads,
+            seconds,
+            out,
+        } => {
+            let r = load_robot(&robot)?;
+            let failures = FailureSet::parse(&fail, &r).context("--fail")?;
+            let mut config = cosmo::experiment::learn::LearnConfig::new(&r);
+            if primitive != "all" {
+                let p: Primitive = primitive.parse().map_err(anyhow::Error::msg)?;
+                if !Primitive::for_robot(&r).contains(&p) {
+                    anyhow::bail!(
+                        "{} is line-shaped: it has forward and backward primitives only",
+                        r.name
+                    );
+                }
+                config.primitives = vec![p];
+            }
+            config.pso.particles = particles;
+            config.iterations = iterations;
+            config.seed = seed;
+            config.seconds = seconds;
+            if let Some(path) = &warm_start {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("{path}: cannot read gait file"))?;
+                config.warm_start = Some(GaitFile::from_json(&text, &format!("gait file {path}"))?);
+            }
+            let file = learn(&r, &failures, &config, threads)?;
+            let json = serde_json::to_string_pretty(&file)? + "\n";
+            match out {
+                Some(path) => {
+                    std::fs::write(&path, json).with_context(|| format!("{path}: cannot write"))?
+                }
+                None => print!("{json}"),
             }
         }
         Command::Scene { robot } => {
@@ -446,4 +521,44 @@ fn accuracy_matrix(params: SimParams, json: bool) -> Result<()> {
         rows.len()
     );
     Ok(())
+}
+
+/// Run the learning loop with batches evaluated in parallel on a rayon pool of `threads`
+/// threads (each candidate independently, results in order: the same file for any count),
+/// and a progress bar on stderr.
+fn learn(
+    robot: &Robot,
+    failures: &FailureSet,
+    config: &cosmo::experiment::learn::LearnConfig,
+    threads: Option<usize>,
+) -> Result<GaitFile> {
+    use indicatif::{ProgressBar, ProgressStyle};
+    use rayon::prelude::*;
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t.max(1));
+    }
+    let pool = builder.build()?;
+    let total = (config.primitives.len() * config.iterations) as u64;
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{prefix:>9} [{bar:30}] {pos}/{len} iterations, best {msg}, {elapsed} elapsed, ETA {eta}",
+        )?
+        .progress_chars("=> "),
+    );
+    let started = Instant::now();
+    let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
+        pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
+    };
+    let mut report = |p: cosmo::experiment::learn::LearnProgress| {
+        let rate = p.evaluations as f64 / started.elapsed().as_secs_f64().max(1e-9);
+        bar.set_prefix(p.primitive.name());
+        bar.set_message(format!("{:+.3} units, {rate:.1} evaluations/s", p.best));
+        bar.inc(1);
+    };
+    let file =
+        cosmo::experiment::learn::learn(robot, failures, config, &mut evaluate, &mut report)?;
+    bar.finish();
+    Ok(file)
 }

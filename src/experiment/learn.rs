@@ -1,0 +1,290 @@
+//! Gait learning: the fitness of a gait (A3) and the ask/tell loop that learns a primitive with
+//! PSO (A1). The loop does not evaluate batches itself: the caller hands it an evaluator, which
+//! natively runs a batch in parallel (the CLI's rayon pool) and in the browser farms it out to
+//! Web Workers. Evaluations are independent, so the result does not depend on how.
+
+use super::{evaluate, SimulateRequest};
+use crate::cpg::{
+    gait_bounds, Gait, GaitFile, HistoryPoint, LearningRecord, Primitive, PrimitiveGait,
+};
+use crate::failure::FailureSet;
+use crate::optimize::{Optimizer, Pso, PsoParams};
+use crate::robot::Robot;
+use crate::sim::SimParams;
+use crate::Result;
+use std::collections::BTreeMap;
+
+/// The fitness of a diverged simulation, in units: far below anything a gait can do (the
+/// fastest shipped gaits cover under 10 units in 15 s), so a diverging gait never wins.
+pub const DIVERGED_FITNESS: f64 = -1000.0;
+
+/// One gait's score.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fitness {
+    /// Signed displacement along the primitive (units), or [`DIVERGED_FITNESS`].
+    pub value: f64,
+    /// Whether the simulation diverged.
+    pub diverged: bool,
+}
+
+/// The fitness problem of one primitive (A3): robot, failures, physics, duration.
+#[derive(Debug, Clone)]
+pub struct FitnessProblem {
+    request: SimulateRequest,
+}
+
+impl FitnessProblem {
+    /// The problem of learning `primitive` for `robot` with `failures` present from the start,
+    /// over `seconds` (T_sim, 15 s in A3).
+    pub fn new(
+        robot: &Robot,
+        failures: &FailureSet,
+        params: &SimParams,
+        primitive: Primitive,
+        seconds: f64,
+    ) -> FitnessProblem {
+        let mut request = SimulateRequest::new(robot.clone());
+        request.failures = failures.clone();
+        request.params = params.clone();
+        request.primitive = primitive;
+        request.seconds = seconds;
+        FitnessProblem { request }
+    }
+
+    /// Score one gait vector (E3.2): reset, run, signed displacement (A3). An invalid vector or
+    /// a diverged run scores [`DIVERGED_FITNESS`].
+    pub fn evaluate(&self, params: &[f64]) -> Fitness {
+        let worst = Fitness {
+            value: DIVERGED_FITNESS,
+            diverged: true,
+        };
+        let Ok(gait) = Gait::new(params.to_vec(), self.request.robot.len()) else {
+            return worst;
+        };
+        let mut req = self.request.clone();
+        req.gait = Some(gait);
+        match evaluate(&req) {
+            Ok(e) if !e.diverged && e.progress.is_finite() => Fitness {
+                value: e.progress,
+                diverged: false,
+            },
+            _ => worst,
+        }
+    }
+
+    /// Score a batch one after the other (the reference evaluator; the CLI runs batches in
+    /// parallel with the same results).
+    pub fn evaluate_all(&self, batch: &[Vec<f64>]) -> Vec<Fitness> {
+        batch.iter().map(|x| self.evaluate(x)).collect()
+    }
+}
+
+/// How to learn.
+#[derive(Debug, Clone)]
+pub struct LearnConfig {
+    /// The primitives to learn (default: all the robot has).
+    pub primitives: Vec<Primitive>,
+    /// PSO parameters (default: SPEC §5's).
+    pub pso: PsoParams,
+    /// Iterations per primitive. Default 200 (the thesis's).
+    pub iterations: usize,
+    /// Seed; primitive k (in [`Primitive::ALL`] order) uses `seed + k`.
+    pub seed: u64,
+    /// Simulated seconds per evaluation. Default 15 (A3).
+    pub seconds: f64,
+    /// Physics.
+    pub params: SimParams,
+    /// Gaits to warm-start from (SPEC §5): each primitive present there starts the swarm's best.
+    pub warm_start: Option<GaitFile>,
+}
+
+impl LearnConfig {
+    /// The thesis's budget for every primitive of `robot`.
+    pub fn new(robot: &Robot) -> LearnConfig {
+        LearnConfig {
+            primitives: Primitive::for_robot(robot).to_vec(),
+            pso: PsoParams::default(),
+            iterations: 200,
+            seed: 0,
+            seconds: 15.0,
+            params: SimParams::default(),
+            warm_start: None,
+        }
+    }
+}
+
+/// Where a learning run is, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LearnProgress {
+    /// The primitive being learned.
+    pub primitive: Primitive,
+    /// Iterations done for it.
+    pub iteration: usize,
+    /// Of how many.
+    pub iterations: usize,
+    /// Best fitness so far (units).
+    pub best: f64,
+    /// Evaluations done in the whole run.
+    pub evaluations: u64,
+}
+
+/// Evaluates a batch of candidates for a problem: one [`Fitness`] per candidate, in order.
+pub type BatchEvaluator<'a> = dyn FnMut(&FitnessProblem, &[Vec<f64>]) -> Vec<Fitness> + 'a;
+
+/// Learn every primitive of `config` for `robot` with `failures`, evaluating each batch with
+/// `evaluate_batch(problem, batch)`, which must return one [`Fitness`] per candidate, in order.
+pub fn learn(
+    robot: &Robot,
+    failures: &FailureSet,
+    config: &LearnConfig,
+    evaluate_batch: &mut BatchEvaluator<'_>,
+    progress: &mut dyn FnMut(LearnProgress),
+) -> Result<GaitFile> {
+    let (lo, hi) = gait_bounds(robot.len());
+    let mut primitives = BTreeMap::new();
+    let mut evaluations = 0u64;
+    for &primitive in &config.primitives {
+        let k = Primitive::ALL
+            .iter()
+            .position(|p| *p == primitive)
+            .unwrap_or(0) as u64;
+        let problem =
+            FitnessProblem::new(robot, failures, &config.params, primitive, config.seconds);
+        let mut pso = Pso::new(
+            config.pso.clone(),
+            lo.clone(),
+            hi.clone(),
+            config.seed.wrapping_add(k),
+        )?;
+        if let Some(warm) = config
+            .warm_start
+            .as_ref()
+            .and_then(|w| w.primitives.get(&primitive))
+        {
+            // Re-score the warm start under this problem (the failures may be new).
+            let f = problem.evaluate(&warm.params);
+            evaluations += 1;
+            pso = pso.with_warm_start(&warm.params, f.value)?;
+        }
+        let mut history = Vec::with_capacity(config.iterations);
+        let mut diverged = 0u64;
+        let mut spent = 0u64;
+        for it in 0..config.iterations {
+            let batch = pso.ask()?.to_vec();
+            let scores = evaluate_batch(&problem, &batch);
+            let values: Vec<f64> = scores.iter().map(|s| s.value).collect();
+            diverged += scores.iter().filter(|s| s.diverged).count() as u64;
+            spent += batch.len() as u64;
+            pso.tell(&values)?;
+            let best = pso.best().map_or(DIVERGED_FITNESS, |b| b.fitness);
+            let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+            history.push(HistoryPoint { best, mean });
+            progress(LearnProgress {
+                primitive,
+                iteration: it + 1,
+                iterations: config.iterations,
+                best,
+                evaluations: evaluations + spent,
+            });
+        }
+        evaluations += spent;
+        let best = pso.best().cloned();
+        if let Some(best) = best {
+            primitives.insert(
+                primitive,
+                PrimitiveGait {
+                    params: best.params,
+                    fitness: Some(best.fitness),
+                    evaluations: spent,
+                    diverged,
+                    history,
+                },
+            );
+        }
+    }
+    Ok(GaitFile {
+        robot: robot.name.clone(),
+        failures: failures.to_string(),
+        learning: Some(LearningRecord {
+            optimizer: "pso".to_string(),
+            settings: serde_json::to_value(&config.pso).unwrap_or_default(),
+            iterations: config.iterations,
+            seed: config.seed,
+            seconds: config.seconds,
+            dt_s: config.params.dt_s,
+            solver_iterations: config.params.solver_iterations,
+            warm_start: config.warm_start.as_ref().map(|w| w.robot.clone()),
+        }),
+        primitives,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tiny_learning_run_improves_and_records_its_history() {
+        let robot = crate::robot::builtin("caterpillar").unwrap().unwrap();
+        let mut config = LearnConfig::new(&robot);
+        config.primitives = vec![Primitive::Forward];
+        config.pso.particles = 4;
+        config.iterations = 3;
+        config.seconds = 2.0;
+        config.seed = 9;
+        let mut reports = 0;
+        let file = learn(
+            &robot,
+            &FailureSet::healthy(),
+            &config,
+            &mut |p, b| p.evaluate_all(b),
+            &mut |_| reports += 1,
+        )
+        .unwrap();
+        assert_eq!(reports, 3);
+        let g = &file.primitives[&Primitive::Forward];
+        assert_eq!(g.evaluations, 12);
+        assert_eq!(g.history.len(), 3);
+        assert!(g.history.windows(2).all(|w| w[1].best >= w[0].best));
+        assert_eq!(g.fitness, Some(g.history[2].best));
+        // The recorded fitness is what re-simulating the gait gives, bit for bit.
+        let problem = FitnessProblem::new(
+            &robot,
+            &FailureSet::healthy(),
+            &config.params,
+            Primitive::Forward,
+            2.0,
+        );
+        assert_eq!(
+            problem.evaluate(&g.params).value.to_bits(),
+            g.fitness.unwrap().to_bits()
+        );
+    }
+
+    #[test]
+    fn invalid_or_diverging_gaits_score_the_worst() {
+        let robot = crate::robot::builtin("snake").unwrap().unwrap();
+        let p = FitnessProblem::new(
+            &robot,
+            &FailureSet::healthy(),
+            &SimParams::default(),
+            Primitive::Forward,
+            1.0,
+        );
+        let f = p.evaluate(&[0.0; 3]);
+        assert!(f.diverged && f.value == DIVERGED_FITNESS);
+        let exploding = SimParams {
+            gravity_m_s2: 1e6,
+            ..SimParams::default()
+        };
+        let p = FitnessProblem::new(
+            &robot,
+            &FailureSet::healthy(),
+            &exploding,
+            Primitive::Forward,
+            1.0,
+        );
+        let f = p.evaluate(Gait::travelling_wave(&robot, Primitive::Forward).params());
+        assert!(f.diverged && f.value == DIVERGED_FITNESS, "{f:?}");
+    }
+}

@@ -4,11 +4,14 @@
 //! their seeded generator and serialise their whole state.
 //!
 //! - [`pso`]: particle swarm optimisation (A1, E2.7)
+//! - [`cmaes`]: CMA-ES, for comparison
 //! - [`functions`]: benchmark functions (Ackley E2.8, sphere, Rastrigin)
 
+pub mod cmaes;
 pub mod functions;
 pub mod pso;
 
+pub use cmaes::{Cmaes, CmaesParams};
 pub use pso::{Pso, PsoParams};
 
 use serde::{Deserialize, Serialize};

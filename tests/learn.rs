@@ -41,9 +41,14 @@ fn learn(threads: &str, out: &std::path::Path) -> String {
 fn learning_is_reproducible_and_simulate_gives_the_recorded_fitness() {
     let dir = std::env::temp_dir().join(format!("cosmo-learn-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let one = learn("1", &dir.join("one.json"));
-    let two = learn("2", &dir.join("two.json"));
+    let one = learn("pso", "1", &dir.join("one.json"));
+    let two = learn("pso", "2", &dir.join("two.json"));
     assert_eq!(one, two, "the thread count changed the gait file");
+    let es1 = learn("cmaes", "1", &dir.join("es1.json"));
+    assert_eq!(es1, learn("cmaes", "2", &dir.join("es2.json")));
+    assert_ne!(es1, one);
+    let es: serde_json::Value = serde_json::from_str(&es1).unwrap();
+    assert_eq!(es["learning"]["optimizer"], "cmaes");
 
     let file: serde_json::Value = serde_json::from_str(&one).unwrap();
     assert_eq!(file["failures"], "2:fix");

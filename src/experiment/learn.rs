@@ -8,7 +8,7 @@ use crate::cpg::{
     gait_bounds, Gait, GaitFile, HistoryPoint, LearningRecord, Primitive, PrimitiveGait,
 };
 use crate::failure::FailureSet;
-use crate::optimize::{Optimizer, Pso, PsoParams};
+use crate::optimize::{Cmaes, CmaesParams, Optimizer, Pso, PsoParams};
 use crate::robot::Robot;
 use crate::sim::SimParams;
 use crate::Result;
@@ -79,13 +79,66 @@ impl FitnessProblem {
     }
 }
 
+/// Which optimiser learns, with its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub enum OptimizerChoice {
+    /// Particle swarm optimisation (A1), the thesis's.
+    Pso(PsoParams),
+    /// CMA-ES, for comparison.
+    Cmaes(CmaesParams),
+}
+
+impl OptimizerChoice {
+    /// Its name in gait files and on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            OptimizerChoice::Pso(_) => "pso",
+            OptimizerChoice::Cmaes(_) => "cmaes",
+        }
+    }
+
+    fn settings(&self) -> serde_json::Value {
+        match self {
+            OptimizerChoice::Pso(p) => serde_json::to_value(p),
+            OptimizerChoice::Cmaes(p) => serde_json::to_value(p),
+        }
+        .unwrap_or_default()
+    }
+
+    /// Build it over [lower, upper] with `seed`, warm-started at `warm` (vector, fitness).
+    pub fn build(
+        &self,
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+        seed: u64,
+        warm: Option<(&[f64], f64)>,
+    ) -> Result<Box<dyn Optimizer>> {
+        Ok(match self {
+            OptimizerChoice::Pso(p) => {
+                let mut o = Pso::new(p.clone(), lower, upper, seed)?;
+                if let Some((x, f)) = warm {
+                    o = o.with_warm_start(x, f)?;
+                }
+                Box::new(o)
+            }
+            OptimizerChoice::Cmaes(p) => {
+                let mut o = Cmaes::new(p.clone(), lower, upper, seed)?;
+                if let Some((x, f)) = warm {
+                    o = o.with_warm_start(x, f)?;
+                }
+                Box::new(o)
+            }
+        })
+    }
+}
+
 /// How to learn.
 #[derive(Debug, Clone)]
 pub struct LearnConfig {
     /// The primitives to learn (default: all the robot has).
     pub primitives: Vec<Primitive>,
-    /// PSO parameters (default: SPEC §5's).
-    pub pso: PsoParams,
+    /// The optimiser (default: PSO with SPEC §5's parameters).
+    pub optimizer: OptimizerChoice,
     /// Iterations per primitive. Default 200 (the thesis's).
     pub iterations: usize,
     /// Seed; primitive k (in [`Primitive::ALL`] order) uses `seed + k`.
@@ -103,7 +156,7 @@ impl LearnConfig {
     pub fn new(robot: &Robot) -> LearnConfig {
         LearnConfig {
             primitives: Primitive::for_robot(robot).to_vec(),
-            pso: PsoParams::default(),
+            optimizer: OptimizerChoice::Pso(PsoParams::default()),
             iterations: 200,
             seed: 0,
             seconds: 15.0,
@@ -150,33 +203,30 @@ pub fn learn(
             .unwrap_or(0) as u64;
         let problem =
             FitnessProblem::new(robot, failures, &config.params, primitive, config.seconds);
-        let mut pso = Pso::new(
-            config.pso.clone(),
-            lo.clone(),
-            hi.clone(),
-            config.seed.wrapping_add(k),
-        )?;
-        if let Some(warm) = config
+        let warm = config
             .warm_start
             .as_ref()
             .and_then(|w| w.primitives.get(&primitive))
-        {
-            // Re-score the warm start under this problem (the failures may be new).
-            let f = problem.evaluate(&warm.params);
-            evaluations += 1;
-            pso = pso.with_warm_start(&warm.params, f.value)?;
-        }
+            .map(|w| {
+                // Re-score the warm start under this problem (the failures may be new).
+                evaluations += 1;
+                (w.params.as_slice(), problem.evaluate(&w.params).value)
+            });
+        let mut opt =
+            config
+                .optimizer
+                .build(lo.clone(), hi.clone(), config.seed.wrapping_add(k), warm)?;
         let mut history = Vec::with_capacity(config.iterations);
         let mut diverged = 0u64;
         let mut spent = 0u64;
         for it in 0..config.iterations {
-            let batch = pso.ask()?.to_vec();
+            let batch = opt.ask()?.to_vec();
             let scores = evaluate_batch(&problem, &batch);
             let values: Vec<f64> = scores.iter().map(|s| s.value).collect();
             diverged += scores.iter().filter(|s| s.diverged).count() as u64;
             spent += batch.len() as u64;
-            pso.tell(&values)?;
-            let best = pso.best().map_or(DIVERGED_FITNESS, |b| b.fitness);
+            opt.tell(&values)?;
+            let best = opt.best().map_or(DIVERGED_FITNESS, |b| b.fitness);
             let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
             history.push(HistoryPoint { best, mean });
             progress(LearnProgress {
@@ -188,7 +238,7 @@ pub fn learn(
             });
         }
         evaluations += spent;
-        let best = pso.best().cloned();
+        let best = opt.best().cloned();
         if let Some(best) = best {
             primitives.insert(
                 primitive,
@@ -206,8 +256,8 @@ pub fn learn(
         robot: robot.name.clone(),
         failures: failures.to_string(),
         learning: Some(LearningRecord {
-            optimizer: "pso".to_string(),
-            settings: serde_json::to_value(&config.pso).unwrap_or_default(),
+            optimizer: config.optimizer.name().to_string(),
+            settings: config.optimizer.settings(),
             iterations: config.iterations,
             seed: config.seed,
             seconds: config.seconds,
@@ -228,7 +278,10 @@ mod tests {
         let robot = crate::robot::builtin("caterpillar").unwrap().unwrap();
         let mut config = LearnConfig::new(&robot);
         config.primitives = vec![Primitive::Forward];
-        config.pso.particles = 4;
+        config.optimizer = OptimizerChoice::Pso(PsoParams {
+            particles: 4,
+            ..PsoParams::default()
+        });
         config.iterations = 3;
         config.seconds = 2.0;
         config.seed = 9;

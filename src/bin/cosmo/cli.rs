@@ -3,6 +3,7 @@
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use cosmo::cpg::{GaitFile, Primitive};
+use cosmo::experiment::learn::OptimizerChoice;
 use cosmo::experiment::{self, SimulateRequest, SimulationReport};
 use cosmo::failure::FailureSet;
 use cosmo::robot::Robot;
@@ -71,9 +72,12 @@ enum Command {
         /// The primitive to learn, or all the robot has (line-shaped robots: forward, backward).
         #[arg(long, default_value = "all")]
         primitive: String,
-        /// Swarm size.
+        /// Swarm size (PSO) or population (CMA-ES).
         #[arg(long, default_value_t = 20)]
         particles: usize,
+        /// The optimiser: pso (the thesis's) or cmaes.
+        #[arg(long, default_value = "pso", value_parser = ["pso", "cmaes"])]
+        optimizer: String,
         /// Iterations per primitive.
         #[arg(long, default_value_t = 200)]
         iterations: usize,
@@ -243,6 +247,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             robot,
             primitive,
             particles,
+            optimizer,
             iterations,
             fail,
             warm_start,
@@ -264,7 +269,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
                 config.primitives = vec![p];
             }
-            config.pso.particles = particles;
+            config.optimizer = if optimizer == "cmaes" {
+                OptimizerChoice::Cmaes(cosmo::optimize::CmaesParams {
+                    population: particles,
+                    ..Default::default()
+                })
+            } else {
+                OptimizerChoice::Pso(cosmo::optimize::PsoParams {
+                    particles,
+                    ..Default::default()
+                })
+            };
             config.iterations = iterations;
             config.seed = seed;
             config.seconds = seconds;

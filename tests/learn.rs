@@ -12,7 +12,7 @@ fn cosmo(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-fn learn(threads: &str, out: &std::path::Path) -> String {
+fn learn(optimizer: &str, threads: &str, out: &std::path::Path) -> String {
     let o = cosmo(&[
         "learn",
         "dog",
@@ -30,6 +30,8 @@ fn learn(threads: &str, out: &std::path::Path) -> String {
         "2:fix",
         "--threads",
         threads,
+        "--optimizer",
+        optimizer,
         "--out",
         out.to_str().unwrap(),
     ]);

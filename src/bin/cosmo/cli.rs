@@ -100,6 +100,21 @@ enum Command {
         #[arg(long)]
         out: Option<String>,
     },
+    /// Compare PSO and CMA-ES on a benchmark function at the same evaluation budget.
+    OptimizeBench {
+        /// ackley, sphere or rastrigin.
+        #[arg(long, default_value = "ackley", value_parser = ["ackley", "sphere", "rastrigin"])]
+        function: String,
+        /// Dimensions.
+        #[arg(long, default_value_t = 32)]
+        dim: usize,
+        /// Evaluations per run (20 per iteration for both).
+        #[arg(long, default_value_t = 4000)]
+        evaluations: usize,
+        /// Runs (seeds 0..N) per optimiser.
+        #[arg(long, default_value_t = 10)]
+        runs: u64,
+    },
     /// Measure simulation throughput for a robot (default: the 9-module cross), natively.
     Bench {
         /// A robot file, or the name of a shipped robot.
@@ -297,6 +312,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 None => print!("{json}"),
             }
         }
+        Command::OptimizeBench {
+            function,
+            dim,
+            evaluations,
+            runs,
+        } => optimize_bench(&function, dim.max(1), evaluations, runs.max(1))?,
         Command::Scene { robot } => {
             let r = load_robot(&robot)?;
             println!(
@@ -576,4 +597,46 @@ fn learn(
         cosmo::experiment::learn::learn(robot, failures, config, &mut evaluate, &mut report)?;
     bar.finish();
     Ok(file)
+}
+
+fn optimize_bench(function: &str, dim: usize, evaluations: usize, runs: u64) -> Result<()> {
+    use cosmo::optimize::functions::{ackley, rastrigin, sphere};
+    let (f, r): (fn(&[f64]) -> f64, f64) = match function {
+        "sphere" => (sphere, 5.12),
+        "rastrigin" => (rastrigin, 5.12),
+        _ => (ackley, 32.768),
+    };
+    let iterations = evaluations / 20;
+    println!(
+        "{function} in {dim} dimensions on [-{r}, {r}], {} evaluations per run (20 per iteration), {runs} seeds",
+        iterations * 20
+    );
+    for choice in [
+        OptimizerChoice::Pso(cosmo::optimize::PsoParams::default()),
+        OptimizerChoice::Cmaes(cosmo::optimize::CmaesParams {
+            population: 20,
+            ..Default::default()
+        }),
+    ] {
+        let mut finals = Vec::new();
+        for seed in 0..runs {
+            let mut o = choice.build(vec![-r; dim], vec![r; dim], seed, None)?;
+            for _ in 0..iterations {
+                let fit: Vec<f64> = o.ask()?.iter().map(|x| -f(x)).collect();
+                o.tell(&fit)?;
+            }
+            finals.push(-o.best().map_or(f64::INFINITY, |b| b.fitness));
+        }
+        finals.sort_by(f64::total_cmp);
+        let mean = finals.iter().sum::<f64>() / finals.len() as f64;
+        println!(
+            "  {:<6} best value: median {:.3e}, mean {:.3e}, best {:.3e}, worst {:.3e}",
+            choice.name(),
+            finals[finals.len() / 2],
+            mean,
+            finals[0],
+            finals[finals.len() - 1]
+        );
+    }
+    Ok(())
 }

@@ -1,0 +1,87 @@
+//! The shipped gaits (robots/gaits/NAME.json): one per shipped robot, each primitive
+//! re-simulated gives exactly the fitness recorded when it was learned, so a change to the
+//! simulator that silently changes results is caught here.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use cosmo::cpg::{Gait, GaitFile, Primitive};
+use cosmo::experiment::learn::FitnessProblem;
+use cosmo::failure::FailureSet;
+use cosmo::robot::{builtin, builtin_names};
+use cosmo::sim::SimParams;
+
+fn shipped(name: &str) -> GaitFile {
+    let path = format!("{}/robots/gaits/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    GaitFile::from_json(&text, &path).unwrap()
+}
+
+/// The shipped robots that have a gait file.
+fn with_gaits() -> Vec<&'static str> {
+    builtin_names()
+        .filter(|n| {
+            std::path::Path::new(&format!(
+                "{}/robots/gaits/{n}.json",
+                env!("CARGO_MANIFEST_DIR")
+            ))
+            .exists()
+        })
+        .collect()
+}
+
+#[test]
+fn shipped_gaits_reproduce_their_fitness() {
+    let names = with_gaits();
+    assert!(names.contains(&"cross"), "the cross's gaits are shipped");
+    for name in names {
+        let robot = builtin(name).unwrap().unwrap();
+        let file = shipped(name);
+        assert_eq!(file.robot, robot.name);
+        let learning = file.learning.as_ref().expect("learned gait files say how");
+        let failures = FailureSet::parse(&file.failures, &robot).unwrap();
+        let params = SimParams {
+            dt_s: learning.dt_s,
+            solver_iterations: learning.solver_iterations,
+            ..SimParams::default()
+        };
+        let have: Vec<Primitive> = file.primitives.keys().copied().collect();
+        assert_eq!(
+            have,
+            Primitive::for_robot(&robot),
+            "{name}: every primitive"
+        );
+        for (&p, g) in &file.primitives {
+            let problem = FitnessProblem::new(&robot, &failures, &params, p, learning.seconds);
+            let fitness = problem.evaluate(&g.params).value;
+            assert_eq!(
+                fitness.to_bits(),
+                g.fitness.unwrap().to_bits(),
+                "{name} {p}: re-simulated {fitness}, recorded {:?}",
+                g.fitness
+            );
+        }
+    }
+}
+
+#[test]
+fn learned_cross_gaits_beat_the_default_wave_in_every_direction() {
+    let robot = builtin("cross").unwrap().unwrap();
+    let file = shipped("cross");
+    for p in Primitive::ALL {
+        let learned = file.primitives[&p].fitness.unwrap();
+        let problem = FitnessProblem::new(
+            &robot,
+            &FailureSet::healthy(),
+            &SimParams::default(),
+            p,
+            15.0,
+        );
+        let default = problem
+            .evaluate(Gait::travelling_wave(&robot, p).params())
+            .value;
+        assert!(
+            learned > 0.0 && learned > default,
+            "{p}: learned {learned}, default {default}"
+        );
+    }
+}

@@ -16,7 +16,7 @@ fn shipped(name: &str) -> GaitFile {
     GaitFile::from_json(&text, &path).unwrap()
 }
 
-/// The shipped robots that have a gait file.
+/// The shipped robots that have a gait file (all of them, checked below).
 fn with_gaits() -> Vec<&'static str> {
     builtin_names()
         .filter(|n| {
@@ -32,7 +32,11 @@ fn with_gaits() -> Vec<&'static str> {
 #[test]
 fn shipped_gaits_reproduce_their_fitness() {
     let names = with_gaits();
-    assert!(names.contains(&"cross"), "the cross's gaits are shipped");
+    assert_eq!(
+        names,
+        builtin_names().collect::<Vec<_>>(),
+        "every shipped robot has its gaits"
+    );
     for name in names {
         let robot = builtin(name).unwrap().unwrap();
         let file = shipped(name);

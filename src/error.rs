@@ -24,6 +24,9 @@ pub enum Error {
     /// An optimiser was misused or misconfigured.
     #[error(transparent)]
     Optimize(#[from] OptimizeError),
+    /// An obstacle map could not be read (file, line, problem).
+    #[error(transparent)]
+    Map(#[from] crate::plan::polygon::MapError),
     /// A JSON document (gait file, ...) could not be read.
     #[error("{what}: {message}")]
     Json {

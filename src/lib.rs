@@ -6,6 +6,7 @@
 //! - [`failure`]: joint failures (SPEC §7)
 //! - [`sim`]: the physics simulation (the only module that touches rapier)
 //! - [`optimize`]: ask/tell optimisers (PSO, A1) and benchmark functions (SPEC §5)
+//! - [`plan`]: motion planning: the RRT (A2, A4), the differential-drive robot (E2.9), coverage
 //! - [`experiment`]: the facade the CLI and the WebAssembly bindings drive
 
 #![warn(missing_docs)]
@@ -15,6 +16,7 @@ mod error;
 pub mod experiment;
 pub mod failure;
 pub mod optimize;
+pub mod plan;
 pub mod robot;
 pub mod sim;
 #[cfg(target_arch = "wasm32")]

@@ -8,7 +8,7 @@ use cosmo::cpg::{Gait, GaitFile, Primitive};
 use cosmo::experiment::learn::FitnessProblem;
 use cosmo::failure::FailureSet;
 use cosmo::robot::{builtin, builtin_names};
-use cosmo::sim::SimParams;
+use cosmo::sim::{SimParams, ACCURACY_BAR_M};
 
 fn shipped(name: &str) -> GaitFile {
     let path = format!("{}/robots/gaits/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -54,9 +54,16 @@ fn shipped_gaits_reproduce_their_fitness() {
             Primitive::for_robot(&robot),
             "{name}: every primitive"
         );
+        let bar = learning
+            .max_hinge_separation_m
+            .expect("shipped gaits were learned with the accuracy bar");
+        assert!(bar <= ACCURACY_BAR_M, "{name}: bar {bar} m");
         for (&p, g) in &file.primitives {
-            let problem = FitnessProblem::new(&robot, &failures, &params, p, learning.seconds);
-            let fitness = problem.evaluate(&g.params).value;
+            let problem = FitnessProblem::new(&robot, &failures, &params, p, learning.seconds)
+                .with_max_hinge_separation(bar);
+            let f = problem.evaluate(&g.params);
+            assert!(!f.diverged && !f.inaccurate, "{name} {p}: {f:?}");
+            let fitness = f.value;
             assert_eq!(
                 fitness.to_bits(),
                 g.fitness.unwrap().to_bits(),

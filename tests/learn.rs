@@ -86,3 +86,64 @@ fn line_shaped_robots_have_no_sideways_primitives() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("forward and backward primitives only"));
 }
+
+#[test]
+fn runs_past_the_accuracy_bar_score_the_worst_and_are_counted() {
+    let dir = std::env::temp_dir().join(format!("cosmo-bar-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("strict.json");
+    // A bar of 1 µm: no run of the iterative joint solver keeps it, so every evaluation is
+    // rejected, counted, and the best is the documented worst score.
+    let o = cosmo(&[
+        "learn",
+        "snake",
+        "--primitive",
+        "forward",
+        "--particles",
+        "3",
+        "--iterations",
+        "1",
+        "--seconds",
+        "1",
+        "--max-hinge-separation-mm",
+        "0.001",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let g = &file["primitives"]["forward"];
+    assert_eq!(g["inaccurate"], 3, "{g}");
+    assert_eq!(g["fitness"], -1000.0);
+    assert_eq!(file["learning"]["max_hinge_separation_m"], 1e-6);
+
+    let bad = cosmo(&["learn", "snake", "--max-hinge-separation-mm", "0"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("--max-hinge-separation-mm"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_learning_benchmark_compares_thread_counts_on_the_same_run() {
+    let o = cosmo(&[
+        "bench",
+        "caterpillar",
+        "--learning",
+        "--iterations",
+        "1",
+        "--threads",
+        "2",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["same_gait_file"], true);
+    let runs = v["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert_eq!(runs[0]["threads"], 1);
+    assert_eq!(runs[1]["threads"], 2);
+    assert!(runs.iter().all(|r| r["evaluations"] == 20));
+    assert!(v["speedup"].as_f64().unwrap() > 0.0);
+}

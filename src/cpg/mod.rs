@@ -276,6 +276,10 @@ pub struct PrimitiveGait {
     /// How many of those diverged (and scored the worst value).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub diverged: u64,
+    /// How many ran without diverging but let a hinge separate past the accuracy bar (and
+    /// scored the worst value too).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub inaccurate: u64,
     /// The convergence history, one point per iteration.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub history: Vec<HistoryPoint>,
@@ -302,6 +306,10 @@ pub struct LearningRecord {
     pub dt_s: f64,
     /// Solver iterations per step.
     pub solver_iterations: usize,
+    /// The accuracy bar of the fitness: a run whose hinges separate further (metres) scores
+    /// the worst value. Absent in files learned before the bar was part of the fitness.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_hinge_separation_m: Option<f64>,
     /// The gait file it was warm-started from, if any (its robot name and primitives).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub warm_start: Option<String>,

@@ -10,12 +10,12 @@ use crate::cpg::{
 use crate::failure::FailureSet;
 use crate::optimize::{Cmaes, CmaesParams, Optimizer, Pso, PsoParams};
 use crate::robot::Robot;
-use crate::sim::SimParams;
+use crate::sim::{SimParams, ACCURACY_BAR_M};
 use crate::Result;
 use std::collections::BTreeMap;
 
 /// The fitness of a diverged simulation, in units: far below anything a gait can do (the
-/// fastest shipped gaits cover under 10 units in 15 s), so a diverging gait never wins.
+/// fastest shipped gaits cover about 20 units in 15 s), so a diverging gait never wins.
 pub const DIVERGED_FITNESS: f64 = -1000.0;
 
 /// One gait's score.
@@ -25,12 +25,33 @@ pub struct Fitness {
     pub value: f64,
     /// Whether the simulation diverged.
     pub diverged: bool,
+    /// Whether it ran to the end but a hinge separated past the problem's accuracy bar, so the
+    /// run is not trusted and scored [`DIVERGED_FITNESS`].
+    pub inaccurate: bool,
 }
 
-/// The fitness problem of one primitive (A3): robot, failures, physics, duration.
+impl Fitness {
+    fn worst(diverged: bool) -> Fitness {
+        Fitness {
+            value: DIVERGED_FITNESS,
+            diverged,
+            inaccurate: !diverged,
+        }
+    }
+}
+
+/// The fitness problem of one primitive (A3): robot, failures, physics, duration, and the
+/// accuracy bar a run must keep to count.
+///
+/// Why a bar: rapier's iterative joint solver lets a hinge give a little; a gait that presses
+/// the hinges hard (an arm levering the body at the torque limit) opens them further, and an
+/// optimiser that maximises distance finds exactly such gaits, whose distance the model does not
+/// support. A run past the bar scores the worst value, like a torn (diverged) hinge, and is
+/// counted as inaccurate.
 #[derive(Debug, Clone)]
 pub struct FitnessProblem {
     request: SimulateRequest,
+    max_hinge_separation_m: f64,
 }
 
 impl FitnessProblem {
@@ -48,27 +69,42 @@ impl FitnessProblem {
         request.params = params.clone();
         request.primitive = primitive;
         request.seconds = seconds;
-        FitnessProblem { request }
+        FitnessProblem {
+            request,
+            max_hinge_separation_m: ACCURACY_BAR_M,
+        }
     }
 
-    /// Score one gait vector (E3.2): reset, run, signed displacement (A3). An invalid vector or
-    /// a diverged run scores [`DIVERGED_FITNESS`].
+    /// The same problem with another accuracy bar (metres; default [`ACCURACY_BAR_M`]).
+    pub fn with_max_hinge_separation(mut self, metres: f64) -> FitnessProblem {
+        self.max_hinge_separation_m = metres;
+        self
+    }
+
+    /// The accuracy bar (metres).
+    pub fn max_hinge_separation_m(&self) -> f64 {
+        self.max_hinge_separation_m
+    }
+
+    /// Score one gait vector (E3.2): reset, run, signed displacement (A3). An invalid vector, a
+    /// diverged run or one past the accuracy bar scores [`DIVERGED_FITNESS`].
     pub fn evaluate(&self, params: &[f64]) -> Fitness {
-        let worst = Fitness {
-            value: DIVERGED_FITNESS,
-            diverged: true,
-        };
         let Ok(gait) = Gait::new(params.to_vec(), self.request.robot.len()) else {
-            return worst;
+            return Fitness::worst(true);
         };
         let mut req = self.request.clone();
         req.gait = Some(gait);
         match evaluate(&req) {
-            Ok(e) if !e.diverged && e.progress.is_finite() => Fitness {
+            Ok(e) if e.diverged || !e.progress.is_finite() => Fitness::worst(true),
+            Ok(e) if e.accuracy.max_hinge_separation_m > self.max_hinge_separation_m => {
+                Fitness::worst(false)
+            }
+            Ok(e) => Fitness {
                 value: e.progress,
                 diverged: false,
+                inaccurate: false,
             },
-            _ => worst,
+            Err(_) => Fitness::worst(true),
         }
     }
 
@@ -147,6 +183,9 @@ pub struct LearnConfig {
     pub seconds: f64,
     /// Physics.
     pub params: SimParams,
+    /// The fitness's accuracy bar, metres (default [`ACCURACY_BAR_M`], 1 mm): runs whose
+    /// hinges separate further score the worst value.
+    pub max_hinge_separation_m: f64,
     /// Gaits to warm-start from (SPEC §5): each primitive present there starts the swarm's best.
     pub warm_start: Option<GaitFile>,
 }
@@ -161,6 +200,7 @@ impl LearnConfig {
             seed: 0,
             seconds: 15.0,
             params: SimParams::default(),
+            max_hinge_separation_m: ACCURACY_BAR_M,
             warm_start: None,
         }
     }
@@ -202,7 +242,8 @@ pub fn learn(
             .position(|p| *p == primitive)
             .unwrap_or(0) as u64;
         let problem =
-            FitnessProblem::new(robot, failures, &config.params, primitive, config.seconds);
+            FitnessProblem::new(robot, failures, &config.params, primitive, config.seconds)
+                .with_max_hinge_separation(config.max_hinge_separation_m);
         let warm = config
             .warm_start
             .as_ref()
@@ -218,12 +259,14 @@ pub fn learn(
                 .build(lo.clone(), hi.clone(), config.seed.wrapping_add(k), warm)?;
         let mut history = Vec::with_capacity(config.iterations);
         let mut diverged = 0u64;
+        let mut inaccurate = 0u64;
         let mut spent = 0u64;
         for it in 0..config.iterations {
             let batch = opt.ask()?.to_vec();
             let scores = evaluate_batch(&problem, &batch);
             let values: Vec<f64> = scores.iter().map(|s| s.value).collect();
             diverged += scores.iter().filter(|s| s.diverged).count() as u64;
+            inaccurate += scores.iter().filter(|s| s.inaccurate).count() as u64;
             spent += batch.len() as u64;
             opt.tell(&values)?;
             let best = opt.best().map_or(DIVERGED_FITNESS, |b| b.fitness);
@@ -247,6 +290,7 @@ pub fn learn(
                     fitness: Some(best.fitness),
                     evaluations: spent,
                     diverged,
+                    inaccurate,
                     history,
                 },
             );
@@ -263,6 +307,7 @@ pub fn learn(
             seconds: config.seconds,
             dt_s: config.params.dt_s,
             solver_iterations: config.params.solver_iterations,
+            max_hinge_separation_m: Some(config.max_hinge_separation_m),
             warm_start: config.warm_start.as_ref().map(|w| w.robot.clone()),
         }),
         primitives,
@@ -339,5 +384,30 @@ mod tests {
         );
         let f = p.evaluate(Gait::travelling_wave(&robot, Primitive::Forward).params());
         assert!(f.diverged && f.value == DIVERGED_FITNESS, "{f:?}");
+    }
+
+    #[test]
+    fn a_run_past_the_accuracy_bar_scores_the_worst_and_is_counted() {
+        let robot = crate::robot::builtin("cross").unwrap().unwrap();
+        let gait = Gait::travelling_wave(&robot, Primitive::Forward);
+        let loose = FitnessProblem::new(
+            &robot,
+            &FailureSet::healthy(),
+            &SimParams::default(),
+            Primitive::Forward,
+            2.0,
+        );
+        let f = loose.evaluate(gait.params());
+        assert!(
+            !f.diverged && !f.inaccurate && f.value > DIVERGED_FITNESS,
+            "{f:?}"
+        );
+        // The same run against a bar no iterative solver keeps (1 µm).
+        let strict = loose.with_max_hinge_separation(1e-6);
+        let g = strict.evaluate(gait.params());
+        assert!(
+            g.inaccurate && !g.diverged && g.value == DIVERGED_FITNESS,
+            "{g:?}"
+        );
     }
 }

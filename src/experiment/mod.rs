@@ -2,6 +2,7 @@
 //! (robot text, gait file, options), plain data out (reports that serialise to JSON).
 
 pub mod learn;
+pub mod plan;
 
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;
@@ -18,6 +19,46 @@ pub fn load_robot(text: &str, file: &str) -> Result<Robot> {
 /// A shipped robot by name.
 pub fn shipped_robot(name: &str) -> Option<Result<Robot>> {
     builtin(name).map(|r| r.map_err(Into::into))
+}
+
+/// (robot name, gait file text) of the shipped gaits (robots/gaits), compiled in so the CLI
+/// and the browser can use them by the robot's name.
+pub const SHIPPED_GAITS: [(&str, &str); 6] = [
+    ("cross", include_str!("../../robots/gaits/cross.json")),
+    ("dog", include_str!("../../robots/gaits/dog.json")),
+    ("s-shape", include_str!("../../robots/gaits/s-shape.json")),
+    ("snake", include_str!("../../robots/gaits/snake.json")),
+    (
+        "caterpillar",
+        include_str!("../../robots/gaits/caterpillar.json"),
+    ),
+    ("lizard", include_str!("../../robots/gaits/lizard.json")),
+];
+
+/// The shipped gaits of a shipped robot, by its name.
+pub fn shipped_gaits(name: &str) -> Option<Result<GaitFile>> {
+    SHIPPED_GAITS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| GaitFile::from_json(text, &format!("robots/gaits/{n}.json")))
+}
+
+/// (name, file text) of the shipped obstacle maps (maps/).
+pub const SHIPPED_MAPS: [(&str, &str); 4] = [
+    ("open", include_str!("../../maps/open.map")),
+    ("wall", include_str!("../../maps/wall.map")),
+    ("maze", include_str!("../../maps/maze.map")),
+    ("forest", include_str!("../../maps/forest.map")),
+];
+
+/// A shipped obstacle map by name.
+pub fn shipped_map(name: &str) -> Option<Result<crate::plan::polygon::ObstacleMap>> {
+    SHIPPED_MAPS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(n, text)| {
+            crate::plan::polygon::parse_map(text, &format!("maps/{n}.map")).map_err(Into::into)
+        })
 }
 
 /// What to simulate.

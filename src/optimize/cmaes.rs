@@ -12,7 +12,7 @@
 // Matrix-vector code reads best with indices, as the tutorial's equations are written.
 #![allow(clippy::needless_range_loop)]
 
-use super::{Best, OptimizeError, Optimizer};
+use super::{Best, OptimizeError, Optimizer, Search};
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,8 +43,7 @@ impl Default for CmaesParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cmaes {
     params: CmaesParams,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
+    search: Search,
     lambda: usize,
     mu: usize,
     weights: Vec<f64>,
@@ -69,9 +68,6 @@ pub struct Cmaes {
     /// The current batch: normalised points and the same in the caller's coordinates.
     samples: Vec<Vec<f64>>,
     candidates: Vec<Vec<f64>>,
-    best: Option<Best>,
-    generation: usize,
-    asked: bool,
 }
 
 fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
@@ -89,21 +85,7 @@ impl Cmaes {
         upper: Vec<f64>,
         seed: u64,
     ) -> Result<Cmaes, OptimizeError> {
-        if lower.is_empty() || lower.len() != upper.len() {
-            return Err(OptimizeError::Bounds(format!(
-                "{} lower and {} upper bounds: expected the same number, at least one",
-                lower.len(),
-                upper.len()
-            )));
-        }
-        if let Some(i) = (0..lower.len())
-            .find(|&i| !(lower[i].is_finite() && upper[i].is_finite() && lower[i] < upper[i]))
-        {
-            return Err(OptimizeError::Bounds(format!(
-                "dimension {i}: [{}, {}] is not a finite interval of positive width",
-                lower[i], upper[i]
-            )));
-        }
+        let search = Search::new(lower, upper, true)?;
         if !(params.initial_sigma.is_finite()
             && params.initial_sigma > 0.0
             && params.initial_sigma <= 1.0)
@@ -121,7 +103,7 @@ impl Cmaes {
                 expected: "0 (default) or 2 to 10000",
             });
         }
-        let n = lower.len();
+        let n = search.dimension();
         let nf = n as f64;
         let lambda = if params.population == 0 {
             4 + (3.0 * libm::log(nf)) as usize
@@ -169,11 +151,7 @@ impl Cmaes {
             p_c: vec![0.0; n],
             samples: Vec::new(),
             candidates: Vec::new(),
-            best: None,
-            generation: 0,
-            asked: false,
-            lower,
-            upper,
+            search,
         };
         c.sample();
         Ok(c)
@@ -182,26 +160,11 @@ impl Cmaes {
     /// Warm start: the mean starts at `x` (clamped to the box), which is also the best so far
     /// with `fitness`.
     pub fn with_warm_start(mut self, x: &[f64], fitness: f64) -> Result<Cmaes, OptimizeError> {
-        if x.len() != self.lower.len() {
-            return Err(OptimizeError::Dimension {
-                expected: self.lower.len(),
-                found: x.len(),
-            });
-        }
-        let clamped: Vec<f64> = (0..x.len())
-            .map(|d| x[d].clamp(self.lower[d], self.upper[d]))
+        let start = self.search.warm_start(x, fitness)?.params.clone();
+        let (lower, upper) = (self.search.lower(), self.search.upper());
+        self.mean = (0..start.len())
+            .map(|d| (start[d] - lower[d]) / (upper[d] - lower[d]))
             .collect();
-        self.mean = (0..x.len())
-            .map(|d| (clamped[d] - self.lower[d]) / (self.upper[d] - self.lower[d]))
-            .collect();
-        self.best = Some(Best {
-            params: clamped,
-            fitness: if fitness.is_nan() {
-                f64::NEG_INFINITY
-            } else {
-                fitness
-            },
-        });
         self.sample();
         Ok(self)
     }
@@ -213,7 +176,8 @@ impl Cmaes {
 
     /// Draw the next batch: x = m + σ·B·D·z, repaired into [0, 1]ⁿ.
     fn sample(&mut self) {
-        let n = self.lower.len();
+        let n = self.search.dimension();
+        let (lower, upper) = (self.search.lower(), self.search.upper());
         self.samples.clear();
         self.candidates.clear();
         for _ in 0..self.lambda {
@@ -227,7 +191,7 @@ impl Cmaes {
                 *xi = (self.mean[i] + self.sigma * bdz).clamp(0.0, 1.0);
             }
             let cand = (0..n)
-                .map(|d| self.lower[d] + x[d] * (self.upper[d] - self.lower[d]))
+                .map(|d| lower[d] + x[d] * (upper[d] - lower[d]))
                 .collect();
             self.samples.push(x);
             self.candidates.push(cand);
@@ -237,7 +201,7 @@ impl Cmaes {
     /// The update of the tutorial's Figure 6 (without the negative weights of its later
     /// refinement), from the batch ranked best first.
     fn update(&mut self, order: &[usize]) {
-        let n = self.lower.len();
+        let n = self.search.dimension();
         let old_mean = self.mean.clone();
         let mut mean = vec![0.0; n];
         for (k, &i) in order.iter().take(self.mu).enumerate() {
@@ -265,8 +229,9 @@ impl Cmaes {
             self.p_sigma[d] = (1.0 - cs) * self.p_sigma[d] + ps_factor * c_inv_sqrt_y[d];
         }
         let ps_norm = libm::sqrt(self.p_sigma.iter().map(|v| v * v).sum::<f64>());
-        let generation = (self.generation + 1) as f64;
-        let h_sigma = ps_norm / libm::sqrt(1.0 - (1.0 - cs).powf(2.0 * generation))
+        // Generations told, this one included (the search counts it before the update).
+        let generation = self.search.iteration() as f64;
+        let h_sigma = ps_norm / libm::sqrt(1.0 - libm::pow(1.0 - cs, 2.0 * generation))
             < (1.4 + 2.0 / (n as f64 + 1.0)) * self.chi_n;
         let h = if h_sigma { 1.0 } else { 0.0 };
         let pc_factor = libm::sqrt(self.c_c * (2.0 - self.c_c) * self.mu_eff);
@@ -307,55 +272,30 @@ impl Cmaes {
 
 impl Optimizer for Cmaes {
     fn ask(&mut self) -> Result<&[Vec<f64>], OptimizeError> {
-        if self.asked {
-            return Err(OptimizeError::AskedTwice);
-        }
-        self.asked = true;
+        self.search.ask()?;
         Ok(&self.candidates)
     }
 
     fn tell(&mut self, fitness: &[f64]) -> Result<(), OptimizeError> {
-        if !self.asked {
-            return Err(OptimizeError::TellWithoutAsk);
-        }
-        if fitness.len() != self.candidates.len() {
-            return Err(OptimizeError::Dimension {
-                expected: self.candidates.len(),
-                found: fitness.len(),
-            });
-        }
-        let f: Vec<f64> = fitness
-            .iter()
-            .map(|&v| if v.is_nan() { f64::NEG_INFINITY } else { v })
-            .collect();
-        for (i, &v) in f.iter().enumerate() {
-            if self.best.as_ref().is_none_or(|b| v > b.fitness) {
-                self.best = Some(Best {
-                    params: self.candidates[i].clone(),
-                    fitness: v,
-                });
-            }
-        }
+        let f = self.search.tell(&self.candidates, fitness)?;
         // Rank best first; ties keep the sampling order, so the ranking is deterministic.
         let mut order: Vec<usize> = (0..f.len()).collect();
         order.sort_by(|&a, &b| f[b].total_cmp(&f[a]));
         self.update(&order);
-        self.generation += 1;
-        self.asked = false;
         self.sample();
         Ok(())
     }
 
     fn best(&self) -> Option<&Best> {
-        self.best.as_ref()
+        self.search.best()
     }
 
     fn iteration(&self) -> usize {
-        self.generation
+        self.search.iteration()
     }
 
     fn dimension(&self) -> usize {
-        self.lower.len()
+        self.search.dimension()
     }
 }
 

@@ -57,6 +57,150 @@ pub enum OptimizeError {
     TellWithoutAsk,
 }
 
+/// The ask/tell bookkeeping every optimiser shares: the search box, whether a batch is out, the
+/// best candidate so far and the count of batches told. The optimisers keep their own state
+/// beside it and call it from their `ask` and `tell`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Search {
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    best: Option<Best>,
+    iteration: usize,
+    /// True between an `ask` and its `tell`.
+    asked: bool,
+}
+
+/// Not-a-number (a failed evaluation) is the worst score, never a best.
+fn sane(f: f64) -> f64 {
+    if f.is_nan() {
+        f64::NEG_INFINITY
+    } else {
+        f
+    }
+}
+
+impl Search {
+    /// A search over the box [lower, upper]: at least one dimension, finite bounds, lower ≤
+    /// upper (lower < upper with `positive_width`).
+    pub(crate) fn new(
+        lower: Vec<f64>,
+        upper: Vec<f64>,
+        positive_width: bool,
+    ) -> Result<Search, OptimizeError> {
+        if lower.is_empty() || lower.len() != upper.len() {
+            return Err(OptimizeError::Bounds(format!(
+                "{} lower and {} upper bounds: expected the same number, at least one",
+                lower.len(),
+                upper.len()
+            )));
+        }
+        let ok = |i: usize| {
+            lower[i].is_finite()
+                && upper[i].is_finite()
+                && if positive_width {
+                    lower[i] < upper[i]
+                } else {
+                    lower[i] <= upper[i]
+                }
+        };
+        if let Some(i) = (0..lower.len()).find(|&i| !ok(i)) {
+            return Err(OptimizeError::Bounds(format!(
+                "dimension {i}: [{}, {}] is not a finite interval{}",
+                lower[i],
+                upper[i],
+                if positive_width {
+                    " of positive width"
+                } else {
+                    ""
+                }
+            )));
+        }
+        Ok(Search {
+            lower,
+            upper,
+            best: None,
+            iteration: 0,
+            asked: false,
+        })
+    }
+
+    pub(crate) fn lower(&self) -> &[f64] {
+        &self.lower
+    }
+
+    pub(crate) fn upper(&self) -> &[f64] {
+        &self.upper
+    }
+
+    pub(crate) fn dimension(&self) -> usize {
+        self.lower.len()
+    }
+
+    pub(crate) fn best(&self) -> Option<&Best> {
+        self.best.as_ref()
+    }
+
+    pub(crate) fn iteration(&self) -> usize {
+        self.iteration
+    }
+
+    /// Warm start: `x` clamped to the box becomes the best so far, with `fitness`; returns it.
+    pub(crate) fn warm_start(&mut self, x: &[f64], fitness: f64) -> Result<&Best, OptimizeError> {
+        if x.len() != self.lower.len() {
+            return Err(OptimizeError::Dimension {
+                expected: self.lower.len(),
+                found: x.len(),
+            });
+        }
+        let params = (0..x.len())
+            .map(|d| x[d].clamp(self.lower[d], self.upper[d]))
+            .collect();
+        Ok(self.best.insert(Best {
+            params,
+            fitness: sane(fitness),
+        }))
+    }
+
+    /// A batch goes out.
+    pub(crate) fn ask(&mut self) -> Result<(), OptimizeError> {
+        if self.asked {
+            return Err(OptimizeError::AskedTwice);
+        }
+        self.asked = true;
+        Ok(())
+    }
+
+    /// The batch that went out comes back scored: check it, track the best (the first of
+    /// equals wins) and count the batch. Returns the scores with NaN as −∞.
+    pub(crate) fn tell(
+        &mut self,
+        batch: &[Vec<f64>],
+        fitness: &[f64],
+    ) -> Result<Vec<f64>, OptimizeError> {
+        if !self.asked {
+            return Err(OptimizeError::TellWithoutAsk);
+        }
+        if fitness.len() != batch.len() {
+            return Err(OptimizeError::Dimension {
+                expected: batch.len(),
+                found: fitness.len(),
+            });
+        }
+        let scores: Vec<f64> = fitness.iter().map(|&f| sane(f)).collect();
+        for (x, &f) in batch.iter().zip(&scores) {
+            if self.best.as_ref().is_none_or(|b| f > b.fitness) {
+                self.best = Some(Best {
+                    params: x.clone(),
+                    fitness: f,
+                });
+            }
+        }
+        self.asked = false;
+        self.iteration += 1;
+        Ok(scores)
+    }
+}
+
 /// An ask/tell optimiser that maximises.
 pub trait Optimizer {
     /// The next batch of candidates to evaluate.

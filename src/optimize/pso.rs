@@ -3,7 +3,7 @@
 //! Per particle and dimension: v ← ω·v + φ_p·r_p·(p_i − x) + φ_g·r_g·(p_g − x), r ~ U[0, 1],
 //! v clamped to ±V_d, x ← x + v, x clamped to the bounds (SPEC §5).
 
-use super::{Best, OptimizeError, Optimizer};
+use super::{Best, OptimizeError, Optimizer, Search};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -79,17 +79,12 @@ impl PsoParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Pso {
     params: PsoParams,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
+    search: Search,
     rng: ChaCha8Rng,
     positions: Vec<Vec<f64>>,
     velocities: Vec<Vec<f64>>,
     personal: Vec<Vec<f64>>,
     personal_fitness: Vec<f64>,
-    best: Option<Best>,
-    iteration: usize,
-    /// True between an `ask` and its `tell`.
-    asked: bool,
 }
 
 impl Pso {
@@ -102,21 +97,8 @@ impl Pso {
         seed: u64,
     ) -> Result<Pso, OptimizeError> {
         params.validate()?;
-        if lower.is_empty() || lower.len() != upper.len() {
-            return Err(OptimizeError::Bounds(format!(
-                "{} lower and {} upper bounds: expected the same number, at least one",
-                lower.len(),
-                upper.len()
-            )));
-        }
-        if let Some(i) = (0..lower.len())
-            .find(|&i| !(lower[i].is_finite() && upper[i].is_finite() && lower[i] <= upper[i]))
-        {
-            return Err(OptimizeError::Bounds(format!(
-                "dimension {i}: [{}, {}] is not a finite interval",
-                lower[i], upper[i]
-            )));
-        }
+        let search = Search::new(lower, upper, false)?;
+        let (lower, upper) = (search.lower(), search.upper());
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let vmax: Vec<f64> = (0..lower.len())
             .map(|d| params.max_velocity_fraction * (upper[d] - lower[d]))
@@ -139,38 +121,18 @@ impl Pso {
             personal: positions.clone(),
             personal_fitness: vec![f64::NEG_INFINITY; params.particles],
             params,
-            lower,
-            upper,
+            search,
             rng,
             positions,
             velocities,
-            best: None,
-            iteration: 0,
-            asked: false,
         })
     }
 
     /// Warm start (SPEC §5): the swarm's best starts as `x` (clamped to the bounds) with
     /// `fitness`, and particle 0 starts there, so the first batch re-evaluates it.
     pub fn with_warm_start(mut self, x: &[f64], fitness: f64) -> Result<Pso, OptimizeError> {
-        if x.len() != self.lower.len() {
-            return Err(OptimizeError::Dimension {
-                expected: self.lower.len(),
-                found: x.len(),
-            });
-        }
-        let clamped: Vec<f64> = (0..x.len())
-            .map(|d| x[d].clamp(self.lower[d], self.upper[d]))
-            .collect();
-        self.positions[0].clone_from(&clamped);
-        self.best = Some(Best {
-            params: clamped,
-            fitness: if fitness.is_nan() {
-                f64::NEG_INFINITY
-            } else {
-                fitness
-            },
-        });
+        let start = self.search.warm_start(x, fitness)?;
+        self.positions[0].clone_from(&start.params);
         Ok(self)
     }
 
@@ -181,11 +143,14 @@ impl Pso {
 
     /// Move every particle (A1, E2.7).
     fn step(&mut self) {
-        let Some(best) = &self.best else { return };
+        let Some(best) = self.search.best() else {
+            return;
+        };
+        let (lower, upper) = (self.search.lower(), self.search.upper());
         let p = &self.params;
         for i in 0..self.positions.len() {
-            for d in 0..self.lower.len() {
-                let (lo, hi) = (self.lower[d], self.upper[d]);
+            for d in 0..lower.len() {
+                let (lo, hi) = (lower[d], upper[d]);
                 let vmax = p.max_velocity_fraction * (hi - lo);
                 let x = self.positions[i][d];
                 let rp: f64 = self.rng.random();
@@ -203,53 +168,32 @@ impl Pso {
 
 impl Optimizer for Pso {
     fn ask(&mut self) -> Result<&[Vec<f64>], OptimizeError> {
-        if self.asked {
-            return Err(OptimizeError::AskedTwice);
-        }
-        self.asked = true;
+        self.search.ask()?;
         Ok(&self.positions)
     }
 
     fn tell(&mut self, fitness: &[f64]) -> Result<(), OptimizeError> {
-        if !self.asked {
-            return Err(OptimizeError::TellWithoutAsk);
-        }
-        if fitness.len() != self.positions.len() {
-            return Err(OptimizeError::Dimension {
-                expected: self.positions.len(),
-                found: fitness.len(),
-            });
-        }
-        for (i, &f) in fitness.iter().enumerate() {
-            // Not-a-number (a failed evaluation) is the worst score, never a best.
-            let f = if f.is_nan() { f64::NEG_INFINITY } else { f };
+        let scores = self.search.tell(&self.positions, fitness)?;
+        for (i, &f) in scores.iter().enumerate() {
             if f > self.personal_fitness[i] {
                 self.personal_fitness[i] = f;
                 self.personal[i].clone_from(&self.positions[i]);
             }
-            if self.best.as_ref().is_none_or(|b| f > b.fitness) {
-                self.best = Some(Best {
-                    params: self.positions[i].clone(),
-                    fitness: f,
-                });
-            }
         }
-        self.asked = false;
-        self.iteration += 1;
         self.step();
         Ok(())
     }
 
     fn best(&self) -> Option<&Best> {
-        self.best.as_ref()
+        self.search.best()
     }
 
     fn iteration(&self) -> usize {
-        self.iteration
+        self.search.iteration()
     }
 
     fn dimension(&self) -> usize {
-        self.lower.len()
+        self.search.dimension()
     }
 }
 
@@ -298,6 +242,15 @@ mod tests {
     #[test]
     fn reaches_the_optimum_region_of_ackley_in_2d() {
         let v = minimise(ackley, 2, 32.768, 20, 200, 7);
+        assert!(v < 1e-3, "{v}");
+    }
+
+    #[test]
+    fn reaches_the_optimum_region_of_ackley_in_32d() {
+        // E2.8 in full. The global-best swarm of SPEC §5 needs room here: with the thesis's 20
+        // particles it stalls in a local minimum (2–3 at 2000 iterations, six seeds; see
+        // README), with 100 particles × 1000 iterations five seeds of six reach the optimum.
+        let v = minimise(ackley, 32, 32.768, 100, 1000, 0);
         assert!(v < 1e-3, "{v}");
     }
 

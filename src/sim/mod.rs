@@ -130,6 +130,11 @@ pub enum HingeState {
     Locked,
 }
 
+/// The accuracy bar for hinges: a trustworthy run keeps every hinge's two anchors within this
+/// distance (metres), 1 mm. The physics defaults were chosen to keep it (README, "Step size and
+/// solver iterations"); the fitness of gait learning rejects runs that do not.
+pub const ACCURACY_BAR_M: f64 = 1e-3;
+
 /// Accuracy figures measured over a run (SPEC §2 accuracy bars).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Accuracy {

@@ -96,9 +96,82 @@ enum Command {
         /// Simulated seconds per evaluation (T_sim).
         #[arg(long, default_value_t = 15.0)]
         seconds: f64,
+        /// The fitness's accuracy bar: a run whose hinges separate further (mm) scores the
+        /// worst value, like a diverged one.
+        #[arg(long, default_value_t = 1.0)]
+        max_hinge_separation_mm: f64,
         /// Write the gait file here (default: standard output).
         #[arg(long)]
         out: Option<String>,
+    },
+    /// Plan with the CoSMO RRT (A4): grow a tree of primitive runs, report coverage and paths.
+    Plan {
+        /// A robot file, or the name of a shipped robot.
+        robot: String,
+        /// Its gaits (default: the shipped gaits of a shipped robot).
+        #[arg(long)]
+        gait: Option<String>,
+        /// RRT iterations.
+        #[arg(long, default_value_t = 300)]
+        iterations: usize,
+        /// Expansions chained per iteration while they get closer to the sample.
+        #[arg(long, default_value_t = 10)]
+        max_expansions: usize,
+        /// A goal X,Y (units): report the path to the vertex nearest it.
+        #[arg(long, allow_hyphen_values = true)]
+        goal: Option<String>,
+        /// Broken modules, e.g. 3:fix,5:free (present from the start).
+        #[arg(long, default_value = "")]
+        fail: String,
+        /// Seed of the samples.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Worker threads for the primitives of an expansion (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Simulated seconds per primitive (T_prim).
+        #[arg(long, default_value_t = 15.0)]
+        seconds: f64,
+        /// Print the plan as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Write the plan (JSON, with what `cosmo replay` needs) here.
+        #[arg(long)]
+        out: Option<String>,
+        /// Draw the tree's top view (SVG) here.
+        #[arg(long)]
+        svg: Option<String>,
+    },
+    /// Re-run a planned path from the start and check it ends on its vertex, bit for bit.
+    Replay {
+        /// A plan file written by `cosmo plan --out`.
+        plan: String,
+        /// Replay the path to the vertex nearest X,Y instead of the plan's own path.
+        #[arg(long, allow_hyphen_values = true)]
+        goal: Option<String>,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Plan for the differential-drive robot of E2.9 among a map's polygons.
+    PlanDiff {
+        /// A map file (maps/README.md), or a shipped map: open, wall, maze, forest.
+        map: String,
+        /// RRT iterations.
+        #[arg(long, default_value_t = 300)]
+        iterations: usize,
+        /// Seed of the samples.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Probability of sampling the goal instead of a uniform point (OMPL's default 0.05).
+        #[arg(long, default_value_t = 0.05)]
+        goal_bias: f64,
+        /// Print the tree and path as JSON.
+        #[arg(long)]
+        json: bool,
+        /// Draw the top view (SVG) here.
+        #[arg(long)]
+        svg: Option<String>,
     },
     /// Compare PSO and CMA-ES on a benchmark function at the same evaluation budget.
     OptimizeBench {
@@ -129,6 +202,20 @@ enum Command {
         /// 15 s of its default gait each.
         #[arg(long)]
         accuracy: bool,
+        /// Instead, measure learning throughput: the same PSO iterations (20 particles, the
+        /// robot's forward primitive) on 1 thread and on --threads, evaluations per second.
+        #[arg(long, conflicts_with = "accuracy")]
+        learning: bool,
+        /// Instead, measure planning: snapshot and nearest-neighbour costs, and a CoSMO plan of
+        /// --iterations on 1 thread and on --threads.
+        #[arg(long, conflicts_with_all = ["accuracy", "learning"])]
+        planning: bool,
+        /// PSO iterations (--learning) or RRT iterations (--planning) per measurement.
+        #[arg(long, default_value_t = 10)]
+        iterations: usize,
+        /// Threads to compare with one (--learning, --planning; default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
         /// Print the figures as JSON.
         #[arg(long)]
         json: bool,
@@ -269,8 +356,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             seed,
             threads,
             seconds,
+            max_hinge_separation_mm,
             out,
         } => {
+            if !(max_hinge_separation_mm.is_finite() && max_hinge_separation_mm > 0.0) {
+                anyhow::bail!(
+                    "--max-hinge-separation-mm must be a positive number of millimetres, not {max_hinge_separation_mm}"
+                );
+            }
             let r = load_robot(&robot)?;
             let failures = FailureSet::parse(&fail, &r).context("--fail")?;
             let mut config = cosmo::experiment::learn::LearnConfig::new(&r);
@@ -298,12 +391,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
             config.iterations = iterations;
             config.seed = seed;
             config.seconds = seconds;
+            config.max_hinge_separation_m = max_hinge_separation_mm * 1e-3;
             if let Some(path) = &warm_start {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("{path}: cannot read gait file"))?;
                 config.warm_start = Some(GaitFile::from_json(&text, &format!("gait file {path}"))?);
             }
-            let file = learn(&r, &failures, &config, threads)?;
+            let file = learn(&r, &failures, &config, threads, true)?;
             let json = serde_json::to_string_pretty(&file)? + "\n";
             match out {
                 Some(path) => {
@@ -312,6 +406,53 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 None => print!("{json}"),
             }
         }
+        Command::Plan {
+            robot,
+            gait,
+            iterations,
+            max_expansions,
+            goal,
+            fail,
+            seed,
+            threads,
+            seconds,
+            json,
+            out,
+            svg,
+        } => crate::plan::plan_cmd(crate::plan::PlanArgs {
+            robot: load_robot(&robot)?,
+            gait,
+            iterations,
+            max_expansions,
+            goal,
+            fail,
+            seed,
+            threads,
+            seconds,
+            json,
+            out,
+            svg,
+        })?,
+        Command::Replay { plan, goal, json } => {
+            if !crate::plan::replay_cmd(&plan, goal.as_deref(), json)? {
+                return Ok(ExitCode::from(1));
+            }
+        }
+        Command::PlanDiff {
+            map,
+            iterations,
+            seed,
+            goal_bias,
+            json,
+            svg,
+        } => crate::plan::plan_diff_cmd(crate::plan::PlanDiffArgs {
+            map,
+            iterations,
+            seed,
+            goal_bias,
+            json,
+            svg,
+        })?,
         Command::OptimizeBench {
             function,
             dim,
@@ -361,21 +502,40 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
         }
         Command::Bench {
-            robot,
-            repeats,
             physics,
             accuracy: true,
             json,
-        } => {
-            let _ = (robot, repeats);
-            accuracy_matrix(physics.params(), json)?
-        }
+            ..
+        } => accuracy_matrix(physics.params(), json)?,
+        Command::Bench {
+            robot,
+            planning: true,
+            iterations,
+            threads,
+            json,
+            ..
+        } => crate::plan::bench_planning(&load_robot(&robot)?, iterations.max(1), threads, json)?,
+        Command::Bench {
+            robot,
+            physics,
+            learning: true,
+            iterations,
+            threads,
+            json,
+            ..
+        } => bench_learning(
+            &load_robot(&robot)?,
+            iterations.max(1),
+            threads,
+            physics.params(),
+            json,
+        )?,
         Command::Bench {
             robot,
             repeats,
             physics,
-            accuracy: false,
             json,
+            ..
         } => bench(&load_robot(&robot)?, repeats.max(1), physics.params(), json)?,
     }
     Ok(ExitCode::SUCCESS)
@@ -567,6 +727,7 @@ fn learn(
     failures: &FailureSet,
     config: &cosmo::experiment::learn::LearnConfig,
     threads: Option<usize>,
+    show_progress: bool,
 ) -> Result<GaitFile> {
     use indicatif::{ProgressBar, ProgressStyle};
     use rayon::prelude::*;
@@ -576,7 +737,11 @@ fn learn(
     }
     let pool = builder.build()?;
     let total = (config.primitives.len() * config.iterations) as u64;
-    let bar = ProgressBar::new(total);
+    let bar = if show_progress {
+        ProgressBar::new(total)
+    } else {
+        ProgressBar::hidden()
+    };
     bar.set_style(
         ProgressStyle::with_template(
             "{prefix:>9} [{bar:30}] {pos}/{len} iterations, best {msg}, {elapsed} elapsed, ETA {eta}",
@@ -597,6 +762,67 @@ fn learn(
         cosmo::experiment::learn::learn(robot, failures, config, &mut evaluate, &mut report)?;
     bar.finish();
     Ok(file)
+}
+
+/// Learning throughput: the same seeded PSO iterations on one thread and on `threads`, with
+/// the check that both give the same gait file.
+fn bench_learning(
+    robot: &Robot,
+    iterations: usize,
+    threads: Option<usize>,
+    params: cosmo::sim::SimParams,
+    json: bool,
+) -> Result<()> {
+    let threads = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let mut config = cosmo::experiment::learn::LearnConfig::new(robot);
+    config.primitives = vec![Primitive::Forward];
+    config.iterations = iterations;
+    config.params = params;
+    let mut rows = Vec::new();
+    let mut files = Vec::new();
+    for t in [1, threads] {
+        let started = Instant::now();
+        let file = learn(robot, &FailureSet::healthy(), &config, Some(t), false)?;
+        let wall = started.elapsed().as_secs_f64();
+        let evaluations: u64 = file.primitives.values().map(|g| g.evaluations).sum();
+        rows.push((t, evaluations, wall, evaluations as f64 / wall));
+        files.push(file);
+    }
+    let speedup = rows[1].3 / rows[0].3;
+    let same = files[0] == files[1];
+    if json {
+        let runs: Vec<_> = rows
+            .iter()
+            .map(|&(t, e, w, r)| {
+                serde_json::json!({"threads": t, "evaluations": e, "wall_s": w,
+                    "evaluations_per_s": r})
+            })
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "robot": robot.name, "runs": runs, "speedup": speedup, "same_gait_file": same,
+            }))?
+        );
+    } else {
+        println!(
+            "{}: PSO, 20 particles × {iterations} iterations of the forward gait (15 s evaluations)",
+            robot.name
+        );
+        for &(t, e, w, r) in &rows {
+            println!("  {t} thread(s): {e} evaluations in {w:.2} s, {r:.2} evaluations/s");
+        }
+        println!(
+            "  speedup {speedup:.2}× with {threads} threads; same gait file: {}",
+            if same { "yes" } else { "NO" }
+        );
+    }
+    if !same {
+        anyhow::bail!("the gait file depends on the thread count");
+    }
+    Ok(())
 }
 
 fn optimize_bench(function: &str, dim: usize, evaluations: usize, runs: u64) -> Result<()> {

@@ -1,0 +1,649 @@
+//! `cosmo plan`, `cosmo plan-diff` and `cosmo replay`: the planners' command-line adapters
+//! (arguments, files, progress, JSON, SVG).
+
+use super::svg::{top_view, TopView};
+use anyhow::{bail, Context, Result};
+use cosmo::cpg::{GaitFile, Primitive};
+use cosmo::experiment::plan::{plan_cosmo, replay, CosmoPlanConfig, CosmoState, PlanReport};
+use cosmo::failure::FailureSet;
+use cosmo::plan::diff::{DiffDriveParams, DiffDriveProblem};
+use cosmo::plan::polygon::{parse_map, ObstacleMap};
+use cosmo::plan::{plan, CoverageGrid, RrtParams, Status, Termination};
+use cosmo::robot::Robot;
+use cosmo::sim::SimParams;
+use serde::Serialize;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+/// Parse "X,Y".
+pub fn parse_point(s: &str, what: &str) -> Result<[f64; 2]> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .ok()
+        .filter(|v: &Vec<f64>| v.len() == 2 && v.iter().all(|x| x.is_finite()))
+        .with_context(|| format!("{what}: '{s}' is not a point X,Y in units"))?;
+    Ok([v[0], v[1]])
+}
+
+/// A gait file from a path, or the shipped gaits of a shipped robot.
+pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
+    match path {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("{p}: cannot read gait file"))?;
+            Ok(GaitFile::from_json(&text, &format!("gait file {p}"))?)
+        }
+        None => match cosmo::experiment::shipped_gaits(&robot.name) {
+            Some(g) => Ok(g?),
+            None => bail!(
+                "{} is not a shipped robot: give its gaits with --gait GAIT.json",
+                robot.name
+            ),
+        },
+    }
+}
+
+/// The physics a gait file was learned with (its step and solver iterations).
+pub fn gait_physics(gaits: &GaitFile) -> SimParams {
+    let mut p = SimParams::default();
+    if let Some(l) = &gaits.learning {
+        p.dt_s = l.dt_s;
+        p.solver_iterations = l.solver_iterations;
+    }
+    p
+}
+
+/// What a plan run measured, beside the plan itself.
+#[derive(Serialize)]
+struct Measured {
+    threads: usize,
+    wall_s: f64,
+    expansions_per_s: f64,
+    /// Seconds of primitive simulation summed over threads, over wall time × threads.
+    physics_share: f64,
+    /// Heap growth while planning, per vertex (snapshot, k-d tree, memo), bytes.
+    bytes_per_vertex: f64,
+}
+
+/// The plan file: the report, what it was planned from (so `cosmo replay` needs nothing else),
+/// and what the run measured.
+#[derive(Serialize)]
+struct PlanFile<'a> {
+    #[serde(flatten)]
+    report: &'a PlanReport,
+    inputs: Inputs<'a>,
+    measured: Measured,
+}
+
+#[derive(Serialize)]
+struct Inputs<'a> {
+    robot_text: String,
+    gait: &'a GaitFile,
+}
+
+/// Options of `cosmo plan`.
+pub struct PlanArgs {
+    pub robot: Robot,
+    pub gait: Option<String>,
+    pub iterations: usize,
+    pub max_expansions: usize,
+    pub goal: Option<String>,
+    pub fail: String,
+    pub seed: u64,
+    pub threads: Option<usize>,
+    pub seconds: f64,
+    pub json: bool,
+    pub out: Option<String>,
+    pub svg: Option<String>,
+}
+
+pub fn plan_cmd(a: PlanArgs) -> Result<()> {
+    use indicatif::{ProgressBar, ProgressStyle};
+    use rayon::prelude::*;
+    let robot = &a.robot;
+    let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
+    let gaits = load_gaits(a.gait.as_deref(), robot)?;
+    let config = CosmoPlanConfig {
+        rrt: RrtParams {
+            max_iterations: a.iterations,
+            max_expansions: a.max_expansions,
+            goal_bias: 0.0,
+            seed: a.seed,
+        },
+        primitive_seconds: a.seconds,
+        params: gait_physics(&gaits),
+        goal: a
+            .goal
+            .as_deref()
+            .map(|g| parse_point(g, "--goal"))
+            .transpose()?,
+    };
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = a.threads {
+        builder = builder.num_threads(t.max(1));
+    }
+    let pool = builder.build()?;
+    let threads = pool.current_num_threads();
+    let physics_ns = AtomicU64::new(0);
+    let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
+        pool.install(|| {
+            (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let t = Instant::now();
+                    let r = job(i);
+                    physics_ns.fetch_add(t.elapsed().as_nanos() as u64, Ordering::Relaxed);
+                    r
+                })
+                .collect()
+        })
+    };
+    let bar = ProgressBar::new(a.iterations as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "plan [{bar:30}] {pos}/{len} iterations, {msg}, {elapsed} elapsed, ETA {eta}",
+        )?
+        .progress_chars("=> "),
+    );
+    let heap_before = super::heap_bytes();
+    let started = Instant::now();
+    let result = plan_cosmo(
+        robot,
+        &gaits,
+        &failures,
+        &config,
+        &parallel,
+        Termination::default(),
+        &mut |tree| {
+            let area = CoverageGrid::centred(tree.vertices[0].point);
+            let pts = tree.vertices.iter().map(|v| v.point);
+            bar.set_position(tree.stats.iterations as u64);
+            bar.set_message(format!(
+                "{} vertices, coverage {:.1} %",
+                tree.vertices.len(),
+                area.percent(pts)
+            ));
+        },
+    )?;
+    let wall = started.elapsed().as_secs_f64();
+    let heap_after = super::heap_bytes();
+    bar.finish_and_clear();
+    let report = &result.report;
+    let measured = Measured {
+        threads,
+        wall_s: wall,
+        expansions_per_s: report.stats.expansions as f64 / wall,
+        physics_share: physics_ns.load(Ordering::Relaxed) as f64 * 1e-9 / (wall * threads as f64),
+        bytes_per_vertex: heap_after.saturating_sub(heap_before) as f64
+            / report.vertices.len().max(1) as f64,
+    };
+    let file = PlanFile {
+        report,
+        inputs: Inputs {
+            robot_text: robot.to_text(),
+            gait: &gaits,
+        },
+        measured,
+    };
+    let json = serde_json::to_string_pretty(&file)? + "\n";
+    if let Some(path) = &a.out {
+        std::fs::write(path, &json).with_context(|| format!("{path}: cannot write"))?;
+    }
+    if let Some(path) = &a.svg {
+        let svg = cosmo_svg(report)?;
+        std::fs::write(path, svg).with_context(|| format!("{path}: cannot write"))?;
+    }
+    if a.json {
+        print!("{json}");
+    } else {
+        let s = &report.stats;
+        println!(
+            "{}{}: {} iterations, {} vertices, coverage {:.2} % of {} cells ({:?})",
+            report.robot,
+            if report.failures.is_empty() {
+                String::new()
+            } else {
+                format!(" with {}", report.failures)
+            },
+            s.iterations,
+            report.vertices.len(),
+            report.coverage_percent,
+            report.cells.len(),
+            report.status
+        );
+        println!(
+            "  {} expansions, {} primitive simulations, {} revisits, {} invalid",
+            s.expansions, s.propagations, s.revisits, s.invalid
+        );
+        let m = &file.measured;
+        println!(
+            "  {:.1} s on {} threads, {:.2} expansions/s, {:.0} % of thread time in physics, {:.1} KB per vertex",
+            m.wall_s,
+            m.threads,
+            m.expansions_per_s,
+            100.0 * m.physics_share,
+            m.bytes_per_vertex / 1024.0
+        );
+        if let Some(p) = &report.path {
+            println!(
+                "  path to ({:.1}, {:.1}): vertex {} at ({:.2}, {:.2}), {:.2} units away, {} primitives: {}",
+                p.goal[0],
+                p.goal[1],
+                p.vertex,
+                p.end[0],
+                p.end[1],
+                p.distance,
+                p.primitives.len(),
+                p.primitives
+                    .iter()
+                    .map(|p| p.name())
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+        }
+    }
+    Ok(())
+}
+
+fn cosmo_svg(r: &PlanReport) -> Result<String> {
+    let point = |i: usize| [r.vertices[i].x, r.vertices[i].y];
+    let colour = |p: Primitive| Primitive::ALL.iter().position(|q| *q == p).unwrap_or(0);
+    top_view(&TopView {
+        title: format!(
+            "{}{}: {} iterations, {} vertices, coverage {:.1} %",
+            r.robot,
+            if r.failures.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", r.failures)
+            },
+            r.stats.iterations,
+            r.vertices.len(),
+            r.coverage_percent
+        ),
+        origin: r.area.origin,
+        size: [r.area.size, r.area.size],
+        cells: Some((&r.cells, r.area.cells_per_side)),
+        obstacles: Vec::new(),
+        edges: r
+            .edges
+            .iter()
+            .map(|e| (point(e.from), point(e.to), colour(e.primitive)))
+            .collect(),
+        legend: Primitive::ALL
+            .iter()
+            .map(|p| p.name().to_string())
+            .collect(),
+        path: r
+            .path
+            .as_ref()
+            .map(|p| p.vertices.iter().map(|&v| point(v)).collect())
+            .unwrap_or_default(),
+        start: point(0),
+        goal: r.path.as_ref().map(|p| (p.goal, 1.0)),
+    })
+}
+
+/// `cosmo replay PLAN.json [--goal X,Y]`: re-run the path from the start in one simulation and
+/// check it ends on the planned vertex, bit for bit.
+pub fn replay_cmd(path: &str, goal: Option<&str>, json: bool) -> Result<bool> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("{path}: cannot read plan"))?;
+    let plan: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{path}: not a plan file (JSON)"))?;
+    let inputs = &plan["inputs"];
+    let robot_text = inputs["robot_text"].as_str().with_context(|| {
+        format!("{path}: no inputs.robot_text: not written by cosmo plan --out")
+    })?;
+    let robot = cosmo::experiment::load_robot(robot_text, &format!("{path} (robot)"))?;
+    let gaits: GaitFile = serde_json::from_value(inputs["gait"].clone())
+        .with_context(|| format!("{path}: inputs.gait is not a gait file"))?;
+    let failures = FailureSet::parse(plan["failures"].as_str().unwrap_or(""), &robot)
+        .with_context(|| format!("{path}: failures"))?;
+    let vertices = plan["vertices"]
+        .as_array()
+        .with_context(|| format!("{path}: no vertices"))?;
+    let point = |v: &serde_json::Value| {
+        [
+            v["x"].as_f64().unwrap_or(f64::NAN),
+            v["y"].as_f64().unwrap_or(f64::NAN),
+        ]
+    };
+    // The vertex: the given goal's nearest, or the plan's own path's end.
+    let target = match goal {
+        Some(g) => {
+            let g = parse_point(g, "--goal")?;
+            (0..vertices.len())
+                .min_by(|&a, &b| {
+                    let d = |i: usize| {
+                        let p = point(&vertices[i]);
+                        (p[0] - g[0]).powi(2) + (p[1] - g[1]).powi(2)
+                    };
+                    d(a).total_cmp(&d(b))
+                })
+                .context("the plan has no vertices")?
+        }
+        None => plan["path"]["vertex"]
+            .as_u64()
+            .with_context(|| format!("{path}: the plan has no path: give --goal X,Y"))?
+            as usize,
+    };
+    let mut primitives = Vec::new();
+    let mut v = target;
+    while let Some(parent) = vertices.get(v).and_then(|x| x["parent"].as_u64()) {
+        let p: Primitive = vertices[v]["primitive"]
+            .as_str()
+            .unwrap_or("")
+            .parse()
+            .map_err(anyhow::Error::msg)?;
+        primitives.push(p);
+        v = parent as usize;
+    }
+    primitives.reverse();
+    let config = CosmoPlanConfig {
+        primitive_seconds: plan["primitive_seconds"].as_f64().unwrap_or(15.0),
+        params: SimParams {
+            dt_s: plan["dt_s"].as_f64().unwrap_or(SimParams::default().dt_s),
+            solver_iterations: plan["solver_iterations"]
+                .as_u64()
+                .map_or(SimParams::default().solver_iterations, |n| n as usize),
+            ..SimParams::default()
+        },
+        ..CosmoPlanConfig::default()
+    };
+    let r = replay(&robot, &gaits, &failures, &config, &primitives)?;
+    let planned_hash = vertices[target]["pose_hash"].as_str().unwrap_or("");
+    let planned = point(&vertices[target]);
+    let same = r.pose_hash == planned_hash
+        && r.position[0].to_bits() == planned[0].to_bits()
+        && r.position[1].to_bits() == planned[1].to_bits();
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "vertex": target,
+                "replay": r,
+                "planned": {"position": planned, "pose_hash": planned_hash},
+                "same_state": same,
+            }))?
+        );
+    } else {
+        println!(
+            "replayed {} primitives to vertex {target}: ({:.4}, {:.4}), planned ({:.4}, {:.4}); {}",
+            primitives.len(),
+            r.position[0],
+            r.position[1],
+            planned[0],
+            planned[1],
+            if same {
+                "the same state, bit for bit"
+            } else {
+                "DIFFERENT from the planned state"
+            }
+        );
+    }
+    Ok(same)
+}
+
+/// Options of `cosmo plan-diff`.
+pub struct PlanDiffArgs {
+    pub map: String,
+    pub iterations: usize,
+    pub seed: u64,
+    pub goal_bias: f64,
+    pub json: bool,
+    pub svg: Option<String>,
+}
+
+fn load_map(arg: &str) -> Result<ObstacleMap> {
+    if !std::path::Path::new(arg).exists() {
+        if let Some(m) = cosmo::experiment::shipped_map(arg) {
+            return Ok(m?);
+        }
+    }
+    let text = std::fs::read_to_string(arg)
+        .with_context(|| format!("{arg}: cannot read map file (nor is it a shipped map)"))?;
+    Ok(parse_map(&text, arg)?)
+}
+
+pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
+    if !(0.0..=1.0).contains(&a.goal_bias) {
+        bail!(
+            "--goal-bias must be a probability from 0 to 1, not {}",
+            a.goal_bias
+        );
+    }
+    let map = load_map(&a.map)?;
+    let problem = DiffDriveProblem {
+        map,
+        robot: DiffDriveParams::default(),
+    };
+    if !problem.is_free(&problem.map.start) {
+        bail!(
+            "{}: the robot does not fit at the start ({}, {}): it overlaps an obstacle or the edge",
+            a.map,
+            problem.map.start[0],
+            problem.map.start[1]
+        );
+    }
+    let params = RrtParams {
+        max_iterations: a.iterations,
+        max_expansions: 1,
+        goal_bias: a.goal_bias,
+        seed: a.seed,
+    };
+    let t = Termination {
+        stop_at_goal: true,
+        cancel: None,
+    };
+    let started = Instant::now();
+    let tree = plan(&problem, problem.map.start, &params, t, &mut |_| {});
+    let wall = started.elapsed().as_secs_f64();
+    let (reached, end) = match tree.status {
+        Status::Reached { vertex } => (true, vertex),
+        _ => (false, tree.nearest(&problem.map.goal)),
+    };
+    let path_ids = tree.path_to(end);
+    let path: Vec<[f64; 3]> = path_ids.iter().map(|&v| tree.vertices[v].state).collect();
+    let controls = tree.controls_to(end);
+    if let Some(out) = &a.svg {
+        let s = problem.robot.size;
+        let svg = top_view(&TopView {
+            title: format!(
+                "{}: {} iterations, {} vertices, goal {}",
+                problem.map.name,
+                tree.stats.iterations,
+                tree.vertices.len(),
+                if reached { "reached" } else { "not reached" }
+            ),
+            origin: [0.0, 0.0],
+            size: problem.map.size,
+            cells: None,
+            obstacles: problem
+                .map
+                .obstacles
+                .iter()
+                .map(|o| o.vertices.clone())
+                .collect(),
+            edges: tree
+                .edges()
+                .map(|(p, c, _)| (tree.vertices[p].point, tree.vertices[c].point, 0))
+                .collect(),
+            legend: vec!["tree".into()],
+            path: path.iter().map(|p| [p[0], p[1]]).collect(),
+            start: [problem.map.start[0], problem.map.start[1]],
+            goal: Some((problem.map.goal, s / 2.0)),
+        })?;
+        std::fs::write(out, svg).with_context(|| format!("{out}: cannot write"))?;
+    }
+    if a.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&serde_json::json!({
+                "map": problem.map,
+                "robot": problem.robot,
+                "rrt": params,
+                "status": tree.status,
+                "reached_goal": reached,
+                "stats": tree.stats,
+                "vertices": tree.vertices.iter().map(|v| v.state).collect::<Vec<_>>(),
+                "edges": tree.edges().map(|(p, c, u)| serde_json::json!({"from": p, "to": c, "wheels": [u.0, u.1]})).collect::<Vec<_>>(),
+                "path": path,
+                "path_controls": controls.iter().map(|u| [u.0, u.1]).collect::<Vec<_>>(),
+                "wall_s": wall,
+            }))?
+        );
+    } else {
+        println!(
+            "{}: {} after {} iterations, {} vertices; path of {} controls ending at ({:.2}, {:.2}), goal ({}, {}); {:.3} s",
+            problem.map.name,
+            if reached { "goal reached" } else { "goal NOT reached" },
+            tree.stats.iterations,
+            tree.vertices.len(),
+            controls.len(),
+            path.last().map_or(f64::NAN, |p| p[0]),
+            path.last().map_or(f64::NAN, |p| p[1]),
+            problem.map.goal[0],
+            problem.map.goal[1],
+            wall
+        );
+    }
+    Ok(())
+}
+
+/// `cosmo bench --planning`: what a vertex costs (snapshot size and time, restore time), what a
+/// nearest-neighbour query costs, and a plan's wall time on one thread and on `threads`.
+pub fn bench_planning(robot: &Robot, iterations: usize, threads: Option<usize>, json: bool) -> Result<()> {
+    use cosmo::cpg::SineCpg;
+    use cosmo::plan::nn::{brute_force_nearest, Neighbours};
+    use cosmo::sim::Simulation;
+    use rand::{Rng, SeedableRng};
+    let gaits = load_gaits(None, robot)?;
+    let params = gait_physics(&gaits);
+    // A vertex: the robot 5 s into a walk.
+    let mut sim = Simulation::new(robot, &FailureSet::healthy(), &params)?;
+    sim.run(&mut SineCpg::new(gaits.gait(Primitive::Forward, robot.len())?), 5.0);
+    let n = 1000;
+    let before = super::heap_bytes();
+    let t = Instant::now();
+    let snaps: Vec<_> = (0..n).map(|_| sim.snapshot()).collect();
+    let snapshot_us = t.elapsed().as_secs_f64() * 1e6 / n as f64;
+    let snapshot_bytes = super::heap_bytes().saturating_sub(before) as f64 / n as f64;
+    let t = Instant::now();
+    for s in &snaps {
+        sim.restore(s);
+    }
+    let restore_us = t.elapsed().as_secs_f64() * 1e6 / n as f64;
+    drop(snaps);
+    // Nearest neighbours in a full-size tree (300 × 10 + 1 vertices over the area).
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let points: Vec<[f64; 2]> = (0..3001)
+        .map(|_| [rng.random_range(-50.0..50.0), rng.random_range(-50.0..50.0)])
+        .collect();
+    let mut nn = Neighbours::<2>::new();
+    for p in &points {
+        nn.add(*p);
+    }
+    let queries: Vec<[f64; 2]> = (0..10_000)
+        .map(|_| [rng.random_range(-50.0..50.0), rng.random_range(-50.0..50.0)])
+        .collect();
+    let t = Instant::now();
+    let mut check = 0usize;
+    for q in &queries {
+        check ^= nn.nearest(q).map_or(0, |(i, _)| i);
+    }
+    let kd_us = t.elapsed().as_secs_f64() * 1e6 / queries.len() as f64;
+    let t = Instant::now();
+    for q in &queries {
+        check ^= brute_force_nearest(&points, q).map_or(0, |(i, _)| i);
+    }
+    let brute_us = t.elapsed().as_secs_f64() * 1e6 / queries.len() as f64;
+    // Plans.
+    let threads = threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let mut runs = Vec::new();
+    let mut trees = Vec::new();
+    for t in [1, threads] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
+        let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
+            use rayon::prelude::*;
+            pool.install(|| (0..n).into_par_iter().map(job).collect())
+        };
+        let config = CosmoPlanConfig {
+            rrt: RrtParams {
+                max_iterations: iterations,
+                ..RrtParams::default()
+            },
+            params: params.clone(),
+            ..CosmoPlanConfig::default()
+        };
+        let started = Instant::now();
+        let plan = plan_cosmo(
+            robot,
+            &gaits,
+            &FailureSet::healthy(),
+            &config,
+            &parallel,
+            Termination::default(),
+            &mut |_| {},
+        )?;
+        let wall = started.elapsed().as_secs_f64();
+        let r = plan.report;
+        runs.push(serde_json::json!({
+            "threads": t,
+            "wall_s": wall,
+            "vertices": r.vertices.len(),
+            "expansions": r.stats.expansions,
+            "simulations": r.stats.propagations,
+            "expansions_per_s": r.stats.expansions as f64 / wall,
+            "simulations_per_s": r.stats.propagations as f64 / wall,
+            "coverage_percent": r.coverage_percent,
+            // Nearest-neighbour queries: one per iteration.
+            "nearest_neighbour_share": kd_us * 1e-6 * r.stats.iterations as f64 / wall,
+        }));
+        trees.push(r.vertices);
+    }
+    let same = trees[0] == trees[1];
+    let v = serde_json::json!({
+        "robot": robot.name,
+        "iterations": iterations,
+        "snapshot": {"bytes": snapshot_bytes, "snapshot_us": snapshot_us, "restore_us": restore_us},
+        "nearest_neighbour": {"points": points.len(), "kd_tree_us": kd_us, "brute_force_us": brute_us, "check": check},
+        "plans": runs,
+        "same_tree": same,
+    });
+    if json {
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("{}: planning costs", robot.name);
+        println!(
+            "  snapshot: {:.1} KB, {snapshot_us:.1} µs to take, {restore_us:.1} µs to restore",
+            snapshot_bytes / 1024.0
+        );
+        println!(
+            "  nearest neighbour among {} vertices: k-d tree {kd_us:.2} µs, brute force {brute_us:.2} µs",
+            points.len()
+        );
+        for r in &runs {
+            println!(
+                "  {} iterations on {} thread(s): {:.1} s, {} vertices, {:.2} expansions/s, {:.1} simulations/s, coverage {:.2} %, nearest neighbours {:.4} % of the time",
+                iterations,
+                r["threads"],
+                r["wall_s"].as_f64().unwrap_or(0.0),
+                r["vertices"],
+                r["expansions_per_s"].as_f64().unwrap_or(0.0),
+                r["simulations_per_s"].as_f64().unwrap_or(0.0),
+                r["coverage_percent"].as_f64().unwrap_or(0.0),
+                100.0 * r["nearest_neighbour_share"].as_f64().unwrap_or(0.0)
+            );
+        }
+        println!("  same tree on both: {}", if same { "yes" } else { "NO" });
+    }
+    if !same {
+        bail!("the tree depends on the thread count");
+    }
+    Ok(())
+}

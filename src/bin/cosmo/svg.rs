@@ -1,0 +1,139 @@
+//! Top views of plans as SVG, drawn with plotters: the area in units, visited coverage cells,
+//! obstacles, the tree's edges coloured by primitive or control, the path, start and goal.
+
+use anyhow::{anyhow, Result};
+use plotters::prelude::*;
+
+/// What a top view shows.
+pub struct TopView<'a> {
+    /// Title above the plot.
+    pub title: String,
+    /// Lower corner and side of the square area, units.
+    pub origin: [f64; 2],
+    /// Side of the area (units); the plot shows `[origin, origin + size]` on both axes.
+    pub size: [f64; 2],
+    /// Visited cells (row-major) and cells per side, if coverage is drawn.
+    pub cells: Option<(&'a [bool], usize)>,
+    /// Obstacle polygons.
+    pub obstacles: Vec<Vec<[f64; 2]>>,
+    /// Edges: from, to, and a colour index (primitive or control).
+    pub edges: Vec<([f64; 2], [f64; 2], usize)>,
+    /// Names of the colour indices, for the legend.
+    pub legend: Vec<String>,
+    /// The path, start first.
+    pub path: Vec<[f64; 2]>,
+    /// The start.
+    pub start: [f64; 2],
+    /// The goal point and the half-side of its square, if any.
+    pub goal: Option<([f64; 2], f64)>,
+}
+
+const COLOURS: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+];
+
+/// Draw the view as an SVG document.
+pub fn top_view(v: &TopView<'_>) -> Result<String> {
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (720, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+        let [x0, y0] = v.origin;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&v.title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(44)
+            .build_cartesian_2d(x0..x0 + v.size[0], y0..y0 + v.size[1])
+            .map_err(|e| anyhow!("{e}"))?;
+        chart
+            .configure_mesh()
+            .x_desc("x (units)")
+            .y_desc("y (units)")
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        if let Some((cells, n)) = v.cells {
+            let cw = v.size[0] / n as f64;
+            let ch = v.size[1] / n as f64;
+            let visited = cells.iter().enumerate().filter(|(_, &c)| c).map(|(i, _)| {
+                let (c, r) = ((i % n) as f64, (i / n) as f64);
+                Rectangle::new(
+                    [
+                        (x0 + c * cw, y0 + r * ch),
+                        (x0 + (c + 1.0) * cw, y0 + (r + 1.0) * ch),
+                    ],
+                    RGBColor(255, 236, 179).filled(),
+                )
+            });
+            chart.draw_series(visited).map_err(|e| anyhow!("{e}"))?;
+        }
+        for o in &v.obstacles {
+            let pts: Vec<(f64, f64)> = o.iter().map(|p| (p[0], p[1])).collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    pts,
+                    RGBColor(90, 90, 90).filled(),
+                )))
+                .map_err(|e| anyhow!("{e}"))?;
+        }
+        for (k, name) in v.legend.iter().enumerate() {
+            let colour = COLOURS[k % COLOURS.len()];
+            chart
+                .draw_series(v.edges.iter().filter(|e| e.2 == k).map(|(a, b, _)| {
+                    PathElement::new(vec![(a[0], a[1]), (b[0], b[1])], colour.stroke_width(1))
+                }))
+                .map_err(|e| anyhow!("{e}"))?
+                .label(name.as_str())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], colour.stroke_width(2))
+                });
+        }
+        if v.path.len() > 1 {
+            let pts: Vec<(f64, f64)> = v.path.iter().map(|p| (p[0], p[1])).collect();
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    pts,
+                    BLACK.stroke_width(3),
+                )))
+                .map_err(|e| anyhow!("{e}"))?
+                .label("path")
+                .legend(|(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(3))
+                });
+        }
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (v.start[0], v.start[1]),
+                6,
+                RGBColor(0, 0, 0).filled(),
+            )))
+            .map_err(|e| anyhow!("{e}"))?;
+        if let Some((g, h)) = v.goal {
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(g[0] - h, g[1] - h), (g[0] + h, g[1] + h)],
+                    RGBColor(0, 150, 0).stroke_width(3),
+                )))
+                .map_err(|e| anyhow!("{e}"))?;
+        }
+        if !v.legend.is_empty() {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(|e| anyhow!("{e}"))?;
+        }
+        root.present().map_err(|e| anyhow!("{e}"))?;
+    }
+    Ok(buf)
+}

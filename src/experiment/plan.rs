@@ -1,0 +1,464 @@
+//! Motion planning for a CoSMO robot (A4, SPEC §6.3): the RRT of `plan::rrt` over a problem
+//! whose states are full simulation snapshots and whose controls are the robot's learned
+//! primitives, each simulated for T_prim = 15 s from the vertex it expands. Also the replay of a
+//! planned path, the coverage of a tree (SPEC §6.4) and the plain-data plan the CLI and the
+//! browser read.
+//!
+//! The primitives of one expansion are independent simulations from one snapshot, so the
+//! caller hands in a [`Parallel`] map that runs them however it likes (a rayon pool natively,
+//! Web Workers in the browser); the tree does not depend on how.
+
+use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
+use crate::failure::FailureSet;
+use crate::plan::{self, CoverageGrid, PlanStats, Problem, RrtParams, Status, Termination, Tree};
+use crate::robot::Robot;
+use crate::sim::{BuildError, SimParams, Simulation, Snapshot, POSE_FLOATS};
+use crate::Result;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use std::sync::Mutex;
+
+/// A vertex's state: the simulation where a chain of primitives left it.
+#[derive(Clone)]
+pub struct CosmoState {
+    /// Everything needed to continue the simulation exactly (E3.4, E3.5).
+    pub snapshot: Snapshot,
+    /// The robot's position (centre of mass on the floor), in units.
+    pub position: [f64; 2],
+    /// FNV-1a hash of the bits of every body pose: equal hashes, equal states.
+    pub pose_hash: u64,
+}
+
+/// Runs `n` jobs (`job(i)` for i in 0..n) and returns their results in order. Natively a rayon
+/// pool; [`sequential`] is the reference.
+pub type Parallel<'a> = dyn Fn(usize, &(dyn Fn(usize) -> Option<CosmoState> + Sync)) -> Vec<Option<CosmoState>>
+    + Sync
+    + 'a;
+
+/// Run the jobs one after the other.
+pub fn sequential(
+    n: usize,
+    job: &(dyn Fn(usize) -> Option<CosmoState> + Sync),
+) -> Vec<Option<CosmoState>> {
+    (0..n).map(job).collect()
+}
+
+/// How to plan.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CosmoPlanConfig {
+    /// The RRT's budget and seed (default: 300 iterations, up to 10 chained expansions).
+    pub rrt: RrtParams,
+    /// Simulated seconds per primitive (T_prim). Default 15, as the gaits were learned.
+    pub primitive_seconds: f64,
+    /// Physics (default: the simulator's defaults, as the shipped gaits were learned).
+    pub params: SimParams,
+    /// A goal point (units): the path to the vertex nearest it is reported. The RRT does not
+    /// stop there; coverage is the point of the thesis's planner.
+    pub goal: Option<[f64; 2]>,
+}
+
+impl Default for CosmoPlanConfig {
+    fn default() -> Self {
+        CosmoPlanConfig {
+            rrt: RrtParams::default(),
+            primitive_seconds: 15.0,
+            params: SimParams::default(),
+            goal: None,
+        }
+    }
+}
+
+/// The CoSMO planning problem: a robot, its primitives, the area.
+pub struct CosmoProblem<'a> {
+    robot: Robot,
+    failures: FailureSet,
+    params: SimParams,
+    seconds: f64,
+    primitives: Vec<Primitive>,
+    gaits: Vec<Gait>,
+    /// The planning area: 100 × 100 units centred on the start (SPEC §6.4).
+    pub area: CoverageGrid,
+    parallel: &'a Parallel<'a>,
+    /// Simulations to restore snapshots into, one per job under way.
+    pool: Mutex<Vec<Simulation>>,
+}
+
+impl<'a> CosmoProblem<'a> {
+    /// The problem for `robot` with `failures` present from the start, the primitives of `gaits`
+    /// that the robot has (line-shaped robots: forward and backward), and the root state.
+    pub fn new(
+        robot: &Robot,
+        gaits: &GaitFile,
+        failures: &FailureSet,
+        config: &CosmoPlanConfig,
+        parallel: &'a Parallel<'a>,
+    ) -> Result<(CosmoProblem<'a>, CosmoState)> {
+        let s = config.primitive_seconds;
+        if !(s.is_finite() && s > 0.0 && s <= 600.0) {
+            return Err(BuildError::InvalidParam {
+                name: "primitive_seconds",
+                value: s,
+                expected: "a duration in (0, 600] s",
+            }
+            .into());
+        }
+        let mut primitives = Vec::new();
+        let mut gait_list = Vec::new();
+        for &p in Primitive::for_robot(robot) {
+            if gaits.primitives.contains_key(&p) {
+                gait_list.push(gaits.gait(p, robot.len())?);
+                primitives.push(p);
+            }
+        }
+        if primitives.is_empty() {
+            // The gait file has none of the robot's primitives: say which one is missing.
+            gaits.gait(Primitive::for_robot(robot)[0], robot.len())?;
+        }
+        let sim = Simulation::new(robot, failures, &config.params)?;
+        let root = state_of(&sim);
+        let problem = CosmoProblem {
+            robot: robot.clone(),
+            failures: failures.clone(),
+            params: config.params.clone(),
+            seconds: s,
+            primitives,
+            gaits: gait_list,
+            area: CoverageGrid::centred(root.position),
+            parallel,
+            pool: Mutex::new(vec![sim]),
+        };
+        Ok((problem, root))
+    }
+
+    /// The primitives the planner tries, in order.
+    pub fn primitives(&self) -> &[Primitive] {
+        &self.primitives
+    }
+
+    /// Simulate `primitive` from `from` for T_prim: restore, restart the CPG clock, run.
+    fn run(&self, from: &Snapshot, primitive: usize) -> Option<CosmoState> {
+        let taken = self.pool.lock().ok().and_then(|mut p| p.pop());
+        let mut sim = match taken {
+            Some(s) => s,
+            None => Simulation::new(&self.robot, &self.failures, &self.params).ok()?,
+        };
+        sim.restore(from);
+        sim.restart_clock();
+        let mut cpg = SineCpg::new(self.gaits[primitive].clone());
+        let diverged = sim.run(&mut cpg, self.seconds).is_some();
+        let out = (!diverged).then(|| state_of(&sim));
+        if let Ok(mut p) = self.pool.lock() {
+            p.push(sim);
+        }
+        out
+    }
+}
+
+fn state_of(sim: &Simulation) -> CosmoState {
+    let mut poses = vec![0f32; sim.body_count() * POSE_FLOATS];
+    sim.body_poses(&mut poses);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in &poses {
+        for b in p.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    CosmoState {
+        snapshot: sim.snapshot(),
+        position: sim.position(),
+        pose_hash: h,
+    }
+}
+
+impl Problem<2> for CosmoProblem<'_> {
+    type State = CosmoState;
+    type Control = Primitive;
+
+    fn project(&self, s: &CosmoState) -> [f64; 2] {
+        s.position
+    }
+
+    // A4 line 3: q_rand uniform over the area.
+    fn sample(&self, rng: &mut ChaCha8Rng) -> [f64; 2] {
+        let o = self.area.origin;
+        [
+            o[0] + rng.random::<f64>() * self.area.size,
+            o[1] + rng.random::<f64>() * self.area.size,
+        ]
+    }
+
+    fn controls(&self) -> &[Primitive] {
+        &self.primitives
+    }
+
+    // A4 lines 6–8: every primitive from q_near, T_prim each, in parallel.
+    fn propagate(
+        &self,
+        from: &CosmoState,
+        _: &[f64; 2],
+        cs: &[Primitive],
+    ) -> Vec<Option<CosmoState>> {
+        let index: Vec<usize> = cs
+            .iter()
+            .map(|c| self.primitives.iter().position(|p| p == c).unwrap_or(0))
+            .collect();
+        (self.parallel)(cs.len(), &|i| self.run(&from.snapshot, index[i]))
+    }
+
+    // Collision free: the simulation did not diverge (checked in `run`) and the robot stays
+    // in the planning area.
+    fn is_valid(&self, s: &CosmoState) -> bool {
+        self.area.cell_of(s.position).is_some()
+    }
+
+    fn deterministic(&self) -> bool {
+        true
+    }
+}
+
+/// A planned tree with everything needed to draw it, and the path to a goal.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanReport {
+    /// The robot's name.
+    pub robot: String,
+    /// Broken modules ("3:fix,5:free").
+    pub failures: String,
+    /// The primitives tried, in order.
+    pub primitives: Vec<Primitive>,
+    /// The RRT's parameters.
+    pub rrt: RrtParams,
+    /// T_prim, seconds.
+    pub primitive_seconds: f64,
+    /// Step size (s) and solver iterations of the physics.
+    pub dt_s: f64,
+    /// Solver iterations per step.
+    pub solver_iterations: usize,
+    /// How the plan ended.
+    pub status: Status,
+    /// What it did.
+    pub stats: PlanStats,
+    /// The planning area and its coverage grid.
+    pub area: CoverageGrid,
+    /// Percentage of the area's cells holding a vertex (SPEC §6.4).
+    pub coverage_percent: f64,
+    /// Row-major visited flags of the grid's cells.
+    pub cells: Vec<bool>,
+    /// The vertices: position, parent and the primitive from it.
+    pub vertices: Vec<PlanVertex>,
+    /// The edges, in the order they were added.
+    pub edges: Vec<PlanEdge>,
+    /// The path to the goal, when one was given.
+    pub path: Option<PlanPath>,
+}
+
+/// A vertex of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanVertex {
+    /// Position, units.
+    pub x: f64,
+    /// Position, units.
+    pub y: f64,
+    /// The vertex it was reached from.
+    pub parent: Option<usize>,
+    /// The primitive that reached it.
+    pub primitive: Option<Primitive>,
+    /// The RRT iteration that added it.
+    pub iteration: usize,
+    /// Its pose hash, as 16 hex digits.
+    pub pose_hash: String,
+}
+
+/// An edge of a plan.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanEdge {
+    /// Parent vertex.
+    pub from: usize,
+    /// Child vertex.
+    pub to: usize,
+    /// The primitive simulated along it.
+    pub primitive: Primitive,
+}
+
+/// The path to a goal: the vertex nearest it and the primitives from the root.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlanPath {
+    /// The goal point, units.
+    pub goal: [f64; 2],
+    /// The vertex nearest the goal.
+    pub vertex: usize,
+    /// Its position, units.
+    pub end: [f64; 2],
+    /// Its distance to the goal, units.
+    pub distance: f64,
+    /// The primitives from the root to it, in order.
+    pub primitives: Vec<Primitive>,
+    /// The vertices along it, root first.
+    pub vertices: Vec<usize>,
+}
+
+/// A planned tree and its report.
+pub struct CosmoPlan {
+    /// The tree, snapshots included (to continue planning, or to replay from).
+    pub tree: Tree<CosmoState, Primitive, 2>,
+    /// Its plain-data report.
+    pub report: PlanReport,
+}
+
+/// Plan (A4) for `robot` with `gaits` and `failures`, expansions run through `parallel`,
+/// `progress` told the tree after every iteration.
+pub fn plan_cosmo(
+    robot: &Robot,
+    gaits: &GaitFile,
+    failures: &FailureSet,
+    config: &CosmoPlanConfig,
+    parallel: &Parallel<'_>,
+    termination: Termination<'_>,
+    progress: &mut dyn FnMut(&Tree<CosmoState, Primitive, 2>),
+) -> Result<CosmoPlan> {
+    if let Some(g) = config.goal {
+        if !(g[0].is_finite() && g[1].is_finite()) {
+            return Err(BuildError::InvalidParam {
+                name: "goal",
+                value: if g[0].is_finite() { g[1] } else { g[0] },
+                expected: "a finite point (units)",
+            }
+            .into());
+        }
+    }
+    if config.rrt.max_iterations > 100_000 || config.rrt.max_expansions == 0 {
+        return Err(BuildError::InvalidParam {
+            name: "iterations / max_expansions",
+            value: config.rrt.max_iterations as f64,
+            expected: "at most 100000 iterations and at least 1 expansion",
+        }
+        .into());
+    }
+    let (problem, root) = CosmoProblem::new(robot, gaits, failures, config, parallel)?;
+    let tree = plan::plan(&problem, root, &config.rrt, termination, progress);
+    let report = report(&problem, &tree, config);
+    Ok(CosmoPlan { tree, report })
+}
+
+fn report(
+    problem: &CosmoProblem<'_>,
+    tree: &Tree<CosmoState, Primitive, 2>,
+    config: &CosmoPlanConfig,
+) -> PlanReport {
+    let points = tree.vertices.iter().map(|v| v.point);
+    let path = config.goal.map(|goal| {
+        let vertex = tree.nearest(&goal);
+        let end = tree.vertices[vertex].point;
+        PlanPath {
+            goal,
+            vertex,
+            end,
+            distance: libm::hypot(end[0] - goal[0], end[1] - goal[1]),
+            primitives: tree.controls_to(vertex),
+            vertices: tree.path_to(vertex),
+        }
+    });
+    PlanReport {
+        robot: problem.robot.name.clone(),
+        failures: problem.failures.to_string(),
+        primitives: problem.primitives.clone(),
+        rrt: config.rrt.clone(),
+        primitive_seconds: config.primitive_seconds,
+        dt_s: config.params.dt_s,
+        solver_iterations: config.params.solver_iterations,
+        status: tree.status,
+        stats: tree.stats,
+        area: problem.area.clone(),
+        coverage_percent: problem.area.percent(points.clone()),
+        cells: problem.area.visited(points),
+        vertices: tree
+            .vertices
+            .iter()
+            .map(|v| PlanVertex {
+                x: v.point[0],
+                y: v.point[1],
+                parent: v.parent.map(|(p, _)| p),
+                primitive: v.parent.map(|(_, c)| c),
+                iteration: v.iteration,
+                pose_hash: format!("{:016x}", v.state.pose_hash),
+            })
+            .collect(),
+        edges: tree
+            .edges()
+            .map(|(from, to, primitive)| PlanEdge {
+                from,
+                to,
+                primitive,
+            })
+            .collect(),
+        path,
+    }
+}
+
+/// Where a replayed path ends.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplayReport {
+    /// The primitives run, in order.
+    pub primitives: Vec<Primitive>,
+    /// The end position, units.
+    pub position: [f64; 2],
+    /// The end pose hash (16 hex digits).
+    pub pose_hash: String,
+    /// Whether the simulation diverged on the way.
+    pub diverged: bool,
+}
+
+/// Re-run `primitives` from the start, as the planner chained them (each for T_prim, the CPG
+/// clock restarted at each), in one simulation without snapshots.
+pub fn replay(
+    robot: &Robot,
+    gaits: &GaitFile,
+    failures: &FailureSet,
+    config: &CosmoPlanConfig,
+    primitives: &[Primitive],
+) -> Result<ReplayReport> {
+    let mut sim = Simulation::new(robot, failures, &config.params)?;
+    let mut diverged = false;
+    for &p in primitives {
+        let mut cpg = SineCpg::new(gaits.gait(p, robot.len())?);
+        sim.restart_clock();
+        if sim.run(&mut cpg, config.primitive_seconds).is_some() {
+            diverged = true;
+            break;
+        }
+    }
+    let s = state_of(&sim);
+    Ok(ReplayReport {
+        primitives: primitives.to_vec(),
+        position: s.position,
+        pose_hash: format!("{:016x}", s.pose_hash),
+        diverged,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_restored_snapshot_continues_bit_for_bit_in_another_simulation() {
+        let robot = crate::robot::builtin("cross").unwrap().unwrap();
+        let params = SimParams::default();
+        let gait = Gait::travelling_wave(&robot, Primitive::Left);
+        let mut a = Simulation::new(&robot, &FailureSet::healthy(), &params).unwrap();
+        a.run(&mut SineCpg::new(gait.clone()), 1.0);
+        let snap = a.snapshot();
+        a.run(&mut SineCpg::new(gait.clone()), 1.0);
+        // A simulation that has lived another life restores the snapshot and goes on.
+        let mut b = Simulation::new(&robot, &FailureSet::healthy(), &params).unwrap();
+        b.run(
+            &mut SineCpg::new(Gait::travelling_wave(&robot, Primitive::Right)),
+            0.5,
+        );
+        b.restore(&snap);
+        b.run(&mut SineCpg::new(gait), 1.0);
+        assert_eq!(state_of(&a).pose_hash, state_of(&b).pose_hash);
+        assert_eq!(a.position(), b.position());
+    }
+}

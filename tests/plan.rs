@@ -1,0 +1,212 @@
+//! Planning through the CLI: the CoSMO RRT is deterministic per seed whatever the thread count,
+//! its replayed paths end on their vertices bit for bit, a vertex costs what the bound says,
+//! and the differential-drive planner and its maps behave.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::process::Command;
+
+fn cosmo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json(out: &std::process::Output) -> serde_json::Value {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// The memory bound of a CoSMO tree vertex (its snapshot, k-d tree entry and memo): 100 KB.
+/// A 300-iteration plan holds at most 300 × 10 + 1 vertices, so a tree of the cross stays
+/// under 300 MB in the worst case, a tenth of a wasm32 tab's 4 GiB; measured trees are far
+/// smaller (README).
+const VERTEX_BYTES_BOUND: f64 = 100.0 * 1024.0;
+
+fn tiny_plan(seed: &str, threads: &str, out: &std::path::Path) -> serde_json::Value {
+    json(&cosmo(&[
+        "plan",
+        "cross",
+        "--iterations",
+        "3",
+        "--max-expansions",
+        "2",
+        "--seconds",
+        "2",
+        "--seed",
+        seed,
+        "--threads",
+        threads,
+        "--goal",
+        "3,-1",
+        "--fail",
+        "4:free",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]))
+}
+
+#[test]
+fn the_cosmo_rrt_is_deterministic_and_its_paths_replay_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("cosmo-plan-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut a = tiny_plan("4", "1", &dir.join("a.json"));
+    let mut b = tiny_plan("4", "2", &dir.join("b.json"));
+    let c = tiny_plan("5", "2", &dir.join("c.json"));
+    let bytes = a["measured"]["bytes_per_vertex"].as_f64().unwrap();
+    assert!(
+        bytes > 1000.0 && bytes < VERTEX_BYTES_BOUND,
+        "{bytes} bytes per vertex"
+    );
+    a.as_object_mut().unwrap().remove("measured");
+    b.as_object_mut().unwrap().remove("measured");
+    assert_eq!(a, b, "the thread count changed the tree");
+    assert_ne!(a["vertices"], c["vertices"], "another seed, another tree");
+
+    let vertices = a["vertices"].as_array().unwrap();
+    let edges = a["edges"].as_array().unwrap();
+    assert!(vertices.len() > 3, "{}", vertices.len());
+    assert_eq!(edges.len(), vertices.len() - 1);
+    assert_eq!(a["failures"], "4:free");
+    let cov = a["coverage_percent"].as_f64().unwrap();
+    let visited = a["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c == &&serde_json::Value::Bool(true))
+        .count();
+    assert_eq!(cov, 100.0 * visited as f64 / 400.0);
+    assert!(visited >= 1);
+    let path = &a["path"];
+    let n = path["primitives"].as_array().unwrap().len();
+    assert_eq!(path["vertices"].as_array().unwrap().len(), n + 1);
+    assert!(n >= 1);
+
+    // Replay the path, then the path to another vertex, from the start in one simulation.
+    let plan_file = dir.join("a.json");
+    for goal in [None, Some("-1,1")] {
+        let mut args = vec!["replay", plan_file.to_str().unwrap(), "--json"];
+        if let Some(g) = goal {
+            args.extend(["--goal", g]);
+        }
+        let r = json(&cosmo(&args));
+        assert_eq!(r["same_state"], true, "{r}");
+        let v = r["vertex"].as_u64().unwrap() as usize;
+        assert_eq!(r["replay"]["pose_hash"], vertices[v]["pose_hash"]);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_tampered_plan_does_not_replay_to_its_vertex() {
+    let dir = std::env::temp_dir().join(format!("cosmo-tamper-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("p.json");
+    let plan = tiny_plan("1", "2", &path);
+    let v = plan["path"]["vertex"].as_u64().unwrap() as usize;
+    // Another T_prim: the same primitives end elsewhere, and replay says so (exit 1).
+    let mut tampered = plan.clone();
+    tampered["primitive_seconds"] = serde_json::json!(2.5);
+    assert!(v > 0);
+    std::fs::write(&path, tampered.to_string()).unwrap();
+    let out = cosmo(&["replay", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("DIFFERENT"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn plan_diff_reaches_the_goal_of_every_shipped_map_and_draws_it() {
+    let svg = std::env::temp_dir().join(format!("cosmo-diff-{}.svg", std::process::id()));
+    for map in ["open", "wall", "maze", "forest"] {
+        let v = json(&cosmo(&[
+            "plan-diff",
+            map,
+            "--seed",
+            "3",
+            "--json",
+            "--svg",
+            svg.to_str().unwrap(),
+        ]));
+        assert_eq!(v["reached_goal"], true, "{map}");
+        let path = v["path"].as_array().unwrap();
+        let end = path.last().unwrap();
+        let goal = &v["map"]["goal"];
+        for k in 0..2 {
+            let d = end[k].as_f64().unwrap() - goal[k].as_f64().unwrap();
+            assert!(d.abs() <= 2.5, "{map}: end {end} goal {goal}");
+        }
+        assert_eq!(path.len(), v["path_controls"].as_array().unwrap().len() + 1);
+        let drawing = std::fs::read_to_string(&svg).unwrap();
+        assert!(
+            drawing.starts_with("<svg") && drawing.contains("<polyline"),
+            "{map}"
+        );
+    }
+    std::fs::remove_file(&svg).ok();
+}
+
+#[test]
+fn bad_map_files_and_arguments_are_clear_errors() {
+    let dir = std::env::temp_dir().join(format!("cosmo-maps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.map");
+    std::fs::write(
+        &bad,
+        "start 10 10\ngoal 90 90\nobstacle 0 0 10 10 10 0 0 10\n",
+    )
+    .unwrap();
+    let out = cosmo(&["plan-diff", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad.map:3:") && err.contains("intersects itself"),
+        "{err}"
+    );
+    let blocked = dir.join("blocked.map");
+    std::fs::write(
+        &blocked,
+        "start 50 50\ngoal 90 90\nobstacle 40 40 60 40 60 60 40 60\n",
+    )
+    .unwrap();
+    let err = String::from_utf8_lossy(&cosmo(&["plan-diff", blocked.to_str().unwrap()]).stderr)
+        .to_string();
+    assert!(err.contains("does not fit at the start"), "{err}");
+    let err =
+        String::from_utf8_lossy(&cosmo(&["plan", "cross", "--goal", "1;2"]).stderr).to_string();
+    assert!(
+        err.contains("--goal") && err.contains("not a point"),
+        "{err}"
+    );
+    let err =
+        String::from_utf8_lossy(&cosmo(&["plan", "cross", "--seconds", "0"]).stderr).to_string();
+    assert!(err.contains("primitive_seconds"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_planning_benchmark_measures_a_vertex_and_compares_thread_counts() {
+    let v = json(&cosmo(&[
+        "bench",
+        "cross",
+        "--planning",
+        "--iterations",
+        "1",
+        "--threads",
+        "2",
+        "--json",
+    ]));
+    assert_eq!(v["same_tree"], true);
+    let bytes = v["snapshot"]["bytes"].as_f64().unwrap();
+    assert!(bytes > 1000.0 && bytes < VERTEX_BYTES_BOUND, "{bytes}");
+    let plans = v["plans"].as_array().unwrap();
+    assert_eq!(plans.len(), 2);
+    assert!(plans.iter().all(|p| p["vertices"].as_u64().unwrap() >= 2));
+    assert!(v["nearest_neighbour"]["kd_tree_us"].as_f64().unwrap() > 0.0);
+}

@@ -135,3 +135,35 @@ fn a_gait_file_drives_the_simulation() {
     assert_eq!(v["default_gait"], false);
     assert_eq!(v["gait"].as_array().unwrap().len(), 36);
 }
+
+#[test]
+fn failures_counts_lists_and_samples_the_failure_space() {
+    let v: serde_json::Value = serde_json::from_slice(
+        &cosmo(&["failures", "cross", "--max-broken", "4", "--json"]).stdout,
+    )
+    .unwrap();
+    assert_eq!(v["count"], "2851");
+    assert_eq!(v["count_by_broken"][4], "2016");
+    let list = cosmo(&[
+        "failures",
+        "snake",
+        "--max-broken",
+        "2",
+        "--kinds",
+        "fix",
+        "--list",
+    ]);
+    let text = String::from_utf8_lossy(&list.stdout).to_string();
+    let lines: Vec<&str> = text.lines().collect();
+    // 6 modules: 1 + 6 + 15 states.
+    assert_eq!(lines.len(), 22);
+    assert_eq!(lines[0], "0\thealthy");
+    assert_eq!(lines[7], "7\t0:fix,1:fix");
+    let sample = |seed: &str| cosmo(&["failures", "dog", "--sample", "5", "--seed", seed]).stdout;
+    assert_eq!(sample("1"), sample("1"));
+    assert_ne!(sample("1"), sample("2"));
+    assert_eq!(String::from_utf8_lossy(&sample("1")).lines().count(), 5);
+    let bad = cosmo(&["failures", "snake", "--max-broken", "7"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("the robot has 6"));
+}

@@ -1,5 +1,10 @@
 //! Joint failures (SPEC §7): fix-joint (the hinge locks where it is) and free-joint (the motor
-//! gives no torque), for any set of modules, from the start or injected at a given time.
+//! gives no torque), for any set of modules, from the start or injected at a given time; and
+//! the space of all failure states of a robot ([`space`], E2.2).
+
+pub mod space;
+
+pub use space::FailureSpace;
 
 use crate::robot::{ModuleId, Robot};
 use serde::{Deserialize, Serialize};

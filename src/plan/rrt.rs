@@ -337,10 +337,7 @@ pub fn plan<P: Problem<K>, const K: usize>(
 }
 
 /// The control whose valid outcome is nearest `target` (first of equals) and that outcome.
-fn best_of_memo<const K: usize>(
-    memo: &Memo<K>,
-    target: &[f64; K],
-) -> Option<(usize, [f64; K])> {
+fn best_of_memo<const K: usize>(memo: &Memo<K>, target: &[f64; K]) -> Option<(usize, [f64; K])> {
     let mut best: Option<(usize, [f64; K], f64)> = None;
     for (c, (p, _)) in memo.as_ref()?.iter().enumerate() {
         let Some(p) = p else { continue };

@@ -173,6 +173,32 @@ enum Command {
         #[arg(long)]
         svg: Option<String>,
     },
+    /// A robot's failure space (E2.2): count, list or sample its failure states.
+    Failures {
+        /// A robot file, or the name of a shipped robot.
+        robot: String,
+        /// At most this many broken modules at once.
+        #[arg(long, default_value_t = 3)]
+        max_broken: usize,
+        /// The ways a module breaks: fix, free or fix,free.
+        #[arg(long, default_value = "fix,free")]
+        kinds: String,
+        /// Print the count (per number of broken modules too); the default.
+        #[arg(long, conflicts_with_all = ["list", "sample"])]
+        count: bool,
+        /// List every state, in the stable order, as INDEX FAILURES.
+        #[arg(long, conflicts_with = "sample")]
+        list: bool,
+        /// Sample this many distinct states (with --seed), in ascending order.
+        #[arg(long)]
+        sample: Option<u128>,
+        /// Seed of the sample.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Compare PSO and CMA-ES on a benchmark function at the same evaluation budget.
     OptimizeBench {
         /// ackley, sphere or rastrigin.
@@ -453,6 +479,24 @@ fn run(cli: Cli) -> Result<ExitCode> {
             json,
             svg,
         })?,
+        Command::Failures {
+            robot,
+            max_broken,
+            kinds,
+            count: _,
+            list,
+            sample,
+            seed,
+            json,
+        } => failures(
+            &load_robot(&robot)?,
+            max_broken,
+            &kinds,
+            list,
+            sample,
+            seed,
+            json,
+        )?,
         Command::OptimizeBench {
             function,
             dim,
@@ -762,6 +806,90 @@ fn learn(
         cosmo::experiment::learn::learn(robot, failures, config, &mut evaluate, &mut report)?;
     bar.finish();
     Ok(file)
+}
+
+/// `cosmo failures`: count, list or sample a robot's failure space.
+fn failures(
+    robot: &Robot,
+    max_broken: usize,
+    kinds: &str,
+    list: bool,
+    sample: Option<u128>,
+    seed: u64,
+    json: bool,
+) -> Result<()> {
+    use cosmo::failure::{FailureKind, FailureSpace};
+    let kinds: Vec<FailureKind> = kinds
+        .split(',')
+        .map(|k| match k.trim() {
+            "fix" => Ok(FailureKind::Fix),
+            "free" => Ok(FailureKind::Free),
+            other => Err(anyhow::anyhow!(
+                "--kinds: unknown failure kind '{other}' (expected fix, free or fix,free)"
+            )),
+        })
+        .collect::<Result<_>>()?;
+    let space =
+        FailureSpace::new(robot.len(), &kinds, max_broken).context("--max-broken/--kinds")?;
+    let show = |i: u128| -> Result<(u128, String)> {
+        let state = space.state(i).context("index past the end")?;
+        Ok((i, FailureSet::new(state, robot)?.to_string()))
+    };
+    let states: Option<Vec<(u128, String)>> = if list {
+        Some((0..space.count()).map(show).collect::<Result<_>>()?)
+    } else if let Some(n) = sample {
+        Some(
+            space
+                .sample(n, seed)
+                .into_iter()
+                .map(show)
+                .collect::<Result<_>>()?,
+        )
+    } else {
+        None
+    };
+    let per_size: Vec<u128> = (0..=max_broken).map(|i| space.count_with(i)).collect();
+    if json {
+        let mut v = serde_json::json!({
+            "robot": robot.name,
+            "modules": robot.len(),
+            "kinds": space.kinds().iter().map(|k| k.name()).collect::<Vec<_>>(),
+            "max_broken": max_broken,
+            "count": space.count().to_string(),
+            "count_by_broken": per_size.iter().map(|c| c.to_string()).collect::<Vec<_>>(),
+        });
+        if let Some(s) = &states {
+            v["states"] = s
+                .iter()
+                .map(|(i, f)| serde_json::json!({"index": i.to_string(), "failures": f}))
+                .collect();
+            if sample.is_some() {
+                v["seed"] = seed.into();
+            }
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else if let Some(s) = states {
+        for (i, f) in s {
+            println!("{i}\t{}", if f.is_empty() { "healthy" } else { &f });
+        }
+    } else {
+        println!(
+            "{}: {} modules, kinds {}, at most {max_broken} broken: {} failure states (E2.2)",
+            robot.name,
+            robot.len(),
+            space
+                .kinds()
+                .iter()
+                .map(|k| k.name())
+                .collect::<Vec<_>>()
+                .join(","),
+            space.count()
+        );
+        for (i, c) in per_size.iter().enumerate() {
+            println!("  {i} broken: {c}");
+        }
+    }
+    Ok(())
 }
 
 /// Learning throughput: the same seeded PSO iterations on one thread and on `threads`, with

@@ -515,7 +515,12 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
 
 /// `cosmo bench --planning`: what a vertex costs (snapshot size and time, restore time), what a
 /// nearest-neighbour query costs, and a plan's wall time on one thread and on `threads`.
-pub fn bench_planning(robot: &Robot, iterations: usize, threads: Option<usize>, json: bool) -> Result<()> {
+pub fn bench_planning(
+    robot: &Robot,
+    iterations: usize,
+    threads: Option<usize>,
+    json: bool,
+) -> Result<()> {
     use cosmo::cpg::SineCpg;
     use cosmo::plan::nn::{brute_force_nearest, Neighbours};
     use cosmo::sim::Simulation;
@@ -524,7 +529,10 @@ pub fn bench_planning(robot: &Robot, iterations: usize, threads: Option<usize>, 
     let params = gait_physics(&gaits);
     // A vertex: the robot 5 s into a walk.
     let mut sim = Simulation::new(robot, &FailureSet::healthy(), &params)?;
-    sim.run(&mut SineCpg::new(gaits.gait(Primitive::Forward, robot.len())?), 5.0);
+    sim.run(
+        &mut SineCpg::new(gaits.gait(Primitive::Forward, robot.len())?),
+        5.0,
+    );
     let n = 1000;
     let before = super::heap_bytes();
     let t = Instant::now();

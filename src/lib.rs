@@ -7,6 +7,7 @@
 //! - [`sim`]: the physics simulation (the only module that touches rapier)
 //! - [`optimize`]: ask/tell optimisers (PSO, A1) and benchmark functions (SPEC §5)
 //! - [`plan`]: motion planning: the RRT (A2, A4), the differential-drive robot (E2.9), coverage
+//! - [`recovery`]: recovering from failures: detaching broken modules (A5 step 3)
 //! - [`experiment`]: the facade the CLI and the WebAssembly bindings drive
 
 #![warn(missing_docs)]
@@ -17,6 +18,7 @@ pub mod experiment;
 pub mod failure;
 pub mod optimize;
 pub mod plan;
+pub mod recovery;
 pub mod robot;
 pub mod sim;
 #[cfg(target_arch = "wasm32")]

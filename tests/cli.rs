@@ -167,3 +167,29 @@ fn failures_counts_lists_and_samples_the_failure_space() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("the robot has 6"));
 }
+
+#[test]
+fn detach_writes_a_valid_robot_and_says_what_happened_to_each_module() {
+    let out = std::env::temp_dir().join(format!("cosmo-detach-{}.robot", std::process::id()));
+    let o = cosmo(&[
+        "detach",
+        "cross",
+        "--fail",
+        "0:fix,8:free",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["modules"], 7);
+    assert_eq!(v["fates"][0]["fate"], "substituted");
+    assert_eq!(v["fates"][8]["fate"], "detached");
+    let moved = v["fates"][0]["by"].as_u64().unwrap() as usize;
+    assert_eq!(v["fates"][moved]["fate"], "moved");
+    let check = cosmo(&["check", out.to_str().unwrap(), "--json"]);
+    assert!(check.status.success());
+    let c: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+    assert_eq!(c["modules"], 7);
+    std::fs::remove_file(&out).ok();
+}

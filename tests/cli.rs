@@ -193,3 +193,44 @@ fn detach_writes_a_valid_robot_and_says_what_happened_to_each_module() {
     assert_eq!(c["modules"], 7);
     std::fs::remove_file(&out).ok();
 }
+
+#[test]
+fn recover_reports_every_step_with_progress_on_stderr() {
+    let o = cosmo(&[
+        "recover",
+        "snake",
+        "--fail",
+        "0:free",
+        "--threshold",
+        "100",
+        "--iterations",
+        "2",
+        "--learn-iterations",
+        "1",
+        "--particles",
+        "2",
+        "--rounds",
+        "1",
+        "--seconds",
+        "1",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["outcome"], "not_recovered");
+    assert_eq!(v["threshold_percent"], 100.0);
+    let steps: Vec<&str> = v["steps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["step"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        steps,
+        ["plan", "relearn", "plan", "detach", "plan", "relearn", "plan"]
+    );
+    assert_eq!(v["robot"]["modules"].as_array().unwrap().len(), 5);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("re-learning"));
+    let bad = cosmo(&["recover", "snake", "--fail", "0:free", "--threshold", "120"]);
+    assert_eq!(bad.status.code(), Some(2));
+}

@@ -3,6 +3,7 @@
 
 pub mod learn;
 pub mod plan;
+pub mod recover;
 
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;

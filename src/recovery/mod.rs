@@ -1,6 +1,12 @@
-//! Recovery from joint failures (A5, SPEC §8). So far: detaching broken modules, with
-//! self-reconfiguration where a broken module holds the robot together ([`reconfigure`]).
+//! Recovery from joint failures (A5, SPEC §8): the procedure ([`procedure`]) and detaching
+//! broken modules, with self-reconfiguration where a broken module holds the robot together
+//! ([`reconfigure`]).
 
+pub mod procedure;
 pub mod reconfigure;
 
+pub use procedure::{
+    map_gaits, recover, threshold_from_healthy, RecoveryOutcome, RecoveryParams, RecoveryReport,
+    RecoveryStep,
+};
 pub use reconfigure::{detach, ModuleFate, Reconfiguration};

@@ -214,6 +214,48 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Recover a broken robot (A5): plan, re-learn, detach, re-learn, with each step's coverage.
+    Recover {
+        /// A robot file, or the name of a shipped robot.
+        robot: String,
+        /// Its healthy gaits (default: the shipped gaits of a shipped robot).
+        #[arg(long)]
+        gait: Option<String>,
+        /// Broken modules, e.g. 1:fix,2:fix.
+        #[arg(long)]
+        fail: String,
+        /// The coverage to reach, percent (default: 2 points under the lowest of
+        /// --healthy-runs plans of the healthy robot).
+        #[arg(long)]
+        threshold: Option<f64>,
+        /// Seed of the plans (and, offset per round, of the learning).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// RRT iterations per plan.
+        #[arg(long, default_value_t = 300)]
+        iterations: usize,
+        /// PSO iterations per primitive per re-learning.
+        #[arg(long, default_value_t = 200)]
+        learn_iterations: usize,
+        /// PSO swarm size.
+        #[arg(long, default_value_t = 20)]
+        particles: usize,
+        /// Re-learning rounds per phase at most.
+        #[arg(long, default_value_t = 3)]
+        rounds: usize,
+        /// Healthy plans the threshold is computed from.
+        #[arg(long, default_value_t = 3)]
+        healthy_runs: usize,
+        /// Simulated seconds per primitive and per fitness evaluation.
+        #[arg(long, default_value_t = 15.0)]
+        seconds: f64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Compare PSO and CMA-ES on a benchmark function at the same evaluation budget.
     OptimizeBench {
         /// ackley, sphere or rastrigin.
@@ -569,6 +611,35 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
             }
         }
+        Command::Recover {
+            robot,
+            gait,
+            fail,
+            threshold,
+            seed,
+            iterations,
+            learn_iterations,
+            particles,
+            rounds,
+            healthy_runs,
+            seconds,
+            threads,
+            json,
+        } => crate::plan::recover_cmd(crate::plan::RecoverArgs {
+            robot: load_robot(&robot)?,
+            gait,
+            fail,
+            threshold,
+            seed,
+            iterations,
+            learn_iterations,
+            particles,
+            rounds,
+            healthy_runs,
+            seconds,
+            threads,
+            json,
+        })?,
         Command::OptimizeBench {
             function,
             dim,

@@ -655,3 +655,142 @@ pub fn bench_planning(
     }
     Ok(())
 }
+
+/// Options of `cosmo recover`.
+pub struct RecoverArgs {
+    pub robot: Robot,
+    pub gait: Option<String>,
+    pub fail: String,
+    pub threshold: Option<f64>,
+    pub seed: u64,
+    pub iterations: usize,
+    pub learn_iterations: usize,
+    pub particles: usize,
+    pub rounds: usize,
+    pub healthy_runs: usize,
+    pub seconds: f64,
+    pub threads: Option<usize>,
+    pub json: bool,
+}
+
+/// `cosmo recover`: A5 with progress on stderr.
+pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
+    use cosmo::experiment::recover::{recover_robot, RecoverConfig, RecoverPhase};
+    use cosmo::recovery::RecoveryStep;
+    use rayon::prelude::*;
+    let robot = &a.robot;
+    let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
+    if failures.is_empty() {
+        bail!("--fail: name the broken modules, e.g. 1:fix,2:fix");
+    }
+    if let Some(t) = a.threshold {
+        if !(0.0..=100.0).contains(&t) {
+            bail!("--threshold must be a coverage percentage from 0 to 100, not {t}");
+        }
+    }
+    let gaits = load_gaits(a.gait.as_deref(), robot)?;
+    let config = RecoverConfig {
+        plan: CosmoPlanConfig {
+            rrt: RrtParams {
+                max_iterations: a.iterations,
+                seed: a.seed,
+                ..RrtParams::default()
+            },
+            primitive_seconds: a.seconds,
+            params: gait_physics(&gaits),
+            goal: None,
+        },
+        learn_iterations: a.learn_iterations,
+        particles: a.particles,
+        seed: a.seed,
+        max_rounds: a.rounds,
+        threshold_percent: a.threshold,
+        healthy_runs: a.healthy_runs,
+        ..RecoverConfig::default()
+    };
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = a.threads {
+        builder = builder.num_threads(t.max(1));
+    }
+    let pool = builder.build()?;
+    let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
+        pool.install(|| (0..n).into_par_iter().map(job).collect())
+    };
+    let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
+        pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
+    };
+    let started = Instant::now();
+    let mut step = 0;
+    let report = recover_robot(
+        robot,
+        &gaits,
+        &failures,
+        &config,
+        &parallel,
+        &mut evaluate,
+        &mut |phase| {
+            step += 1;
+            let what = match phase {
+                RecoverPhase::HealthyPlan => "planning the healthy robot (threshold)",
+                RecoverPhase::Plan => "planning",
+                RecoverPhase::Relearn => "re-learning every primitive (warm start)",
+            };
+            eprintln!(
+                "recover [{:>6.1} s] step {step}: {what}",
+                started.elapsed().as_secs_f64()
+            );
+        },
+    )?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let r = &report.recovery;
+    if !report.healthy_coverage_percent.is_empty() {
+        println!(
+            "threshold {:.2} % (healthy plans: {})",
+            r.threshold_percent,
+            report
+                .healthy_coverage_percent
+                .iter()
+                .map(|c| format!("{c:.2} %"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    for s in &r.steps {
+        match s {
+            RecoveryStep::Plan {
+                detached,
+                round,
+                coverage_percent,
+            } => println!(
+                "  plan{}{}: coverage {coverage_percent:.2} %",
+                if *detached { " (detached)" } else { "" },
+                if *round > 0 {
+                    format!(" after re-learning round {round}")
+                } else {
+                    String::new()
+                }
+            ),
+            RecoveryStep::Relearn { detached, round } => println!(
+                "  re-learn round {round}{}",
+                if *detached { " (detached)" } else { "" }
+            ),
+            RecoveryStep::Detach {
+                modules_before,
+                modules_after,
+                ..
+            } => println!("  detach: {modules_before} → {modules_after} modules"),
+        }
+    }
+    println!(
+        "{} with {}: {:?} (threshold {:.2} %) in {:.0} s",
+        robot.name,
+        failures,
+        r.outcome,
+        r.threshold_percent,
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,209 @@
+//! Recovery of a broken CoSMO robot (A5, SPEC §8) with the real planner and learner: the
+//! procedure of `recovery::procedure`, planning with the CoSMO RRT (coverage) and re-learning
+//! with warm-started PSO, and the threshold computed from healthy plans when not given.
+
+use super::learn::{learn, BatchEvaluator, LearnConfig, OptimizerChoice};
+use super::plan::{plan_cosmo, CosmoPlanConfig, Parallel};
+use crate::cpg::GaitFile;
+use crate::failure::FailureSet;
+use crate::optimize::PsoParams;
+use crate::plan::Termination;
+use crate::recovery::{recover, threshold_from_healthy, RecoveryParams, RecoveryReport};
+use crate::robot::Robot;
+use crate::sim::BuildError;
+use crate::Result;
+use serde::Serialize;
+
+/// How to recover.
+#[derive(Debug, Clone)]
+pub struct RecoverConfig {
+    /// Every plan's budget (default 300 iterations, 10 expansions, 15 s primitives). Every plan
+    /// uses the same RRT seed, so coverages differ by the robot and its gaits, not the samples.
+    pub plan: CosmoPlanConfig,
+    /// PSO iterations per primitive of a re-learning (default 200) and swarm size (20).
+    pub learn_iterations: usize,
+    /// Swarm size.
+    pub particles: usize,
+    /// Seed of the learning runs: round k of a phase uses seed + 1000·k (+ 500 after detaching).
+    pub seed: u64,
+    /// Re-learning rounds per phase at most (default 3).
+    pub max_rounds: usize,
+    /// The threshold (percent); `None`: computed from `healthy_runs` plans of the healthy robot.
+    pub threshold_percent: Option<f64>,
+    /// Healthy plans for the threshold (seeds plan seed, +1, ...). Default 3.
+    pub healthy_runs: usize,
+    /// How far under the healthy minimum the threshold sits, percentage points. Default 2.
+    pub margin_percent: f64,
+}
+
+impl Default for RecoverConfig {
+    fn default() -> Self {
+        RecoverConfig {
+            plan: CosmoPlanConfig::default(),
+            learn_iterations: 200,
+            particles: 20,
+            seed: 0,
+            max_rounds: 3,
+            threshold_percent: None,
+            healthy_runs: 3,
+            margin_percent: 2.0,
+        }
+    }
+}
+
+/// A recovery and where its threshold came from.
+#[derive(Debug, Clone, Serialize)]
+pub struct RecoverReport {
+    /// Coverages of the healthy plans the threshold came from (empty when it was given).
+    pub healthy_coverage_percent: Vec<f64>,
+    /// The recovery.
+    #[serde(flatten)]
+    pub recovery: RecoveryReport,
+}
+
+/// What a recovery is doing, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RecoverPhase {
+    /// Planning the healthy robot for the threshold.
+    HealthyPlan,
+    /// Planning.
+    Plan,
+    /// Re-learning.
+    Relearn,
+}
+
+/// Recover `robot` broken as `failures` from `gaits` (the healthy robot's, as A5 starts).
+/// Plans run their primitives through `parallel`, learning its batches through
+/// `evaluate_batch`; `progress` hears each phase as it starts.
+pub fn recover_robot(
+    robot: &Robot,
+    gaits: &GaitFile,
+    failures: &FailureSet,
+    config: &RecoverConfig,
+    parallel: &Parallel<'_>,
+    evaluate_batch: &mut BatchEvaluator<'_>,
+    progress: &mut dyn FnMut(RecoverPhase),
+) -> Result<RecoverReport> {
+    if config.learn_iterations == 0 || config.particles == 0 || config.healthy_runs == 0 {
+        return Err(BuildError::InvalidParam {
+            name: "learn_iterations / particles / healthy_runs",
+            value: 0.0,
+            expected: "at least 1 each",
+        }
+        .into());
+    }
+    let coverage = |r: &Robot, f: &FailureSet, g: &GaitFile, seed: u64| -> Result<f64> {
+        let mut c = config.plan.clone();
+        c.rrt.seed = seed;
+        let p = plan_cosmo(r, g, f, &c, parallel, Termination::default(), &mut |_| {})?;
+        Ok(p.report.coverage_percent)
+    };
+    let mut healthy = Vec::new();
+    let threshold = match config.threshold_percent {
+        Some(t) => t,
+        None => {
+            for k in 0..config.healthy_runs as u64 {
+                progress(RecoverPhase::HealthyPlan);
+                healthy.push(coverage(
+                    robot,
+                    &FailureSet::healthy(),
+                    gaits,
+                    config.plan.rrt.seed + k,
+                )?);
+            }
+            threshold_from_healthy(&healthy, config.margin_percent).unwrap_or(0.0)
+        }
+    };
+    let params = RecoveryParams {
+        threshold_percent: threshold,
+        max_rounds: config.max_rounds,
+    };
+    let mut rounds = 0u64;
+    let original = robot.len();
+    // Both capabilities report progress.
+    let progress = std::cell::RefCell::new(progress);
+    let recovery = recover(
+        robot,
+        failures,
+        gaits,
+        &params,
+        &mut |r, f, g| {
+            (progress.borrow_mut())(RecoverPhase::Plan);
+            coverage(r, f, g, config.plan.rrt.seed)
+        },
+        &mut |r, f, g| {
+            (progress.borrow_mut())(RecoverPhase::Relearn);
+            rounds += 1;
+            let mut lc = LearnConfig::new(r);
+            lc.optimizer = OptimizerChoice::Pso(PsoParams {
+                particles: config.particles,
+                ..PsoParams::default()
+            });
+            lc.iterations = config.learn_iterations;
+            lc.seed = config.seed + 1000 * rounds + if r.len() != original { 500 } else { 0 };
+            lc.seconds = config.plan.primitive_seconds;
+            lc.params = config.plan.params.clone();
+            lc.warm_start = Some(g.clone());
+            learn(r, f, &lc, evaluate_batch, &mut |_| {})
+        },
+    )?;
+    Ok(RecoverReport {
+        healthy_coverage_percent: healthy,
+        recovery,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpg::Primitive;
+    use crate::plan::RrtParams;
+    use crate::recovery::{RecoveryOutcome, RecoveryStep};
+
+    #[test]
+    fn a_tiny_recovery_runs_every_phase_with_the_real_planner_and_learner() {
+        let robot = crate::robot::builtin("snake").unwrap().unwrap();
+        let gaits = crate::experiment::shipped_gaits("snake").unwrap().unwrap();
+        let failures = FailureSet::parse("2:fix", &robot).unwrap();
+        let config = RecoverConfig {
+            plan: CosmoPlanConfig {
+                rrt: RrtParams {
+                    max_iterations: 2,
+                    max_expansions: 2,
+                    ..RrtParams::default()
+                },
+                primitive_seconds: 1.0,
+                ..CosmoPlanConfig::default()
+            },
+            learn_iterations: 1,
+            particles: 2,
+            max_rounds: 1,
+            // Out of reach: every phase runs.
+            threshold_percent: Some(101.0),
+            ..RecoverConfig::default()
+        };
+        let mut phases = Vec::new();
+        let r = recover_robot(
+            &robot,
+            &gaits,
+            &failures,
+            &config,
+            &super::super::plan::sequential,
+            &mut |p, b| p.evaluate_all(b),
+            &mut |p| phases.push(p),
+        )
+        .unwrap();
+        let rec = &r.recovery;
+        assert_eq!(rec.outcome, RecoveryOutcome::NotRecovered);
+        assert!(rec
+            .steps
+            .iter()
+            .any(|s| matches!(s, RecoveryStep::Detach { .. })));
+        assert_eq!(rec.robot.len(), 5, "the middle module was substituted");
+        assert!(phases.contains(&RecoverPhase::Relearn));
+        assert!(rec.initial_coverage_percent > 0.0);
+        // The final gaits fit the detached robot.
+        let g = rec.gaits.gait(Primitive::Forward, rec.robot.len()).unwrap();
+        assert_eq!(g.params().len(), 20);
+    }
+}

@@ -1,0 +1,448 @@
+//! The recovery procedure (A5, SPEC §8), as control flow over two capabilities the caller
+//! provides: *plan* (coverage of a robot with its gaits and failures, SPEC §6.3–6.4) and
+//! *re-learn* (new gaits by warm-started PSO, SPEC §5). Kept apart from the simulator so the
+//! procedure is tested step by step with scripted coverages; `experiment::recover` wires in the
+//! real planner and learner.
+//!
+//! 1. Plan the broken robot. Coverage ≥ threshold: healthy enough, nothing done.
+//! 2. Re-learn (warm start from the current gaits) and plan again, while coverage rises and
+//!    stays under the threshold (at most `max_rounds` rounds); reaching it: recovered by
+//!    re-learning.
+//! 3. When coverage stops rising: detach the broken modules (substituting where one holds the
+//!    robot together, else keeping it; [`super::reconfigure`]), map the gaits onto the new robot,
+//!    plan, and re-learn and plan again under the same rise/threshold rule; reaching it:
+//!    recovered by detaching.
+//! 4. Otherwise not recovered. Every step's coverage is recorded.
+
+use super::reconfigure::{detach, ModuleFate, Reconfiguration};
+use crate::cpg::{GaitFile, PrimitiveGait, PARAMS_PER_MODULE};
+use crate::failure::FailureSet;
+use crate::robot::Robot;
+use crate::Result;
+use serde::Serialize;
+
+/// How recovery ended (SPEC §8, point 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RecoveryOutcome {
+    /// The broken robot's coverage already met the threshold.
+    HealthyEnough,
+    /// Re-learning the gaits brought coverage to the threshold.
+    RecoveredByRelearning,
+    /// Detaching the broken modules (and re-learning) did.
+    RecoveredByDetaching,
+    /// Nothing did.
+    NotRecovered,
+}
+
+/// One step of a recovery.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "step", rename_all = "snake_case")]
+pub enum RecoveryStep {
+    /// A plan, and the coverage it reached (percent).
+    Plan {
+        /// Whether the robot had its broken modules detached by then.
+        detached: bool,
+        /// Re-learning rounds before it (in this phase).
+        round: usize,
+        /// Coverage, percent of the area's cells.
+        coverage_percent: f64,
+    },
+    /// A re-learning of every primitive.
+    Relearn {
+        /// Whether on the detached robot.
+        detached: bool,
+        /// Which round (from 1, per phase).
+        round: usize,
+    },
+    /// The broken modules were detached.
+    Detach {
+        /// Modules before.
+        modules_before: usize,
+        /// Modules after.
+        modules_after: usize,
+        /// What happened to each original module.
+        fates: Vec<ModuleFate>,
+    },
+}
+
+/// Tunables of the procedure.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RecoveryParams {
+    /// The coverage to reach, percent (see [`threshold_from_healthy`]).
+    pub threshold_percent: f64,
+    /// Re-learning rounds per phase at most, however coverage rises. Default 3: each round is a
+    /// full learning run, and the thesis's curves flatten after two or three.
+    pub max_rounds: usize,
+}
+
+impl Default for RecoveryParams {
+    fn default() -> Self {
+        RecoveryParams {
+            threshold_percent: 0.0,
+            max_rounds: 3,
+        }
+    }
+}
+
+/// A recovery: its outcome, its steps, and where it left the robot.
+#[derive(Debug, Clone, Serialize)]
+pub struct RecoveryReport {
+    /// How it ended.
+    pub outcome: RecoveryOutcome,
+    /// The threshold it worked to, percent.
+    pub threshold_percent: f64,
+    /// Every step, in order.
+    pub steps: Vec<RecoveryStep>,
+    /// Coverage of the broken robot with its original gaits (step 1), percent.
+    pub initial_coverage_percent: f64,
+    /// The best coverage before detaching, percent.
+    pub best_before_detaching_percent: f64,
+    /// The best coverage after detaching, if it came to that, percent.
+    pub best_after_detaching_percent: Option<f64>,
+    /// The robot at the end (the detached one, if it came to that).
+    pub robot: Robot,
+    /// Its failures at the end.
+    pub failures: String,
+    /// Its gaits at the end.
+    pub gaits: GaitFile,
+}
+
+/// SPEC §8: "a little under the lowest coverage its healthy version reaches over repeated
+/// plans": the lowest of `healthy` minus `margin` percentage points. `None` without runs.
+pub fn threshold_from_healthy(healthy: &[f64], margin: f64) -> Option<f64> {
+    healthy
+        .iter()
+        .copied()
+        .reduce(f64::min)
+        .map(|low| (low - margin).max(0.0))
+}
+
+/// The gaits of a robot carried onto its reconfigured self: each remaining module keeps its
+/// own CPG parameters, and a module that moved into a broken one's place takes the parameters
+/// of the place (it now plays that module's part in the gait).
+pub fn map_gaits(gaits: &GaitFile, r: &Reconfiguration) -> GaitFile {
+    let n_new = r.robot.len();
+    let mut source = vec![0usize; n_new];
+    for (old, new) in r.new_id.iter().enumerate() {
+        if let Some(new) = new {
+            source[new.0] = match r.fates[old] {
+                ModuleFate::Moved { replaces, .. } => replaces.0,
+                _ => old,
+            };
+        }
+    }
+    let mut out = gaits.clone();
+    out.robot = r.robot.name.clone();
+    out.failures = r.failures.to_string();
+    for g in out.primitives.values_mut() {
+        let params: Vec<f64> = source
+            .iter()
+            .flat_map(|&s| {
+                g.params[s * PARAMS_PER_MODULE..(s + 1) * PARAMS_PER_MODULE]
+                    .iter()
+                    .copied()
+            })
+            .collect();
+        *g = PrimitiveGait {
+            params,
+            fitness: None,
+            evaluations: 0,
+            diverged: 0,
+            inaccurate: 0,
+            history: Vec::new(),
+        };
+    }
+    out.learning = None;
+    out
+}
+
+/// Run A5 for `robot` broken as `failures`, starting from `gaits`. `plan` returns a coverage
+/// (percent); `relearn` returns gaits learned warm-started from the ones it is given. Both get
+/// the robot, its failures and the current gaits.
+pub fn recover(
+    robot: &Robot,
+    failures: &FailureSet,
+    gaits: &GaitFile,
+    params: &RecoveryParams,
+    plan: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<f64>,
+    relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<GaitFile>,
+) -> Result<RecoveryReport> {
+    let t = params.threshold_percent;
+    let mut steps = Vec::new();
+    // Step 1.
+    let initial = plan(robot, failures, gaits)?;
+    steps.push(RecoveryStep::Plan {
+        detached: false,
+        round: 0,
+        coverage_percent: initial,
+    });
+    let done = |outcome, steps, before, after, robot: &Robot, failures: &FailureSet, gaits| {
+        Ok(RecoveryReport {
+            outcome,
+            threshold_percent: t,
+            steps,
+            initial_coverage_percent: initial,
+            best_before_detaching_percent: before,
+            best_after_detaching_percent: after,
+            robot: robot.clone(),
+            failures: failures.to_string(),
+            gaits,
+        })
+    };
+    if initial >= t {
+        let g = gaits.clone();
+        return done(
+            RecoveryOutcome::HealthyEnough,
+            steps,
+            initial,
+            None,
+            robot,
+            failures,
+            g,
+        );
+    }
+    // Step 2: re-learn while coverage rises.
+    let (best, best_gaits, reached) = relearn_phase(
+        robot, failures, gaits, initial, false, params, plan, relearn, &mut steps,
+    )?;
+    if reached {
+        let o = RecoveryOutcome::RecoveredByRelearning;
+        return done(o, steps, best, None, robot, failures, best_gaits);
+    }
+    // Step 3: detach, carry the best gaits over, plan, re-learn while coverage rises.
+    let r = detach(robot, failures)?;
+    steps.push(RecoveryStep::Detach {
+        modules_before: robot.len(),
+        modules_after: r.robot.len(),
+        fates: r.fates.clone(),
+    });
+    let mapped = map_gaits(&best_gaits, &r);
+    let first = plan(&r.robot, &r.failures, &mapped)?;
+    steps.push(RecoveryStep::Plan {
+        detached: true,
+        round: 0,
+        coverage_percent: first,
+    });
+    let (after, after_gaits, reached) = if first >= t {
+        (first, mapped, true)
+    } else {
+        relearn_phase(
+            &r.robot,
+            &r.failures,
+            &mapped,
+            first,
+            true,
+            params,
+            plan,
+            relearn,
+            &mut steps,
+        )?
+    };
+    let outcome = if reached {
+        RecoveryOutcome::RecoveredByDetaching
+    } else {
+        RecoveryOutcome::NotRecovered
+    };
+    done(
+        outcome,
+        steps,
+        best,
+        Some(after),
+        &r.robot,
+        &r.failures,
+        after_gaits,
+    )
+}
+
+/// Re-learn and plan while coverage rises, under the threshold, for at most `max_rounds`.
+/// Returns the best coverage, its gaits and whether the threshold was reached.
+#[allow(clippy::too_many_arguments)]
+fn relearn_phase(
+    robot: &Robot,
+    failures: &FailureSet,
+    gaits: &GaitFile,
+    start: f64,
+    detached: bool,
+    params: &RecoveryParams,
+    plan: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<f64>,
+    relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<GaitFile>,
+    steps: &mut Vec<RecoveryStep>,
+) -> Result<(f64, GaitFile, bool)> {
+    let (mut best, mut best_gaits) = (start, gaits.clone());
+    for round in 1..=params.max_rounds {
+        let learned = relearn(robot, failures, &best_gaits)?;
+        steps.push(RecoveryStep::Relearn { detached, round });
+        let c = plan(robot, failures, &learned)?;
+        steps.push(RecoveryStep::Plan {
+            detached,
+            round,
+            coverage_percent: c,
+        });
+        if c <= best {
+            // Coverage stopped rising: keep the better gaits.
+            return Ok((best, best_gaits, false));
+        }
+        best = c;
+        best_gaits = learned;
+        if best >= params.threshold_percent {
+            return Ok((best, best_gaits, true));
+        }
+    }
+    Ok((best, best_gaits, false))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpg::Gait;
+    use crate::robot::builtin;
+    use std::collections::BTreeMap;
+
+    fn gaits(robot: &Robot) -> GaitFile {
+        let mut primitives = BTreeMap::new();
+        for &p in crate::cpg::Primitive::for_robot(robot) {
+            primitives.insert(
+                p,
+                PrimitiveGait {
+                    params: Gait::travelling_wave(robot, p).params().to_vec(),
+                    fitness: None,
+                    evaluations: 0,
+                    diverged: 0,
+                    inaccurate: 0,
+                    history: Vec::new(),
+                },
+            );
+        }
+        GaitFile {
+            robot: robot.name.clone(),
+            failures: String::new(),
+            learning: None,
+            primitives,
+        }
+    }
+
+    /// Coverages handed out in order, and the robots and gaits the procedure planned with.
+    fn scripted(
+        coverages: &[f64],
+        threshold: f64,
+        fail: &str,
+    ) -> (RecoveryReport, Vec<(usize, String)>) {
+        let robot = builtin("cross").unwrap().unwrap();
+        let failures = FailureSet::parse(fail, &robot).unwrap();
+        let mut queue = coverages.to_vec().into_iter();
+        let mut planned = Vec::new();
+        let params = RecoveryParams {
+            threshold_percent: threshold,
+            max_rounds: 3,
+        };
+        let report = recover(
+            &robot,
+            &failures,
+            &gaits(&robot),
+            &params,
+            &mut |r, f, g| {
+                assert_eq!(
+                    g.primitives[&crate::cpg::Primitive::Forward].params.len(),
+                    4 * r.len()
+                );
+                planned.push((r.len(), f.to_string()));
+                Ok(queue.next().expect("more plans than scripted"))
+            },
+            &mut |_, _, g| Ok(g.clone()),
+        )
+        .unwrap();
+        (report, planned)
+    }
+
+    fn coverages(r: &RecoveryReport) -> Vec<f64> {
+        r.steps
+            .iter()
+            .filter_map(|s| match s {
+                RecoveryStep::Plan {
+                    coverage_percent, ..
+                } => Some(*coverage_percent),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn each_outcome_follows_a5() {
+        let (r, _) = scripted(&[40.0], 30.0, "1:fix");
+        assert_eq!(r.outcome, RecoveryOutcome::HealthyEnough);
+        assert_eq!(r.steps.len(), 1);
+
+        let (r, _) = scripted(&[10.0, 20.0, 35.0], 30.0, "1:fix");
+        assert_eq!(r.outcome, RecoveryOutcome::RecoveredByRelearning);
+        assert_eq!(coverages(&r), [10.0, 20.0, 35.0]);
+        assert!(matches!(
+            r.steps[1],
+            RecoveryStep::Relearn {
+                round: 1,
+                detached: false
+            }
+        ));
+
+        // Re-learning stalls (20 → 18): detach (the centre is substituted, the tip detached),
+        // plan, re-learn up to the threshold.
+        let (r, planned) = scripted(&[10.0, 20.0, 18.0, 22.0, 31.0], 30.0, "0:fix,2:free");
+        assert_eq!(r.outcome, RecoveryOutcome::RecoveredByDetaching);
+        assert_eq!(r.best_before_detaching_percent, 20.0);
+        assert_eq!(r.best_after_detaching_percent, Some(31.0));
+        assert_eq!(
+            planned[3],
+            (7, String::new()),
+            "the detached robot, nothing broken left"
+        );
+        assert_eq!(r.robot.len(), 7);
+        let detach = r
+            .steps
+            .iter()
+            .find(|s| matches!(s, RecoveryStep::Detach { .. }))
+            .unwrap();
+        let RecoveryStep::Detach { modules_after, .. } = detach else {
+            unreachable!()
+        };
+        assert_eq!(*modules_after, 7);
+
+        // Nothing helps; re-learning rounds stop at max_rounds while coverage keeps rising.
+        let (r, _) = scripted(&[5.0, 6.0, 5.0, 7.0, 8.0, 9.0, 10.0], 30.0, "0:fix");
+        assert_eq!(r.outcome, RecoveryOutcome::NotRecovered);
+        assert_eq!(coverages(&r), [5.0, 6.0, 5.0, 7.0, 8.0, 9.0, 10.0]);
+        assert_eq!(r.best_after_detaching_percent, Some(10.0));
+    }
+
+    #[test]
+    fn gaits_follow_modules_onto_the_detached_robot() {
+        let robot = builtin("cross").unwrap().unwrap();
+        let failures = FailureSet::parse("0:fix,8:free", &robot).unwrap();
+        let mut g = gaits(&robot);
+        // Mark each module's amplitude with its id.
+        for pg in g.primitives.values_mut() {
+            for m in 0..robot.len() {
+                pg.params[m * PARAMS_PER_MODULE] = m as f64 / 100.0;
+            }
+        }
+        let r = detach(&robot, &failures).unwrap();
+        let mapped = map_gaits(&g, &r);
+        let f = &mapped.primitives[&crate::cpg::Primitive::Forward].params;
+        assert_eq!(f.len(), 4 * 7);
+        for (old, new) in r.new_id.iter().enumerate() {
+            let Some(new) = new else { continue };
+            let expect = match r.fates[old] {
+                ModuleFate::Moved { replaces, .. } => replaces.0,
+                _ => old,
+            };
+            assert_eq!(f[new.0 * PARAMS_PER_MODULE], expect as f64 / 100.0);
+        }
+        assert!(Gait::new(f.clone(), r.robot.len()).is_ok());
+    }
+
+    #[test]
+    fn the_threshold_sits_under_the_healthy_minimum() {
+        assert_eq!(threshold_from_healthy(&[40.0, 35.5, 38.0], 2.0), Some(33.5));
+        assert_eq!(threshold_from_healthy(&[], 2.0), None);
+        assert_eq!(threshold_from_healthy(&[1.0], 2.0), Some(0.0));
+    }
+}

@@ -330,7 +330,7 @@ mod tests {
     ) -> (RecoveryReport, Vec<(usize, String)>) {
         let robot = builtin("cross").unwrap().unwrap();
         let failures = FailureSet::parse(fail, &robot).unwrap();
-        let mut queue = coverages.to_vec().into_iter();
+        let mut queue = coverages.iter().copied();
         let mut planned = Vec::new();
         let params = RecoveryParams {
             threshold_percent: threshold,

@@ -27,6 +27,9 @@ pub enum Error {
     /// An obstacle map could not be read (file, line, problem).
     #[error(transparent)]
     Map(#[from] crate::plan::polygon::MapError),
+    /// An experiment file could not be read (file, line, problem).
+    #[error(transparent)]
+    Experiment(#[from] crate::experiment::study::ExperimentError),
     /// A JSON document (gait file, ...) could not be read.
     #[error("{what}: {message}")]
     Json {

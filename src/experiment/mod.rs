@@ -4,6 +4,7 @@
 pub mod learn;
 pub mod plan;
 pub mod recover;
+pub mod study;
 
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;

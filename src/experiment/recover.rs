@@ -34,6 +34,9 @@ pub struct RecoverConfig {
     pub healthy_runs: usize,
     /// How far under the healthy minimum the threshold sits, percentage points. Default 2.
     pub margin_percent: f64,
+    /// Run the detaching phase even after a recovery without it, for the record (default
+    /// false; experiments set it).
+    pub always_detach: bool,
 }
 
 impl Default for RecoverConfig {
@@ -47,6 +50,7 @@ impl Default for RecoverConfig {
             threshold_percent: None,
             healthy_runs: 3,
             margin_percent: 2.0,
+            always_detach: false,
         }
     }
 }
@@ -117,6 +121,7 @@ pub fn recover_robot(
     let params = RecoveryParams {
         threshold_percent: threshold,
         max_rounds: config.max_rounds,
+        always_detach: config.always_detach,
     };
     let mut rounds = 0u64;
     let original = robot.len();

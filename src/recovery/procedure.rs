@@ -22,7 +22,7 @@ use crate::Result;
 use serde::Serialize;
 
 /// How recovery ended (SPEC §8, point 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RecoveryOutcome {
     /// The broken robot's coverage already met the threshold.
@@ -74,6 +74,10 @@ pub struct RecoveryParams {
     /// Re-learning rounds per phase at most, however coverage rises. Default 3: each round is a
     /// full learning run, and the thesis's curves flatten after two or three.
     pub max_rounds: usize,
+    /// Run the detaching phase even when the robot recovered without it, for the record (the
+    /// outcome stays A5's). Experiments do, so every run has a coverage before and after
+    /// detaching. Default false.
+    pub always_detach: bool,
 }
 
 impl Default for RecoveryParams {
@@ -81,6 +85,7 @@ impl Default for RecoveryParams {
         RecoveryParams {
             threshold_percent: 0.0,
             max_rounds: 3,
+            always_detach: false,
         }
     }
 }
@@ -190,25 +195,23 @@ pub fn recover(
             gaits,
         })
     };
-    if initial >= t {
-        let g = gaits.clone();
-        return done(
-            RecoveryOutcome::HealthyEnough,
-            steps,
-            initial,
-            None,
-            robot,
-            failures,
+    // Step 2 (unless healthy enough): re-learn while coverage rises.
+    let (before, before_gaits, before_outcome) = if initial >= t {
+        (initial, gaits.clone(), Some(RecoveryOutcome::HealthyEnough))
+    } else {
+        let (best, g, reached) = relearn_phase(
+            robot, failures, gaits, initial, false, params, plan, relearn, &mut steps,
+        )?;
+        (
+            best,
             g,
-        );
-    }
-    // Step 2: re-learn while coverage rises.
-    let (best, best_gaits, reached) = relearn_phase(
-        robot, failures, gaits, initial, false, params, plan, relearn, &mut steps,
-    )?;
-    if reached {
-        let o = RecoveryOutcome::RecoveredByRelearning;
-        return done(o, steps, best, None, robot, failures, best_gaits);
+            reached.then_some(RecoveryOutcome::RecoveredByRelearning),
+        )
+    };
+    if let Some(o) = before_outcome {
+        if !params.always_detach {
+            return done(o, steps, before, None, robot, failures, before_gaits);
+        }
     }
     // Step 3: detach, carry the best gaits over, plan, re-learn while coverage rises.
     let r = detach(robot, failures)?;
@@ -217,7 +220,7 @@ pub fn recover(
         modules_after: r.robot.len(),
         fates: r.fates.clone(),
     });
-    let mapped = map_gaits(&best_gaits, &r);
+    let mapped = map_gaits(&before_gaits, &r);
     let first = plan(&r.robot, &r.failures, &mapped)?;
     steps.push(RecoveryStep::Plan {
         detached: true,
@@ -239,6 +242,10 @@ pub fn recover(
             &mut steps,
         )?
     };
+    if let Some(o) = before_outcome {
+        // Recovered without detaching; the detached branch ran for the record only.
+        return done(o, steps, before, Some(after), robot, failures, before_gaits);
+    }
     let outcome = if reached {
         RecoveryOutcome::RecoveredByDetaching
     } else {
@@ -247,7 +254,7 @@ pub fn recover(
     done(
         outcome,
         steps,
-        best,
+        before,
         Some(after),
         &r.robot,
         &r.failures,
@@ -328,19 +335,28 @@ mod tests {
         threshold: f64,
         fail: &str,
     ) -> (RecoveryReport, Vec<(usize, String)>) {
+        let params = RecoveryParams {
+            threshold_percent: threshold,
+            max_rounds: 3,
+            always_detach: false,
+        };
+        scripted_with(coverages, &params, fail)
+    }
+
+    fn scripted_with(
+        coverages: &[f64],
+        params: &RecoveryParams,
+        fail: &str,
+    ) -> (RecoveryReport, Vec<(usize, String)>) {
         let robot = builtin("cross").unwrap().unwrap();
         let failures = FailureSet::parse(fail, &robot).unwrap();
         let mut queue = coverages.iter().copied();
         let mut planned = Vec::new();
-        let params = RecoveryParams {
-            threshold_percent: threshold,
-            max_rounds: 3,
-        };
         let report = recover(
             &robot,
             &failures,
             &gaits(&robot),
-            &params,
+            params,
             &mut |r, f, g| {
                 assert_eq!(
                     g.primitives[&crate::cpg::Primitive::Forward].params.len(),
@@ -411,6 +427,24 @@ mod tests {
         assert_eq!(r.outcome, RecoveryOutcome::NotRecovered);
         assert_eq!(coverages(&r), [5.0, 6.0, 5.0, 7.0, 8.0, 9.0, 10.0]);
         assert_eq!(r.best_after_detaching_percent, Some(10.0));
+    }
+
+    #[test]
+    fn always_detach_records_the_detached_branch_and_keeps_the_outcome() {
+        let params = RecoveryParams {
+            threshold_percent: 30.0,
+            max_rounds: 1,
+            always_detach: true,
+        };
+        let (r, planned) = scripted_with(&[40.0, 25.0, 24.0], &params, "8:free");
+        assert_eq!(r.outcome, RecoveryOutcome::HealthyEnough);
+        assert_eq!(r.best_before_detaching_percent, 40.0);
+        assert_eq!(r.best_after_detaching_percent, Some(25.0));
+        assert_eq!(r.robot.len(), 9, "the outcome's robot: nothing detached");
+        assert_eq!(planned[1].0, 8);
+        let (r, _) = scripted_with(&[10.0, 35.0, 20.0, 33.0], &params, "8:free");
+        assert_eq!(r.outcome, RecoveryOutcome::RecoveredByRelearning);
+        assert_eq!(r.best_after_detaching_percent, Some(33.0));
     }
 
     #[test]

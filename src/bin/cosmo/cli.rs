@@ -256,6 +256,48 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run a failure experiment (robots/experiments/README.md): every case's recovery, every
+    /// run, with the healthy runs first; whole or one shard of it.
+    Experiment {
+        /// The experiment file.
+        file: String,
+        /// Runs per case (and healthy runs), overriding the file.
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Base seed, overriding the file.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Run only the I-th of N disjoint shards (I from 0); join them with `cosmo merge`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Write the results (JSON) here (default: standard output).
+        #[arg(long)]
+        out: Option<String>,
+        /// Write one CSV row per run here.
+        #[arg(long)]
+        csv: Option<String>,
+        /// Draw the box plot (SVG) here.
+        #[arg(long)]
+        svg: Option<String>,
+    },
+    /// Join shard results into the result of the unsharded experiment.
+    Merge {
+        /// The shards' result files.
+        #[arg(required = true)]
+        results: Vec<String>,
+        /// Write the merged results (JSON) here (default: standard output).
+        #[arg(long)]
+        out: Option<String>,
+        /// Write one CSV row per run here.
+        #[arg(long)]
+        csv: Option<String>,
+        /// Draw the box plot (SVG) here.
+        #[arg(long)]
+        svg: Option<String>,
+    },
     /// Compare PSO and CMA-ES on a benchmark function at the same evaluation budget.
     OptimizeBench {
         /// ackley, sphere or rastrigin.
@@ -640,6 +682,31 @@ fn run(cli: Cli) -> Result<ExitCode> {
             threads,
             json,
         })?,
+        Command::Experiment {
+            file,
+            runs,
+            seed,
+            shard,
+            threads,
+            out,
+            csv,
+            svg,
+        } => crate::study::experiment_cmd(crate::study::ExperimentArgs {
+            file,
+            runs,
+            seed,
+            shard,
+            threads,
+            out,
+            csv,
+            svg,
+        })?,
+        Command::Merge {
+            results,
+            out,
+            csv,
+            svg,
+        } => crate::study::merge_cmd(&results, out.as_deref(), csv.as_deref(), svg.as_deref())?,
         Command::OptimizeBench {
             function,
             dim,

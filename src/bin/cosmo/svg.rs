@@ -137,3 +137,106 @@ pub fn top_view(v: &TopView<'_>) -> Result<String> {
     }
     Ok(buf)
 }
+
+/// One box-plot group: a label and its values (before detaching, or the healthy runs) and,
+/// beside them, the values after detaching.
+pub struct BoxGroup {
+    pub label: String,
+    pub values: Vec<f64>,
+    pub after: Vec<f64>,
+}
+
+/// SPEC §9's box plot: coverage per case, healthy first, before and after detaching side by
+/// side, the threshold as a line.
+pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<String> {
+    let mut buf = String::new();
+    {
+        let width = (140 + 90 * groups.len() as u32).max(480);
+        let root = SVGBackend::with_string(&mut buf, (width, 520)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+        let n = groups.len() as u32;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(60)
+            .y_label_area_size(50)
+            .build_cartesian_2d((0..n).into_segmented(), 0f32..100f32)
+            .map_err(|e| anyhow!("{e}"))?;
+        let label_of = |v: &SegmentValue<u32>| match v {
+            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => groups
+                .get(*i as usize)
+                .map_or(String::new(), |g| g.label.clone()),
+            SegmentValue::Last => String::new(),
+        };
+        chart
+            .configure_mesh()
+            .x_labels(groups.len())
+            .x_label_formatter(&label_of)
+            .y_desc("coverage (% of cells)")
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        let before_style = RGBColor(31, 119, 180);
+        let after_style = RGBColor(214, 39, 40);
+        let boxes = |values: &[f64], i: u32, offset: f64, colour: RGBColor| {
+            let q = Quartiles::new(values);
+            Boxplot::new_vertical(SegmentValue::CenterOf(i), &q)
+                .width(18)
+                .whisker_width(0.5)
+                .offset(offset)
+                .style(colour.stroke_width(2))
+        };
+        let befores: Vec<_> = groups
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| !g.values.is_empty())
+            .map(|(i, g)| {
+                let off = if g.after.is_empty() { 0.0 } else { -12.0 };
+                boxes(&g.values, i as u32, off, before_style)
+            })
+            .collect();
+        chart
+            .draw_series(befores)
+            .map_err(|e| anyhow!("{e}"))?
+            .label("keeping the broken modules (healthy: as is)")
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 14, y + 5)], before_style.stroke_width(2))
+            });
+        let afters: Vec<_> = groups
+            .iter()
+            .enumerate()
+            .filter(|(_, g)| !g.after.is_empty())
+            .map(|(i, g)| boxes(&g.after, i as u32, 12.0, after_style))
+            .collect();
+        chart
+            .draw_series(afters)
+            .map_err(|e| anyhow!("{e}"))?
+            .label("after detaching them")
+            .legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 14, y + 5)], after_style.stroke_width(2))
+            });
+        let t = threshold as f32;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(SegmentValue::Exact(0), t), (SegmentValue::Last, t)],
+                RGBColor(0, 150, 0).stroke_width(2),
+            )))
+            .map_err(|e| anyhow!("{e}"))?
+            .label(format!("threshold {threshold:.1} %"))
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 14, y)],
+                    RGBColor(0, 150, 0).stroke_width(2),
+                )
+            });
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow!("{e}"))?;
+    }
+    Ok(buf)
+}

@@ -1,0 +1,173 @@
+//! `cosmo experiment` and `cosmo merge`: failure experiments from files, sharded or whole, with
+//! JSON, CSV and box-plot outputs.
+
+use super::plan::load_gaits;
+use super::svg::{box_plot, BoxGroup};
+use anyhow::{bail, Context, Result};
+use cosmo::experiment::plan::CosmoState;
+use cosmo::experiment::recover::RecoverPhase;
+use cosmo::experiment::study::{
+    merge, parse_experiment, run_experiment, to_csv, ExperimentResults, Shard,
+};
+use std::path::Path;
+use std::time::Instant;
+
+/// Options of `cosmo experiment`.
+pub struct ExperimentArgs {
+    pub file: String,
+    pub runs: Option<usize>,
+    pub seed: Option<u64>,
+    pub shard: Option<String>,
+    pub threads: Option<usize>,
+    pub out: Option<String>,
+    pub csv: Option<String>,
+    pub svg: Option<String>,
+}
+
+/// Write the outputs asked for.
+fn write_outputs(
+    r: &ExperimentResults,
+    out: Option<&str>,
+    csv: Option<&str>,
+    svg: Option<&str>,
+) -> Result<()> {
+    let json = serde_json::to_string_pretty(r)? + "\n";
+    match out {
+        Some(p) => std::fs::write(p, &json).with_context(|| format!("{p}: cannot write"))?,
+        None => print!("{json}"),
+    }
+    if let Some(p) = csv {
+        std::fs::write(p, to_csv(r)).with_context(|| format!("{p}: cannot write"))?;
+    }
+    if let Some(p) = svg {
+        let mut groups = vec![BoxGroup {
+            label: "healthy".into(),
+            values: r.healthy.iter().map(|h| h.coverage_percent).collect(),
+            after: Vec::new(),
+        }];
+        for c in &r.cases {
+            groups.push(BoxGroup {
+                label: c.name.clone(),
+                values: c.runs.iter().map(|x| x.before_detaching_percent).collect(),
+                after: c
+                    .runs
+                    .iter()
+                    .filter_map(|x| x.after_detaching_percent)
+                    .collect(),
+            });
+        }
+        let title = format!(
+            "{}: {} runs per case{}",
+            r.experiment.name,
+            r.experiment.runs,
+            r.shard.map_or(String::new(), |s| format!(
+                " (shard {}/{})",
+                s.index, s.count
+            ))
+        );
+        let drawing = box_plot(&title, &groups, r.threshold_percent)?;
+        std::fs::write(p, drawing).with_context(|| format!("{p}: cannot write"))?;
+    }
+    Ok(())
+}
+
+pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
+    use rayon::prelude::*;
+    let text = std::fs::read_to_string(&a.file)
+        .with_context(|| format!("{}: cannot read experiment file", a.file))?;
+    let mut exp = parse_experiment(&text, &a.file)?;
+    if let Some(r) = a.runs {
+        if r == 0 {
+            bail!("--runs must be at least 1");
+        }
+        exp.runs = r;
+    }
+    if let Some(s) = a.seed {
+        exp.seed = s;
+    }
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s)
+            .with_context(|| format!("--shard '{s}': expected I/N with 0 ≤ I < N"))?,
+        None => Shard::ALL,
+    };
+    // The robot: a file beside the experiment, else a shipped robot.
+    let beside = Path::new(&a.file)
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(&exp.robot);
+    let robot = if beside.is_file() {
+        let t = std::fs::read_to_string(&beside)?;
+        cosmo::experiment::load_robot(&t, &beside.to_string_lossy())?
+    } else {
+        match cosmo::experiment::shipped_robot(&exp.robot) {
+            Some(r) => r?,
+            None => bail!(
+                "{}: robot '{}' is neither a file beside the experiment nor a shipped robot",
+                a.file,
+                exp.robot
+            ),
+        }
+    };
+    exp.check_cases(&robot, &a.file)?;
+    let gaits = load_gaits(None, &robot)?;
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = a.threads {
+        builder = builder.num_threads(t.max(1));
+    }
+    let pool = builder.build()?;
+    let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
+        pool.install(|| (0..n).into_par_iter().map(job).collect())
+    };
+    let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
+        pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
+    };
+    let started = Instant::now();
+    let mut last = (usize::MAX, RecoverPhase::Plan);
+    let results = run_experiment(
+        &exp,
+        &robot,
+        &gaits,
+        shard,
+        &parallel,
+        &mut evaluate,
+        &mut |p| {
+            if (p.done, p.phase) != last {
+                last = (p.done, p.phase);
+                eprintln!(
+                    "experiment [{:>7.1} s] {}/{} runs done; {}",
+                    started.elapsed().as_secs_f64(),
+                    p.done,
+                    p.total,
+                    match p.phase {
+                        RecoverPhase::HealthyPlan => "healthy plan",
+                        RecoverPhase::Plan => "plan",
+                        RecoverPhase::Relearn => "re-learning",
+                    }
+                );
+            }
+        },
+    )?;
+    write_outputs(
+        &results,
+        a.out.as_deref(),
+        a.csv.as_deref(),
+        a.svg.as_deref(),
+    )
+}
+
+pub fn merge_cmd(
+    files: &[String],
+    out: Option<&str>,
+    csv: Option<&str>,
+    svg: Option<&str>,
+) -> Result<()> {
+    let mut parts = Vec::new();
+    for f in files {
+        let t = std::fs::read_to_string(f).with_context(|| format!("{f}: cannot read"))?;
+        let r: ExperimentResults = serde_json::from_str(&t)
+            .with_context(|| format!("{f}: not an experiment results file"))?;
+        parts.push(r);
+    }
+    let merged = merge(&parts).map_err(anyhow::Error::msg)?;
+    write_outputs(&merged, out, csv, svg)
+}

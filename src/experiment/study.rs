@@ -1,0 +1,627 @@
+//! Failure experiments (SPEC §9): an experiment file names a robot, failure cases and budgets;
+//! running it recovers the robot (A5) from every case, several runs each, and records every
+//! run's coverage before and after detaching and its outcome, with the healthy robot's runs
+//! first. Runs are independent work units, so an experiment splits into disjoint shards
+//! (`shard I/N`) that [`merge`] joins into exactly the unsharded result.
+//!
+//! The format (robots/experiments/README.md), one statement per line, `#` comments:
+//!
+//! ```text
+//! name cross-failures
+//! robot cross                 # a shipped robot, or a robot file beside the experiment
+//! runs 10                     # runs per case (and healthy runs)
+//! seed 2016                   # run r uses seed + r
+//! plan-iterations 300         # RRT iterations (A4)
+//! max-expansions 10
+//! primitive-seconds 15
+//! learn-iterations 200        # PSO per primitive per re-learning (A1)
+//! particles 20
+//! rounds 3                    # re-learning rounds per phase at most
+//! margin 2                    # threshold: healthy minimum minus this (percentage points)
+//! threshold 30                # or the threshold itself
+//! case centre-fix 0:fix       # a case: name and failures
+//! ```
+
+use super::learn::BatchEvaluator;
+use super::plan::{plan_cosmo, CosmoPlanConfig, Parallel};
+use super::recover::{recover_robot, RecoverConfig, RecoverPhase};
+use crate::cpg::GaitFile;
+use crate::failure::FailureSet;
+use crate::plan::{RrtParams, Termination};
+use crate::recovery::{threshold_from_healthy, RecoveryOutcome, RecoveryStep};
+use crate::robot::Robot;
+use crate::sim::SimParams;
+use crate::Result;
+use serde::{Deserialize, Serialize};
+
+/// An experiment, as read from its file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Experiment {
+    /// Its name.
+    pub name: String,
+    /// The robot: a shipped robot's name or a robot file's path (relative to the experiment).
+    pub robot: String,
+    /// Runs per case, and healthy runs. Default 10.
+    pub runs: usize,
+    /// Base seed: run r uses seed + r. Default 0.
+    pub seed: u64,
+    /// Budgets.
+    pub budget: Budget,
+    /// The threshold (percent), or `None` to compute it from the healthy runs.
+    pub threshold_percent: Option<f64>,
+    /// Percentage points under the healthy minimum. Default 2.
+    pub margin_percent: f64,
+    /// The failure cases.
+    pub cases: Vec<Case>,
+}
+
+/// What every run may spend.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Budget {
+    /// RRT iterations per plan. Default 300.
+    pub plan_iterations: usize,
+    /// Chained expansions per RRT iteration. Default 10.
+    pub max_expansions: usize,
+    /// T_prim and T_sim, seconds. Default 15.
+    pub primitive_seconds: f64,
+    /// PSO iterations per primitive per re-learning. Default 200.
+    pub learn_iterations: usize,
+    /// PSO swarm size. Default 20.
+    pub particles: usize,
+    /// Re-learning rounds per phase at most. Default 3.
+    pub rounds: usize,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            plan_iterations: 300,
+            max_expansions: 10,
+            primitive_seconds: 15.0,
+            learn_iterations: 200,
+            particles: 20,
+            rounds: 3,
+        }
+    }
+}
+
+/// A failure case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Its name.
+    pub name: String,
+    /// Its failures, "0:fix,4:free".
+    pub failures: String,
+    /// The line that declared it.
+    pub line: usize,
+}
+
+/// What is wrong in an experiment file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}:{line}: {message}")]
+pub struct ExperimentError {
+    /// The file.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Read an experiment file; `file` names it in errors.
+pub fn parse_experiment(text: &str, file: &str) -> Result<Experiment, ExperimentError> {
+    let err = |line: usize, message: String| ExperimentError {
+        file: file.to_string(),
+        line,
+        message,
+    };
+    let mut e = Experiment {
+        name: String::new(),
+        robot: String::new(),
+        runs: 10,
+        seed: 0,
+        budget: Budget::default(),
+        threshold_percent: None,
+        margin_percent: 2.0,
+        cases: Vec::new(),
+    };
+    let mut last = 1;
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        last = line;
+        let words: Vec<&str> = raw
+            .split('#')
+            .next()
+            .unwrap_or("")
+            .split_whitespace()
+            .collect();
+        let Some((&key, args)) = words.split_first() else {
+            continue;
+        };
+        let one = |what: &str| -> Result<&str, ExperimentError> {
+            match args {
+                [v] => Ok(*v),
+                _ => Err(err(
+                    line,
+                    format!("{key} takes one {what}, found {} words", args.len()),
+                )),
+            }
+        };
+        let count = |lo: usize, hi: usize| -> Result<usize, ExperimentError> {
+            let v = one("number")?;
+            v.parse::<usize>()
+                .ok()
+                .filter(|n| (lo..=hi).contains(n))
+                .ok_or_else(|| {
+                    err(
+                        line,
+                        format!("{key} must be a whole number from {lo} to {hi}, not '{v}'"),
+                    )
+                })
+        };
+        let real = |lo: f64, hi: f64| -> Result<f64, ExperimentError> {
+            let v = one("number")?;
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| *x >= lo && *x <= hi)
+                .ok_or_else(|| {
+                    err(
+                        line,
+                        format!("{key} must be a number from {lo} to {hi}, not '{v}'"),
+                    )
+                })
+        };
+        match key {
+            "name" => e.name = one("word")?.to_string(),
+            "robot" => e.robot = one("robot name or file")?.to_string(),
+            "runs" => e.runs = count(1, 10_000)?,
+            "seed" => {
+                let v = one("number")?;
+                e.seed = v
+                    .parse()
+                    .map_err(|_| err(line, format!("seed must be a whole number, not '{v}'")))?;
+            }
+            "plan-iterations" => e.budget.plan_iterations = count(1, 100_000)?,
+            "max-expansions" => e.budget.max_expansions = count(1, 100)?,
+            "primitive-seconds" => e.budget.primitive_seconds = real(0.1, 600.0)?,
+            "learn-iterations" => e.budget.learn_iterations = count(1, 100_000)?,
+            "particles" => e.budget.particles = count(1, 10_000)?,
+            "rounds" => e.budget.rounds = count(0, 100)?,
+            "margin" => e.margin_percent = real(0.0, 100.0)?,
+            "threshold" => e.threshold_percent = Some(real(0.0, 100.0)?),
+            "case" => {
+                let [name, failures] = args else {
+                    return Err(err(
+                        line,
+                        format!("case takes a name and failures (e.g. 'case centre-fix 0:fix'), found {} words", args.len()),
+                    ));
+                };
+                if e.cases.iter().any(|c| c.name == *name) {
+                    return Err(err(line, format!("case '{name}' is given twice")));
+                }
+                e.cases.push(Case {
+                    name: name.to_string(),
+                    failures: failures.to_string(),
+                    line,
+                });
+            }
+            other => {
+                return Err(err(
+                    line,
+                    format!("unknown statement '{other}': expected name, robot, runs, seed, plan-iterations, max-expansions, primitive-seconds, learn-iterations, particles, rounds, margin, threshold or case"),
+                ))
+            }
+        }
+    }
+    if e.robot.is_empty() {
+        return Err(err(last, "the experiment names no robot".into()));
+    }
+    if e.cases.is_empty() {
+        return Err(err(last, "the experiment has no case".into()));
+    }
+    if e.name.is_empty() {
+        e.name = file
+            .rsplit('/')
+            .next()
+            .unwrap_or(file)
+            .trim_end_matches(".experiment")
+            .to_string();
+    }
+    Ok(e)
+}
+
+impl Experiment {
+    /// Check every case's failures against the robot; the error names the case's line.
+    pub fn check_cases(&self, robot: &Robot, file: &str) -> Result<Vec<FailureSet>> {
+        self.cases
+            .iter()
+            .map(|c| {
+                FailureSet::parse(&c.failures, robot).map_err(|e| {
+                    ExperimentError {
+                        file: file.to_string(),
+                        line: c.line,
+                        message: format!("case {}: {e}", c.name),
+                    }
+                    .into()
+                })
+            })
+            .collect()
+    }
+}
+
+/// Which part of an experiment to run: the `index`-th of `count` disjoint shards.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// From 0.
+    pub index: usize,
+    /// How many.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole experiment.
+    pub const ALL: Shard = Shard { index: 0, count: 1 };
+
+    /// Parse "I/N" (I from 0 to N − 1).
+    pub fn parse(s: &str) -> Option<Shard> {
+        let (i, n) = s.split_once('/')?;
+        let (index, count) = (i.trim().parse().ok()?, n.trim().parse().ok()?);
+        (count >= 1 && index < count).then_some(Shard { index, count })
+    }
+
+    /// Whether work unit `u` (case-major: case c, run r is c·runs + r) is this shard's.
+    pub fn owns(&self, u: usize) -> bool {
+        u % self.count == self.index
+    }
+}
+
+/// One healthy run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HealthyRun {
+    /// Run index.
+    pub run: usize,
+    /// Its plan's seed.
+    pub seed: u64,
+    /// Coverage, percent.
+    pub coverage_percent: f64,
+}
+
+/// One recovery run of a case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// Run index.
+    pub run: usize,
+    /// Its seed.
+    pub seed: u64,
+    /// The broken robot's coverage with the healthy gaits, percent.
+    pub initial_percent: f64,
+    /// The best coverage keeping the broken modules (after re-learning), percent.
+    pub before_detaching_percent: f64,
+    /// The best coverage after detaching them (and re-learning), percent.
+    pub after_detaching_percent: Option<f64>,
+    /// A5's outcome.
+    pub outcome: RecoveryOutcome,
+    /// Modules left after detaching.
+    pub modules_after_detaching: Option<usize>,
+    /// Every step's coverage, in order (percent).
+    pub step_coverages: Vec<f64>,
+}
+
+/// One case's runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// The case's name.
+    pub name: String,
+    /// Its failures.
+    pub failures: String,
+    /// Its runs (this shard's), by run index.
+    pub runs: Vec<RunResult>,
+}
+
+/// An experiment's results (or one shard's).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExperimentResults {
+    /// The experiment as run (runs and seed after command-line overrides).
+    pub experiment: Experiment,
+    /// The robot's name and module count.
+    pub robot: String,
+    /// Modules.
+    pub modules: usize,
+    /// The threshold used, percent.
+    pub threshold_percent: f64,
+    /// The healthy runs (every shard runs them all: the threshold depends on them).
+    pub healthy: Vec<HealthyRun>,
+    /// Per case.
+    pub cases: Vec<CaseResult>,
+    /// The shard this is, `None` for a whole (or merged) experiment.
+    pub shard: Option<Shard>,
+}
+
+/// What an experiment is doing, for progress reports.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ExperimentProgress {
+    /// Work units done (healthy runs and this shard's recovery runs).
+    pub done: usize,
+    /// Of how many.
+    pub total: usize,
+    /// Inside the current unit.
+    pub phase: RecoverPhase,
+}
+
+/// Run (a shard of) an experiment for `robot` (healthy gaits `gaits`).
+pub fn run_experiment(
+    exp: &Experiment,
+    robot: &Robot,
+    gaits: &GaitFile,
+    shard: Shard,
+    parallel: &Parallel<'_>,
+    evaluate_batch: &mut BatchEvaluator<'_>,
+    progress: &mut dyn FnMut(ExperimentProgress),
+) -> Result<ExperimentResults> {
+    let cases = exp.check_cases(robot, &exp.name)?;
+    let mut params = SimParams::default();
+    if let Some(l) = &gaits.learning {
+        params.dt_s = l.dt_s;
+        params.solver_iterations = l.solver_iterations;
+    }
+    let b = &exp.budget;
+    let plan_config = |seed: u64| CosmoPlanConfig {
+        rrt: RrtParams {
+            max_iterations: b.plan_iterations,
+            max_expansions: b.max_expansions,
+            goal_bias: 0.0,
+            seed,
+        },
+        primitive_seconds: b.primitive_seconds,
+        params: params.clone(),
+        goal: None,
+    };
+    let mine: Vec<usize> = (0..cases.len() * exp.runs)
+        .filter(|&u| shard.owns(u))
+        .collect();
+    let total = exp.runs + mine.len();
+    let mut done = 0;
+    let mut healthy = Vec::new();
+    for run in 0..exp.runs {
+        let seed = exp.seed + run as u64;
+        progress(ExperimentProgress {
+            done,
+            total,
+            phase: RecoverPhase::HealthyPlan,
+        });
+        let p = plan_cosmo(
+            robot,
+            gaits,
+            &FailureSet::healthy(),
+            &plan_config(seed),
+            parallel,
+            Termination::default(),
+            &mut |_| {},
+        )?;
+        healthy.push(HealthyRun {
+            run,
+            seed,
+            coverage_percent: p.report.coverage_percent,
+        });
+        done += 1;
+    }
+    let threshold = match exp.threshold_percent {
+        Some(t) => t,
+        None => {
+            let c: Vec<f64> = healthy.iter().map(|h| h.coverage_percent).collect();
+            threshold_from_healthy(&c, exp.margin_percent).unwrap_or(0.0)
+        }
+    };
+    let mut results: Vec<CaseResult> = exp
+        .cases
+        .iter()
+        .map(|c| CaseResult {
+            name: c.name.clone(),
+            failures: c.failures.clone(),
+            runs: Vec::new(),
+        })
+        .collect();
+    for u in mine {
+        let (c, run) = (u / exp.runs, u % exp.runs);
+        let seed = exp.seed + run as u64;
+        let config = RecoverConfig {
+            plan: plan_config(seed),
+            learn_iterations: b.learn_iterations,
+            particles: b.particles,
+            seed,
+            max_rounds: b.rounds,
+            threshold_percent: Some(threshold),
+            healthy_runs: 1,
+            margin_percent: exp.margin_percent,
+            always_detach: true,
+        };
+        let r = recover_robot(
+            robot,
+            gaits,
+            &cases[c],
+            &config,
+            parallel,
+            evaluate_batch,
+            &mut |phase| {
+                progress(ExperimentProgress { done, total, phase });
+            },
+        )?
+        .recovery;
+        let modules_after = r.steps.iter().find_map(|s| match s {
+            RecoveryStep::Detach { modules_after, .. } => Some(*modules_after),
+            _ => None,
+        });
+        results[c].runs.push(RunResult {
+            run,
+            seed,
+            initial_percent: r.initial_coverage_percent,
+            before_detaching_percent: r.best_before_detaching_percent,
+            after_detaching_percent: r.best_after_detaching_percent,
+            outcome: r.outcome,
+            modules_after_detaching: modules_after,
+            step_coverages: r
+                .steps
+                .iter()
+                .filter_map(|s| match s {
+                    RecoveryStep::Plan {
+                        coverage_percent, ..
+                    } => Some(*coverage_percent),
+                    _ => None,
+                })
+                .collect(),
+        });
+        done += 1;
+    }
+    Ok(ExperimentResults {
+        experiment: exp.clone(),
+        robot: robot.name.clone(),
+        modules: robot.len(),
+        threshold_percent: threshold,
+        healthy,
+        cases: results,
+        shard: (shard.count > 1).then_some(shard),
+    })
+}
+
+/// Join shard results into the result of the unsharded run: the same experiment, every shard
+/// of one split exactly once, runs back in order.
+pub fn merge(parts: &[ExperimentResults]) -> std::result::Result<ExperimentResults, String> {
+    let first = parts.first().ok_or("nothing to merge")?;
+    let count = first.shard.map_or(1, |s| s.count);
+    let mut seen = vec![false; count];
+    for p in parts {
+        if p.experiment != first.experiment
+            || p.threshold_percent.to_bits() != first.threshold_percent.to_bits()
+            || p.healthy != first.healthy
+            || p.robot != first.robot
+        {
+            return Err(format!(
+                "shard {:?} is of another experiment, or ran with other settings",
+                p.shard
+            ));
+        }
+        let s = p.shard.unwrap_or(Shard::ALL);
+        if s.count != count {
+            return Err(format!("shards of {} and {} parts mixed", count, s.count));
+        }
+        if std::mem::replace(&mut seen[s.index], true) {
+            return Err(format!("shard {}/{} given twice", s.index, s.count));
+        }
+    }
+    if let Some(i) = seen.iter().position(|s| !s) {
+        return Err(format!("shard {i}/{count} is missing"));
+    }
+    let mut merged = first.clone();
+    merged.shard = None;
+    for (c, case) in merged.cases.iter_mut().enumerate() {
+        case.runs = parts.iter().flat_map(|p| p.cases[c].runs.clone()).collect();
+        case.runs.sort_by_key(|r| r.run);
+    }
+    Ok(merged)
+}
+
+/// The results as CSV: one row per run (healthy runs first, case "healthy").
+pub fn to_csv(r: &ExperimentResults) -> String {
+    let mut s = String::from(
+        "experiment,robot,case,failures,run,seed,threshold_percent,initial_percent,before_detaching_percent,after_detaching_percent,modules_after_detaching,outcome\n",
+    );
+    let e = &r.experiment.name;
+    for h in &r.healthy {
+        s.push_str(&format!(
+            "{e},{},healthy,,{},{},{},{},,,,\n",
+            r.robot, h.run, h.seed, r.threshold_percent, h.coverage_percent
+        ));
+    }
+    for c in &r.cases {
+        for run in &c.runs {
+            let outcome = serde_json::to_value(run.outcome)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default();
+            s.push_str(&format!(
+                "{e},{},{},\"{}\",{},{},{},{},{},{},{},{}\n",
+                r.robot,
+                c.name,
+                c.failures,
+                run.run,
+                run.seed,
+                r.threshold_percent,
+                run.initial_percent,
+                run.before_detaching_percent,
+                run.after_detaching_percent
+                    .map_or(String::new(), |v| v.to_string()),
+                run.modules_after_detaching
+                    .map_or(String::new(), |v| v.to_string()),
+                outcome
+            ));
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_good_file_parses_and_bad_ones_say_where() {
+        let e = parse_experiment(
+            "name t\nrobot cross\nruns 3\nseed 9\nplan-iterations 5\nthreshold 20\ncase c-fix 0:fix\ncase arm 1:free,2:free\n",
+            "x.experiment",
+        )
+        .unwrap();
+        assert_eq!(e.runs, 3);
+        assert_eq!(e.budget.plan_iterations, 5);
+        assert_eq!(e.budget.learn_iterations, 200);
+        assert_eq!(e.threshold_percent, Some(20.0));
+        assert_eq!(e.cases[1].failures, "1:free,2:free");
+        let cases: &[(&str, usize, &str)] = &[
+            ("robot cross\ncase a\n", 2, "case takes a name and failures"),
+            (
+                "robot cross\nruns zero\ncase a 0:fix\n",
+                2,
+                "whole number from 1",
+            ),
+            ("robot cross\ncase a 0:fix\ncase a 1:fix\n", 3, "twice"),
+            ("case a 0:fix\n", 1, "no robot"),
+            ("robot cross\n", 1, "no case"),
+            (
+                "robot cross\nbudget 3\ncase a 0:fix\n",
+                2,
+                "unknown statement 'budget'",
+            ),
+            (
+                "robot cross\nthreshold 120\ncase a 0:fix\n",
+                2,
+                "from 0 to 100",
+            ),
+        ];
+        for (text, line, needle) in cases {
+            let err = parse_experiment(text, "x.experiment").unwrap_err();
+            assert_eq!(err.line, *line, "{text}: {err}");
+            assert!(err.to_string().contains(needle), "{err}");
+        }
+        let robot = crate::robot::builtin("cross").unwrap().unwrap();
+        let bad = parse_experiment(
+            "robot cross\ncase a 0:fix\n\ncase b 12:fix\n",
+            "x.experiment",
+        )
+        .unwrap();
+        let e = bad
+            .check_cases(&robot, "x.experiment")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("x.experiment:4: case b:"), "{e}");
+    }
+
+    #[test]
+    fn shards_split_the_work_disjointly() {
+        assert_eq!(Shard::parse("1/3"), Some(Shard { index: 1, count: 3 }));
+        assert_eq!(Shard::parse("3/3"), None);
+        assert_eq!(Shard::parse("0/0"), None);
+        let shards: Vec<Shard> = (0..3).map(|i| Shard { index: i, count: 3 }).collect();
+        for u in 0..20 {
+            assert_eq!(shards.iter().filter(|s| s.owns(u)).count(), 1);
+        }
+    }
+}

@@ -1,0 +1,132 @@
+//! Failure experiments through the CLI: the tiny shipped experiment runs whole and in shards,
+//! and the merged shards are the whole run, bit for bit; outputs and errors.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::process::Command;
+
+fn cosmo(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+const TINY: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/robots/experiments/tiny.experiment"
+);
+
+fn ok(o: &std::process::Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn merged_shards_are_the_unsharded_run_bit_for_bit() {
+    let dir = std::env::temp_dir().join(format!("cosmo-exp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let (whole, csv, svg) = (p("whole.json"), p("whole.csv"), p("whole.svg"));
+    ok(&cosmo(&[
+        "experiment",
+        TINY,
+        "--out",
+        &whole,
+        "--csv",
+        &csv,
+        "--svg",
+        &svg,
+    ]));
+    for i in 0..3 {
+        let shard = format!("{i}/3");
+        ok(&cosmo(&[
+            "experiment",
+            TINY,
+            "--shard",
+            &shard,
+            "--threads",
+            "1",
+            "--out",
+            &p(&format!("s{i}.json")),
+        ]));
+    }
+    let merged = p("merged.json");
+    ok(&cosmo(&[
+        "merge",
+        &p("s2.json"),
+        &p("s0.json"),
+        &p("s1.json"),
+        "--out",
+        &merged,
+    ]));
+    let a = std::fs::read_to_string(&whole).unwrap();
+    assert_eq!(a, std::fs::read_to_string(&merged).unwrap());
+
+    let v: serde_json::Value = serde_json::from_str(&a).unwrap();
+    assert_eq!(v["healthy"].as_array().unwrap().len(), 2);
+    let cases = v["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 2);
+    for c in cases {
+        let runs = c["runs"].as_array().unwrap();
+        assert_eq!(runs.len(), 2);
+        for r in runs {
+            // The threshold (50 %) is out of reach: every run detaches, re-learns, fails.
+            assert_eq!(r["outcome"], "not_recovered");
+            assert_eq!(r["modules_after_detaching"], 5);
+            assert!(r["after_detaching_percent"].as_f64().is_some());
+        }
+    }
+    let shard0: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p("s0.json")).unwrap()).unwrap();
+    assert_eq!(shard0["shard"]["count"], 3);
+    let csv = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(
+        csv.lines().count(),
+        1 + 2 + 4,
+        "header, healthy runs, case runs"
+    );
+    assert!(std::fs::read_to_string(&svg)
+        .unwrap()
+        .contains("threshold 50.0 %"));
+
+    // A missing or repeated shard is an error, not a partial result.
+    let o = cosmo(&["merge", &p("s0.json"), &p("s1.json")]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shard 2/3 is missing"));
+    let o = cosmo(&["merge", &p("s0.json"), &p("s0.json"), &p("s1.json")]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("given twice"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_experiment_files_say_where() {
+    let dir = std::env::temp_dir().join(format!("cosmo-badexp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("bad.experiment");
+    std::fs::write(&f, "robot cross\ncase a 0:fix\ncase b 9:fix\n").unwrap();
+    let o = cosmo(&["experiment", f.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.experiment:3: case b"), "{err}");
+    std::fs::write(&f, "robot cross\ncase a 0:fix\n").unwrap();
+    let o = cosmo(&["experiment", f.to_str().unwrap(), "--shard", "2/2"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_shipped_experiments_parse_with_the_cases_spec_9_asks_for() {
+    for (name, cases) in [("cross", 14), ("dog", 10), ("s-shape", 4)] {
+        let path = format!(
+            "{}/robots/experiments/{name}.experiment",
+            env!("CARGO_MANIFEST_DIR")
+        );
+        let text = std::fs::read_to_string(&path).unwrap();
+        let e = cosmo::experiment::study::parse_experiment(&text, &path).unwrap();
+        assert_eq!(e.cases.len(), cases, "{name}");
+        let robot = cosmo::robot::builtin(&e.robot).unwrap().unwrap();
+        let sets = e.check_cases(&robot, &path).unwrap();
+        assert!(sets.iter().all(|s| !s.is_empty()));
+        assert_eq!(e.runs, 10);
+    }
+}

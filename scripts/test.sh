@@ -26,3 +26,7 @@ node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo
 
 cargo test
 cargo test --target wasm32-unknown-unknown --test wasm
+
+# The cluster job script on a real scheduler: a one-node Slurm cluster from Debian's packages,
+# the tiny experiment as a two-task job array, the merged shards against the unsharded run.
+bash scripts/cluster/slurm-test.sh

@@ -1,0 +1,22 @@
+#!/bin/bash
+# A failure experiment as a Slurm job array: task I of N runs shard I/N.
+#
+#   sbatch --array=0-9 scripts/cluster/experiment.sbatch robots/experiments/cross.experiment results/cross
+#   # when every task is done:
+#   cosmo merge results/cross/shard-*.json --out results/cross.json --csv results/cross.csv --svg results/cross.svg
+#
+# Arguments: the experiment file, the output folder. COSMO (default: cosmo on PATH, else
+# target/release/cosmo) is the binary; THREADS (default: the CPUs Slurm gave the task) the
+# threads of each task.
+#SBATCH --job-name=cosmo-experiment
+#SBATCH --cpus-per-task=2
+#SBATCH --output=cosmo-experiment-%A_%a.log
+set -euo pipefail
+experiment=${1:?usage: sbatch --array=0-N experiment.sbatch EXPERIMENT OUTDIR}
+outdir=${2:?usage: sbatch --array=0-N experiment.sbatch EXPERIMENT OUTDIR}
+cosmo=${COSMO:-$(command -v cosmo || echo target/release/cosmo)}
+index=${SLURM_ARRAY_TASK_ID:?not a Slurm array task}
+count=${SLURM_ARRAY_TASK_COUNT:?not a Slurm array task}
+mkdir -p "$outdir"
+exec "$cosmo" experiment "$experiment" --shard "$index/$count" \
+  --threads "${THREADS:-${SLURM_CPUS_PER_TASK:-1}}" --out "$outdir/shard-$index.json"

@@ -15,6 +15,7 @@ fn repeated_runs_are_bit_identical() {
         assert_eq!(common::run(case), common::run(case), "{}", case.name);
     }
     assert_eq!(common::run_pso(), common::run_pso());
+    assert_eq!(common::run_plans(), common::run_plans());
 }
 
 #[test]
@@ -22,6 +23,7 @@ fn native_matches_the_reference_bits() {
     let outcomes = common::Reference {
         simulations: common::CASES.iter().map(common::run).collect(),
         optimizers: vec![common::run_pso()],
+        plans: common::run_plans(),
     };
     if std::env::var_os("COSMO_BLESS").is_some() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/reference.json");

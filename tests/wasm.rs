@@ -1,5 +1,5 @@
 //! Determinism in WebAssembly: run under `wasm-bindgen-test-runner` in node, the wasm build gives
-//! exactly the native reference bits, simulations and a seeded PSO run alike (tests/data/reference.json, checked natively by
+//! exactly the native reference bits, simulations, a seeded PSO run and seeded plans alike (tests/data/reference.json, checked natively by
 //! tests/determinism.rs).
 
 #![cfg(target_arch = "wasm32")]
@@ -16,6 +16,7 @@ fn wasm_matches_the_native_reference_bits() {
         assert_eq!(&common::run(case), expected, "{}", case.name);
     }
     assert_eq!(vec![common::run_pso()], reference.optimizers);
+    assert_eq!(common::run_plans(), reference.plans);
 }
 
 #[wasm_bindgen_test]

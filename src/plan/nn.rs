@@ -95,8 +95,8 @@ pub fn brute_force_nearest<const K: usize>(
     best
 }
 
-#[cfg(test)]
-mod tests {
+#[cfg(all(test, not(target_arch = "wasm32")))]
+mod props {
     use super::*;
     use proptest::prelude::*;
 
@@ -136,6 +136,11 @@ mod tests {
             prop_assert_eq!(d, brute_force_nearest(&points, &q).unwrap().1);
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
 
     #[test]
     fn many_equal_points_and_shared_coordinates_do_not_break_the_tree() {

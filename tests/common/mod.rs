@@ -113,14 +113,115 @@ pub fn run_pso() -> OptimizerOutcome {
     }
 }
 
+/// A seeded plan: every vertex's pose hash (CoSMO) or pose bits (differential drive).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PlanOutcome {
+    pub name: String,
+    pub vertices: Vec<String>,
+}
+
+/// A tiny CoSMO plan (the snake, one module limp) and a differential-drive plan of the forest map.
+pub fn run_plans() -> Vec<PlanOutcome> {
+    use cosmo::experiment::plan::{plan_cosmo, sequential, CosmoPlanConfig};
+    use cosmo::plan::{
+        diff::DiffDriveParams, diff::DiffDriveProblem, plan, RrtParams, Termination,
+    };
+    let robot = experiment::shipped_robot("snake").unwrap().unwrap();
+    // The default waves, not the shipped gaits: re-learning those must not move the reference.
+    let mut gaits = cosmo::cpg::GaitFile {
+        robot: robot.name.clone(),
+        failures: String::new(),
+        learning: None,
+        primitives: Default::default(),
+    };
+    for &p in Primitive::for_robot(&robot) {
+        gaits.primitives.insert(
+            p,
+            cosmo::cpg::PrimitiveGait {
+                params: cosmo::cpg::Gait::travelling_wave(&robot, p)
+                    .params()
+                    .to_vec(),
+                fitness: None,
+                evaluations: 0,
+                diverged: 0,
+                inaccurate: 0,
+                history: Vec::new(),
+            },
+        );
+    }
+    let config = CosmoPlanConfig {
+        rrt: RrtParams {
+            max_iterations: 2,
+            max_expansions: 2,
+            goal_bias: 0.0,
+            seed: 3,
+        },
+        primitive_seconds: 1.0,
+        ..CosmoPlanConfig::default()
+    };
+    let failures = FailureSet::parse("3:free", &robot).unwrap();
+    let p = plan_cosmo(
+        &robot,
+        &gaits,
+        &failures,
+        &config,
+        &sequential,
+        Termination::default(),
+        &mut |_| {},
+    )
+    .unwrap();
+    let cosmo_plan = PlanOutcome {
+        name: "snake-plan".into(),
+        vertices: p
+            .report
+            .vertices
+            .iter()
+            .map(|v| v.pose_hash.clone())
+            .collect(),
+    };
+    let problem = DiffDriveProblem {
+        map: experiment::shipped_map("forest").unwrap().unwrap(),
+        robot: DiffDriveParams::default(),
+    };
+    let params = RrtParams {
+        max_iterations: 300,
+        max_expansions: 1,
+        goal_bias: 0.05,
+        seed: 11,
+    };
+    let tree = plan(
+        &problem,
+        problem.map.start,
+        &params,
+        Termination::default(),
+        &mut |_| {},
+    );
+    let diff_plan = PlanOutcome {
+        name: "forest-plan-diff".into(),
+        vertices: tree
+            .vertices
+            .iter()
+            .map(|v| {
+                v.state
+                    .iter()
+                    .map(|x| format!("{:016x}", x.to_bits()))
+                    .collect::<Vec<_>>()
+                    .join(",")
+            })
+            .collect(),
+    };
+    vec![cosmo_plan, diff_plan]
+}
+
 /// The whole golden file.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Reference {
     pub simulations: Vec<Outcome>,
     pub optimizers: Vec<OptimizerOutcome>,
+    pub plans: Vec<PlanOutcome>,
 }
 
 pub fn reference() -> Reference {
     serde_json::from_str(REFERENCE)
-        .expect("tests/data/reference.json holds simulations and optimizers")
+        .expect("tests/data/reference.json holds simulations, optimizers and plans")
 }

@@ -7,7 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get install -y -qq slurm-wlm munge >/dev/null 2>&1 ||
+    { apt-get update -qq && apt-get install -y -qq slurm-wlm munge >/dev/null; }
 fi
 cargo build --release --quiet
 cosmo=$root/target/release/cosmo

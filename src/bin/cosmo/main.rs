@@ -10,12 +10,14 @@ mod study;
 #[cfg(not(target_arch = "wasm32"))]
 mod svg;
 
-/// The heap, counted: the system allocator plus a running total of live bytes, so `cosmo plan`
-/// can report what a tree vertex costs (rapier's state is not introspectable otherwise). One
-/// relaxed atomic add per allocation.
+/// The heap, counted: mimalloc plus a running total of live bytes, so `cosmo plan` can report
+/// what a tree vertex costs (rapier's state is not introspectable otherwise). One relaxed
+/// atomic add per allocation. Allocation never changes a result (tests compare the CLI's bits
+/// with the library's and with WebAssembly's).
 #[cfg(not(target_arch = "wasm32"))]
 mod heap {
-    use std::alloc::{GlobalAlloc, Layout, System};
+    use mimalloc::MiMalloc as System;
+    use std::alloc::{GlobalAlloc, Layout};
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     pub static LIVE: AtomicUsize = AtomicUsize::new(0);

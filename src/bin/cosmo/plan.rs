@@ -534,6 +534,13 @@ pub fn bench_planning(
         5.0,
     );
     let n = 1000;
+    // Taken and dropped: the allocator reuses the same memory (the cost of the copy itself).
+    let t = Instant::now();
+    for _ in 0..n {
+        std::hint::black_box(sim.snapshot());
+    }
+    let reused_us = t.elapsed().as_secs_f64() * 1e6 / n as f64;
+    // Taken and kept, as a growing tree keeps them: fresh memory, page faults included.
     let before = super::heap_bytes();
     let t = Instant::now();
     let snaps: Vec<_> = (0..n).map(|_| sim.snapshot()).collect();
@@ -618,7 +625,7 @@ pub fn bench_planning(
     let v = serde_json::json!({
         "robot": robot.name,
         "iterations": iterations,
-        "snapshot": {"bytes": snapshot_bytes, "snapshot_us": snapshot_us, "restore_us": restore_us},
+        "snapshot": {"bytes": snapshot_bytes, "snapshot_us": snapshot_us, "snapshot_reused_us": reused_us, "restore_us": restore_us},
         "nearest_neighbour": {"points": points.len(), "kd_tree_us": kd_us, "brute_force_us": brute_us, "check": check},
         "plans": runs,
         "same_tree": same,
@@ -628,7 +635,7 @@ pub fn bench_planning(
     } else {
         println!("{}: planning costs", robot.name);
         println!(
-            "  snapshot: {:.1} KB, {snapshot_us:.1} µs to take, {restore_us:.1} µs to restore",
+            "  snapshot: {:.1} KB; {reused_us:.1} µs to take into reused memory, {snapshot_us:.1} µs into fresh memory (kept, as a tree keeps them); {restore_us:.1} µs to restore",
             snapshot_bytes / 1024.0
         );
         println!(

@@ -984,12 +984,7 @@ fn learn(
     show_progress: bool,
 ) -> Result<GaitFile> {
     use indicatif::{ProgressBar, ProgressStyle};
-    use rayon::prelude::*;
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        builder = builder.num_threads(t.max(1));
-    }
-    let pool = builder.build()?;
+    let pool = crate::plan::thread_pool(threads)?;
     let total = (config.primitives.len() * config.iterations) as u64;
     let bar = if show_progress {
         ProgressBar::new(total)
@@ -1004,7 +999,7 @@ fn learn(
     );
     let started = Instant::now();
     let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
-        pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
+        crate::plan::evaluate_on(&pool, problem, batch)
     };
     let mut report = |p: cosmo::experiment::learn::LearnProgress| {
         let rate = p.evaluations as f64 / started.elapsed().as_secs_f64().max(1e-9);

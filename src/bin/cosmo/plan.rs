@@ -15,6 +15,36 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
+/// A rayon pool of `threads` threads (default: all cores).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(t) = threads {
+        builder = builder.num_threads(t.max(1));
+    }
+    Ok(builder.build()?)
+}
+
+/// The planner's [`cosmo::experiment::plan::Parallel`] map on a pool: the jobs in parallel,
+/// results in order.
+pub fn run_on(
+    pool: &rayon::ThreadPool,
+    n: usize,
+    job: &(dyn Fn(usize) -> Option<CosmoState> + Sync),
+) -> Vec<Option<CosmoState>> {
+    use rayon::prelude::*;
+    pool.install(|| (0..n).into_par_iter().map(job).collect())
+}
+
+/// A learning batch evaluated in parallel on a pool, results in order.
+pub fn evaluate_on(
+    pool: &rayon::ThreadPool,
+    problem: &cosmo::experiment::learn::FitnessProblem,
+    batch: &[Vec<f64>],
+) -> Vec<cosmo::experiment::learn::Fitness> {
+    use rayon::prelude::*;
+    pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
+}
+
 /// Parse "X,Y".
 pub fn parse_point(s: &str, what: &str) -> Result<[f64; 2]> {
     let v: Vec<f64> = s
@@ -120,11 +150,7 @@ pub fn plan_cmd(a: PlanArgs) -> Result<()> {
             .map(|g| parse_point(g, "--goal"))
             .transpose()?,
     };
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = a.threads {
-        builder = builder.num_threads(t.max(1));
-    }
-    let pool = builder.build()?;
+    let pool = thread_pool(a.threads)?;
     let threads = pool.current_num_threads();
     let physics_ns = AtomicU64::new(0);
     let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
@@ -582,11 +608,9 @@ pub fn bench_planning(
     let mut runs = Vec::new();
     let mut trees = Vec::new();
     for t in [1, threads] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(t).build()?;
-        let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
-            use rayon::prelude::*;
-            pool.install(|| (0..n).into_par_iter().map(job).collect())
-        };
+        let pool = thread_pool(Some(t))?;
+        let parallel =
+            |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
         let config = CosmoPlanConfig {
             rrt: RrtParams {
                 max_iterations: iterations,
@@ -684,7 +708,6 @@ pub struct RecoverArgs {
 pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
     use cosmo::experiment::recover::{recover_robot, RecoverConfig, RecoverPhase};
     use cosmo::recovery::RecoveryStep;
-    use rayon::prelude::*;
     let robot = &a.robot;
     let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
     if failures.is_empty() {
@@ -715,16 +738,11 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
         healthy_runs: a.healthy_runs,
         ..RecoverConfig::default()
     };
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = a.threads {
-        builder = builder.num_threads(t.max(1));
-    }
-    let pool = builder.build()?;
-    let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
-        pool.install(|| (0..n).into_par_iter().map(job).collect())
-    };
+    let pool = thread_pool(a.threads)?;
+    let parallel =
+        |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
     let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
-        pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
+        evaluate_on(&pool, problem, batch)
     };
     let started = Instant::now();
     let mut step = 0;

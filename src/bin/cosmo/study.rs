@@ -1,7 +1,7 @@
 //! `cosmo experiment` and `cosmo merge`: failure experiments from files, sharded or whole, with
 //! JSON, CSV and box-plot outputs.
 
-use super::plan::load_gaits;
+use super::plan::{evaluate_on, load_gaits, run_on, thread_pool};
 use super::svg::{box_plot, BoxGroup};
 use anyhow::{bail, Context, Result};
 use cosmo::experiment::plan::CosmoState;
@@ -72,7 +72,6 @@ fn write_outputs(
 }
 
 pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
-    use rayon::prelude::*;
     let text = std::fs::read_to_string(&a.file)
         .with_context(|| format!("{}: cannot read experiment file", a.file))?;
     let mut exp = parse_experiment(&text, &a.file)?;
@@ -110,16 +109,11 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     };
     exp.check_cases(&robot, &a.file)?;
     let gaits = load_gaits(None, &robot)?;
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = a.threads {
-        builder = builder.num_threads(t.max(1));
-    }
-    let pool = builder.build()?;
-    let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
-        pool.install(|| (0..n).into_par_iter().map(job).collect())
-    };
+    let pool = thread_pool(a.threads)?;
+    let parallel =
+        |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
     let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
-        pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
+        evaluate_on(&pool, problem, batch)
     };
     let started = Instant::now();
     let mut last = (usize::MAX, RecoverPhase::Plan);

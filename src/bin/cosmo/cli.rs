@@ -105,43 +105,7 @@ enum Command {
         out: Option<String>,
     },
     /// Plan with the CoSMO RRT (A4): grow a tree of primitive runs, report coverage and paths.
-    Plan {
-        /// A robot file, or the name of a shipped robot.
-        robot: String,
-        /// Its gaits (default: the shipped gaits of a shipped robot).
-        #[arg(long)]
-        gait: Option<String>,
-        /// RRT iterations.
-        #[arg(long, default_value_t = 300)]
-        iterations: usize,
-        /// Expansions chained per iteration while they get closer to the sample.
-        #[arg(long, default_value_t = 10)]
-        max_expansions: usize,
-        /// A goal X,Y (units): report the path to the vertex nearest it.
-        #[arg(long, allow_hyphen_values = true)]
-        goal: Option<String>,
-        /// Broken modules, e.g. 3:fix,5:free (present from the start).
-        #[arg(long, default_value = "")]
-        fail: String,
-        /// Seed of the samples.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Worker threads for the primitives of an expansion (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Simulated seconds per primitive (T_prim).
-        #[arg(long, default_value_t = 15.0)]
-        seconds: f64,
-        /// Print the plan as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Write the plan (JSON, with what `cosmo replay` needs) here.
-        #[arg(long)]
-        out: Option<String>,
-        /// Draw the tree's top view (SVG) here.
-        #[arg(long)]
-        svg: Option<String>,
-    },
+    Plan(crate::plan::PlanArgs),
     /// Re-run a planned path from the start and check it ends on its vertex, bit for bit.
     Replay {
         /// A plan file written by `cosmo plan --out`.
@@ -154,25 +118,7 @@ enum Command {
         json: bool,
     },
     /// Plan for the differential-drive robot of E2.9 among a map's polygons.
-    PlanDiff {
-        /// A map file (maps/README.md), or a shipped map: open, wall, maze, forest.
-        map: String,
-        /// RRT iterations.
-        #[arg(long, default_value_t = 300)]
-        iterations: usize,
-        /// Seed of the samples.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Probability of sampling the goal instead of a uniform point (OMPL's default 0.05).
-        #[arg(long, default_value_t = 0.05)]
-        goal_bias: f64,
-        /// Print the tree and path as JSON.
-        #[arg(long)]
-        json: bool,
-        /// Draw the top view (SVG) here.
-        #[arg(long)]
-        svg: Option<String>,
-    },
+    PlanDiff(crate::plan::PlanDiffArgs),
     /// A robot's failure space (E2.2): count, list or sample its failure states.
     Failures {
         /// A robot file, or the name of a shipped robot.
@@ -215,74 +161,10 @@ enum Command {
         json: bool,
     },
     /// Recover a broken robot (A5): plan, re-learn, detach, re-learn, with each step's coverage.
-    Recover {
-        /// A robot file, or the name of a shipped robot.
-        robot: String,
-        /// Its healthy gaits (default: the shipped gaits of a shipped robot).
-        #[arg(long)]
-        gait: Option<String>,
-        /// Broken modules, e.g. 1:fix,2:fix.
-        #[arg(long)]
-        fail: String,
-        /// The coverage to reach, percent (default: 2 points under the lowest of
-        /// --healthy-runs plans of the healthy robot).
-        #[arg(long)]
-        threshold: Option<f64>,
-        /// Seed of the plans (and, offset per round, of the learning).
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// RRT iterations per plan.
-        #[arg(long, default_value_t = 300)]
-        iterations: usize,
-        /// PSO iterations per primitive per re-learning.
-        #[arg(long, default_value_t = 200)]
-        learn_iterations: usize,
-        /// PSO swarm size.
-        #[arg(long, default_value_t = 20)]
-        particles: usize,
-        /// Re-learning rounds per phase at most.
-        #[arg(long, default_value_t = 3)]
-        rounds: usize,
-        /// Healthy plans the threshold is computed from.
-        #[arg(long, default_value_t = 3)]
-        healthy_runs: usize,
-        /// Simulated seconds per primitive and per fitness evaluation.
-        #[arg(long, default_value_t = 15.0)]
-        seconds: f64,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Print the report as JSON.
-        #[arg(long)]
-        json: bool,
-    },
+    Recover(crate::plan::RecoverArgs),
     /// Run a failure experiment (robots/experiments/README.md): every case's recovery, every
     /// run, with the healthy runs first; whole or one shard of it.
-    Experiment {
-        /// The experiment file.
-        file: String,
-        /// Runs per case (and healthy runs), overriding the file.
-        #[arg(long)]
-        runs: Option<usize>,
-        /// Base seed, overriding the file.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Run only the I-th of N disjoint shards (I from 0); join them with `cosmo merge`.
-        #[arg(long)]
-        shard: Option<String>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Write the results (JSON) here (default: standard output).
-        #[arg(long)]
-        out: Option<String>,
-        /// Write one CSV row per run here.
-        #[arg(long)]
-        csv: Option<String>,
-        /// Draw the box plot (SVG) here.
-        #[arg(long)]
-        svg: Option<String>,
-    },
+    Experiment(crate::study::ExperimentArgs),
     /// Join shard results into the result of the unsharded experiment.
     Merge {
         /// The shards' result files.
@@ -429,7 +311,7 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn load_robot(arg: &str) -> Result<Robot> {
+pub(crate) fn load_robot(arg: &str) -> Result<Robot> {
     if let Some(r) = experiment::shipped_robot(arg) {
         if !std::path::Path::new(arg).exists() {
             return Ok(r?);
@@ -531,53 +413,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 None => print!("{json}"),
             }
         }
-        Command::Plan {
-            robot,
-            gait,
-            iterations,
-            max_expansions,
-            goal,
-            fail,
-            seed,
-            threads,
-            seconds,
-            json,
-            out,
-            svg,
-        } => crate::plan::plan_cmd(crate::plan::PlanArgs {
-            robot: load_robot(&robot)?,
-            gait,
-            iterations,
-            max_expansions,
-            goal,
-            fail,
-            seed,
-            threads,
-            seconds,
-            json,
-            out,
-            svg,
-        })?,
+        Command::Plan(a) => crate::plan::plan_cmd(a)?,
         Command::Replay { plan, goal, json } => {
             if !crate::plan::replay_cmd(&plan, goal.as_deref(), json)? {
                 return Ok(ExitCode::from(1));
             }
         }
-        Command::PlanDiff {
-            map,
-            iterations,
-            seed,
-            goal_bias,
-            json,
-            svg,
-        } => crate::plan::plan_diff_cmd(crate::plan::PlanDiffArgs {
-            map,
-            iterations,
-            seed,
-            goal_bias,
-            json,
-            svg,
-        })?,
+        Command::PlanDiff(a) => crate::plan::plan_diff_cmd(a)?,
         Command::Failures {
             robot,
             max_broken,
@@ -653,54 +495,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }
             }
         }
-        Command::Recover {
-            robot,
-            gait,
-            fail,
-            threshold,
-            seed,
-            iterations,
-            learn_iterations,
-            particles,
-            rounds,
-            healthy_runs,
-            seconds,
-            threads,
-            json,
-        } => crate::plan::recover_cmd(crate::plan::RecoverArgs {
-            robot: load_robot(&robot)?,
-            gait,
-            fail,
-            threshold,
-            seed,
-            iterations,
-            learn_iterations,
-            particles,
-            rounds,
-            healthy_runs,
-            seconds,
-            threads,
-            json,
-        })?,
-        Command::Experiment {
-            file,
-            runs,
-            seed,
-            shard,
-            threads,
-            out,
-            csv,
-            svg,
-        } => crate::study::experiment_cmd(crate::study::ExperimentArgs {
-            file,
-            runs,
-            seed,
-            shard,
-            threads,
-            out,
-            csv,
-            svg,
-        })?,
+        Command::Recover(a) => crate::plan::recover_cmd(a)?,
+        Command::Experiment(a) => crate::study::experiment_cmd(a)?,
         Command::Merge {
             results,
             out,

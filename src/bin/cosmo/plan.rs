@@ -114,25 +114,49 @@ struct Inputs<'a> {
 }
 
 /// Options of `cosmo plan`.
+#[derive(clap::Args)]
 pub struct PlanArgs {
-    pub robot: Robot,
+    /// A robot file, or the name of a shipped robot.
+    pub robot: String,
+    /// Its gaits (default: the shipped gaits of a shipped robot).
+    #[arg(long)]
     pub gait: Option<String>,
+    /// RRT iterations.
+    #[arg(long, default_value_t = 300)]
     pub iterations: usize,
+    /// Expansions chained per iteration while they get closer to the sample.
+    #[arg(long, default_value_t = 10)]
     pub max_expansions: usize,
+    /// A goal X,Y (units): report the path to the vertex nearest it.
+    #[arg(long, allow_hyphen_values = true)]
     pub goal: Option<String>,
+    /// Broken modules, e.g. 3:fix,5:free (present from the start).
+    #[arg(long, default_value = "")]
     pub fail: String,
+    /// Seed of the samples.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Worker threads for the primitives of an expansion (default: all cores).
+    #[arg(long)]
     pub threads: Option<usize>,
+    /// Simulated seconds per primitive (T_prim).
+    #[arg(long, default_value_t = 15.0)]
     pub seconds: f64,
+    /// Print the plan as JSON.
+    #[arg(long)]
     pub json: bool,
+    /// Write the plan (JSON, with what `cosmo replay` needs) here.
+    #[arg(long)]
     pub out: Option<String>,
+    /// Draw the tree's top view (SVG) here.
+    #[arg(long)]
     pub svg: Option<String>,
 }
 
 pub fn plan_cmd(a: PlanArgs) -> Result<()> {
     use indicatif::{ProgressBar, ProgressStyle};
     use rayon::prelude::*;
-    let robot = &a.robot;
+    let robot = &crate::cli::load_robot(&a.robot)?;
     let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
     let gaits = load_gaits(a.gait.as_deref(), robot)?;
     let config = CosmoPlanConfig {
@@ -414,12 +438,24 @@ pub fn replay_cmd(path: &str, goal: Option<&str>, json: bool) -> Result<bool> {
 }
 
 /// Options of `cosmo plan-diff`.
+#[derive(clap::Args)]
 pub struct PlanDiffArgs {
+    /// A map file (maps/README.md), or a shipped map: open, wall, maze, forest.
     pub map: String,
+    /// RRT iterations.
+    #[arg(long, default_value_t = 300)]
     pub iterations: usize,
+    /// Seed of the samples.
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Probability of sampling the goal instead of a uniform point (OMPL's default 0.05).
+    #[arg(long, default_value_t = 0.05)]
     pub goal_bias: f64,
+    /// Print the tree and path as JSON.
+    #[arg(long)]
     pub json: bool,
+    /// Draw the top view (SVG) here.
+    #[arg(long)]
     pub svg: Option<String>,
 }
 
@@ -688,19 +724,46 @@ pub fn bench_planning(
 }
 
 /// Options of `cosmo recover`.
+#[derive(clap::Args)]
 pub struct RecoverArgs {
-    pub robot: Robot,
+    /// A robot file, or the name of a shipped robot.
+    pub robot: String,
+    /// Its healthy gaits (default: the shipped gaits of a shipped robot).
+    #[arg(long)]
     pub gait: Option<String>,
+    /// Broken modules, e.g. 1:fix,2:fix.
+    #[arg(long)]
     pub fail: String,
+    /// The coverage to reach, percent (default: 2 points under the lowest of
+    /// --healthy-runs plans of the healthy robot).
+    #[arg(long)]
     pub threshold: Option<f64>,
+    /// Seed of the plans (and, offset per round, of the learning).
+    #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// RRT iterations per plan.
+    #[arg(long, default_value_t = 300)]
     pub iterations: usize,
+    /// PSO iterations per primitive per re-learning.
+    #[arg(long, default_value_t = 200)]
     pub learn_iterations: usize,
+    /// PSO swarm size.
+    #[arg(long, default_value_t = 20)]
     pub particles: usize,
+    /// Re-learning rounds per phase at most.
+    #[arg(long, default_value_t = 3)]
     pub rounds: usize,
+    /// Healthy plans the threshold is computed from.
+    #[arg(long, default_value_t = 3)]
     pub healthy_runs: usize,
+    /// Simulated seconds per primitive and per fitness evaluation.
+    #[arg(long, default_value_t = 15.0)]
     pub seconds: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
     pub threads: Option<usize>,
+    /// Print the report as JSON.
+    #[arg(long)]
     pub json: bool,
 }
 
@@ -708,7 +771,7 @@ pub struct RecoverArgs {
 pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
     use cosmo::experiment::recover::{recover_robot, RecoverConfig, RecoverPhase};
     use cosmo::recovery::RecoveryStep;
-    let robot = &a.robot;
+    let robot = &crate::cli::load_robot(&a.robot)?;
     let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
     if failures.is_empty() {
         bail!("--fail: name the broken modules, e.g. 1:fix,2:fix");

@@ -13,14 +13,30 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Options of `cosmo experiment`.
+#[derive(clap::Args)]
 pub struct ExperimentArgs {
+    /// The experiment file.
     pub file: String,
+    /// Runs per case (and healthy runs), overriding the file.
+    #[arg(long)]
     pub runs: Option<usize>,
+    /// Base seed, overriding the file.
+    #[arg(long)]
     pub seed: Option<u64>,
+    /// Run only the I-th of N disjoint shards (I from 0); join them with `cosmo merge`.
+    #[arg(long)]
     pub shard: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
     pub threads: Option<usize>,
+    /// Write the results (JSON) here (default: standard output).
+    #[arg(long)]
     pub out: Option<String>,
+    /// Write one CSV row per run here.
+    #[arg(long)]
     pub csv: Option<String>,
+    /// Draw the box plot (SVG) here.
+    #[arg(long)]
     pub svg: Option<String>,
 }
 

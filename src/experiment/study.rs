@@ -459,16 +459,7 @@ pub fn run_experiment(
             after_detaching_percent: r.best_after_detaching_percent,
             outcome: r.outcome,
             modules_after_detaching: modules_after,
-            step_coverages: r
-                .steps
-                .iter()
-                .filter_map(|s| match s {
-                    RecoveryStep::Plan {
-                        coverage_percent, ..
-                    } => Some(*coverage_percent),
-                    _ => None,
-                })
-                .collect(),
+            step_coverages: r.plan_coverages(),
         });
         done += 1;
     }

@@ -113,6 +113,21 @@ pub struct RecoveryReport {
     pub gaits: GaitFile,
 }
 
+impl RecoveryReport {
+    /// The coverage of every plan, in order (percent).
+    pub fn plan_coverages(&self) -> Vec<f64> {
+        self.steps
+            .iter()
+            .filter_map(|s| match s {
+                RecoveryStep::Plan {
+                    coverage_percent, ..
+                } => Some(*coverage_percent),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
 /// SPEC §8: "a little under the lowest coverage its healthy version reaches over repeated
 /// plans": the lowest of `healthy` minus `margin` percentage points. `None` without runs.
 pub fn threshold_from_healthy(healthy: &[f64], margin: f64) -> Option<f64> {
@@ -371,18 +386,6 @@ mod tests {
         (report, planned)
     }
 
-    fn coverages(r: &RecoveryReport) -> Vec<f64> {
-        r.steps
-            .iter()
-            .filter_map(|s| match s {
-                RecoveryStep::Plan {
-                    coverage_percent, ..
-                } => Some(*coverage_percent),
-                _ => None,
-            })
-            .collect()
-    }
-
     #[test]
     fn each_outcome_follows_a5() {
         let (r, _) = scripted(&[40.0], 30.0, "1:fix");
@@ -391,7 +394,7 @@ mod tests {
 
         let (r, _) = scripted(&[10.0, 20.0, 35.0], 30.0, "1:fix");
         assert_eq!(r.outcome, RecoveryOutcome::RecoveredByRelearning);
-        assert_eq!(coverages(&r), [10.0, 20.0, 35.0]);
+        assert_eq!(r.plan_coverages(), [10.0, 20.0, 35.0]);
         assert!(matches!(
             r.steps[1],
             RecoveryStep::Relearn {
@@ -425,7 +428,7 @@ mod tests {
         // Nothing helps; re-learning rounds stop at max_rounds while coverage keeps rising.
         let (r, _) = scripted(&[5.0, 6.0, 5.0, 7.0, 8.0, 9.0, 10.0], 30.0, "0:fix");
         assert_eq!(r.outcome, RecoveryOutcome::NotRecovered);
-        assert_eq!(coverages(&r), [5.0, 6.0, 5.0, 7.0, 8.0, 9.0, 10.0]);
+        assert_eq!(r.plan_coverages(), [5.0, 6.0, 5.0, 7.0, 8.0, 9.0, 10.0]);
         assert_eq!(r.best_after_detaching_percent, Some(10.0));
     }
 

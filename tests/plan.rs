@@ -143,6 +143,21 @@ fn plan_diff_reaches_the_goal_of_every_shipped_map_and_draws_it() {
             assert!(d.abs() <= 2.5, "{map}: end {end} goal {goal}");
         }
         assert_eq!(path.len(), v["path_controls"].as_array().unwrap().len() + 1);
+        // Coverage: the 5-unit cells holding a vertex, of 400.
+        let cells: std::collections::BTreeSet<(i64, i64)> = v["vertices"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| {
+                let c = |k: usize| ((p[k].as_f64().unwrap() / 5.0).floor() as i64).min(19);
+                (c(0), c(1))
+            })
+            .collect();
+        assert_eq!(
+            v["coverage_percent"],
+            100.0 * cells.len() as f64 / 400.0,
+            "{map}"
+        );
         let drawing = std::fs::read_to_string(&svg).unwrap();
         assert!(
             drawing.starts_with("<svg") && drawing.contains("<polyline"),

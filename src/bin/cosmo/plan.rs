@@ -315,7 +315,7 @@ fn cosmo_svg(r: &PlanReport) -> Result<String> {
         ),
         origin: r.area.origin,
         size: [r.area.size, r.area.size],
-        cells: Some((&r.cells, r.area.cells_per_side)),
+        cells: Some((&r.cells, r.area.cells_per_side, r.area.cell_size())),
         obstacles: Vec::new(),
         edges: r
             .edges
@@ -503,6 +503,14 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
     let started = Instant::now();
     let tree = plan(&problem, problem.map.start, &params, t, &mut |_| {});
     let wall = started.elapsed().as_secs_f64();
+    // Coverage (SPEC §6.4) over the space: the thesis's 20 × 20 grid (5-unit cells on 100 × 100).
+    let grid = CoverageGrid {
+        origin: [0.0, 0.0],
+        size: problem.map.size[0].max(problem.map.size[1]),
+        cells_per_side: 20,
+    };
+    let cells = grid.visited(tree.vertices.iter().map(|v| v.point));
+    let coverage = grid.percent(tree.vertices.iter().map(|v| v.point));
     let (reached, end) = match tree.status {
         Status::Reached { vertex } => (true, vertex),
         _ => (false, tree.nearest(&problem.map.goal)),
@@ -514,15 +522,16 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
         let s = problem.robot.size;
         let svg = top_view(&TopView {
             title: format!(
-                "{}: {} iterations, {} vertices, goal {}",
+                "{}: {} iterations, {} vertices, coverage {:.1} %, goal {}",
                 problem.map.name,
                 tree.stats.iterations,
                 tree.vertices.len(),
+                coverage,
                 if reached { "reached" } else { "not reached" }
             ),
             origin: [0.0, 0.0],
             size: problem.map.size,
-            cells: None,
+            cells: Some((&cells, grid.cells_per_side, grid.cell_size())),
             obstacles: problem
                 .map
                 .obstacles
@@ -549,6 +558,7 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
                 "rrt": params,
                 "status": tree.status,
                 "reached_goal": reached,
+                "coverage_percent": coverage,
                 "stats": tree.stats,
                 "vertices": tree.vertices.iter().map(|v| v.state).collect::<Vec<_>>(),
                 "edges": tree.edges().map(|(p, c, u)| serde_json::json!({"from": p, "to": c, "wheels": [u.0, u.1]})).collect::<Vec<_>>(),

@@ -12,8 +12,9 @@ pub struct TopView<'a> {
     pub origin: [f64; 2],
     /// Side of the area (units); the plot shows `[origin, origin + size]` on both axes.
     pub size: [f64; 2],
-    /// Visited cells (row-major) and cells per side, if coverage is drawn.
-    pub cells: Option<(&'a [bool], usize)>,
+    /// Visited cells (row-major from the origin), cells per side and a cell's side (units),
+    /// if coverage is drawn.
+    pub cells: Option<(&'a [bool], usize, f64)>,
     /// Obstacle polygons.
     pub obstacles: Vec<Vec<[f64; 2]>>,
     /// Edges: from, to, and a colour index (primitive or control).
@@ -60,9 +61,8 @@ pub fn top_view(v: &TopView<'_>) -> Result<String> {
             .light_line_style(RGBColor(238, 238, 238))
             .draw()
             .map_err(|e| anyhow!("{e}"))?;
-        if let Some((cells, n)) = v.cells {
-            let cw = v.size[0] / n as f64;
-            let ch = v.size[1] / n as f64;
+        if let Some((cells, n, side)) = v.cells {
+            let (cw, ch) = (side, side);
             let visited = cells.iter().enumerate().filter(|(_, &c)| c).map(|(i, _)| {
                 let (c, r) = ((i % n) as f64, (i / n) as f64);
                 Rectangle::new(

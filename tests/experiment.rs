@@ -130,3 +130,63 @@ fn the_shipped_experiments_parse_with_the_cases_spec_9_asks_for() {
         assert_eq!(e.runs, 10);
     }
 }
+
+#[test]
+fn work_two_runs_share_is_done_once_and_changes_nothing() {
+    // Fix and free on the same end module detach into the same robot; with no re-learning
+    // before detaching (rounds 0) both carry the healthy gaits onto it, so the plan after
+    // detaching is the same work, done once.
+    let dir = std::env::temp_dir().join(format!("cosmo-memo-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("pair.experiment");
+    std::fs::write(
+        &f,
+        "robot snake\nruns 1\nseed 3\nplan-iterations 2\nmax-expansions 1\nprimitive-seconds 1\n\
+         learn-iterations 1\nparticles 2\nrounds 0\nthreshold 100\ncase end-fix 0:fix\ncase end-free 0:free\n",
+    )
+    .unwrap();
+    let f = f.to_str().unwrap();
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let o = cosmo(&["experiment", f, "--out", &p("whole.json")]);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("3 computed, 1 reused"), "{err}");
+    // The same runs apart (each shard its own process, nothing shared) and side by side.
+    for i in 0..2 {
+        let shard = format!("{i}/2");
+        ok(&cosmo(&[
+            "experiment",
+            f,
+            "--shard",
+            &shard,
+            "--out",
+            &p(&format!("s{i}.json")),
+        ]));
+    }
+    ok(&cosmo(&[
+        "merge",
+        &p("s0.json"),
+        &p("s1.json"),
+        "--out",
+        &p("merged.json"),
+    ]));
+    ok(&cosmo(&[
+        "experiment",
+        f,
+        "--parallel-runs",
+        "--out",
+        &p("side.json"),
+    ]));
+    let whole = std::fs::read_to_string(p("whole.json")).unwrap();
+    assert_eq!(whole, std::fs::read_to_string(p("merged.json")).unwrap());
+    assert_eq!(whole, std::fs::read_to_string(p("side.json")).unwrap());
+    let v: serde_json::Value = serde_json::from_str(&whole).unwrap();
+    let after: Vec<f64> = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["runs"][0]["after_detaching_percent"].as_f64().unwrap())
+        .collect();
+    assert_eq!(after[0].to_bits(), after[1].to_bits());
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -13,6 +13,9 @@ use crate::robot::Robot;
 use crate::sim::BuildError;
 use crate::Result;
 use serde::Serialize;
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 /// How to recover.
 #[derive(Debug, Clone)]
@@ -76,9 +79,76 @@ pub enum RecoverPhase {
     Relearn,
 }
 
+/// Plans and re-learnings already done, by their exact inputs (robot, failures, gaits to the
+/// bit, seed and budget): both are deterministic, so a second request with the same inputs gets
+/// the first one's result without simulating. In an experiment this is common: the fix-joint and
+/// free-joint cases of one module set detach into the same robot, and when re-learning did not
+/// help before detaching, both carry the same gaits onto it, so everything after detaching is
+/// the same work. Shared by parallel runs (the maps are locked only to look up and insert).
+#[derive(Debug, Default)]
+pub struct Memo {
+    plans: Mutex<HashMap<String, f64>>,
+    learned: Mutex<HashMap<String, GaitFile>>,
+    hits: AtomicUsize,
+    misses: AtomicUsize,
+}
+
+impl Memo {
+    /// The exact inputs of a plan or a learning run as a key.
+    fn key(
+        robot: &Robot,
+        failures: &FailureSet,
+        gaits: &GaitFile,
+        seed: u64,
+        what: &str,
+    ) -> String {
+        let mut k = format!("{what}\n{}\n{failures}\nseed {seed}\n", robot.to_text());
+        for (p, g) in &gaits.primitives {
+            k.push_str(&format!("{p:?}"));
+            for x in &g.params {
+                k.push_str(&format!(" {:x}", x.to_bits()));
+            }
+            k.push('\n');
+        }
+        k
+    }
+
+    /// Results served from memory so far.
+    pub fn hits(&self) -> usize {
+        self.hits.load(Ordering::Relaxed)
+    }
+
+    /// Results computed so far.
+    pub fn misses(&self) -> usize {
+        self.misses.load(Ordering::Relaxed)
+    }
+
+    fn get_or<T: Clone>(
+        &self,
+        map: &Mutex<HashMap<String, T>>,
+        key: String,
+        compute: impl FnOnce() -> Result<T>,
+    ) -> Result<T> {
+        if let Some(v) = map.lock().unwrap_or_else(|e| e.into_inner()).get(&key) {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+            return Ok(v.clone());
+        }
+        // Computed outside the lock: parallel runs may compute the same thing twice, never
+        // wait on each other.
+        let v = compute()?;
+        self.misses.fetch_add(1, Ordering::Relaxed);
+        map.lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(key, v.clone());
+        Ok(v)
+    }
+}
+
 /// Recover `robot` broken as `failures` from `gaits` (the healthy robot's, as A5 starts).
 /// Plans run their primitives through `parallel`, learning its batches through
-/// `evaluate_batch`; `progress` hears each phase as it starts.
+/// `evaluate_batch`; `memo` serves plans and learning runs already done with the same inputs
+/// (one memo per `config`); `progress` hears each phase as it starts.
+#[allow(clippy::too_many_arguments)]
 pub fn recover_robot(
     robot: &Robot,
     gaits: &GaitFile,
@@ -86,6 +156,7 @@ pub fn recover_robot(
     config: &RecoverConfig,
     parallel: &Parallel<'_>,
     evaluate_batch: &mut BatchEvaluator<'_>,
+    memo: &Memo,
     progress: &mut dyn FnMut(RecoverPhase),
 ) -> Result<RecoverReport> {
     if config.learn_iterations == 0 || config.particles == 0 || config.healthy_runs == 0 {
@@ -99,8 +170,14 @@ pub fn recover_robot(
     let coverage = |r: &Robot, f: &FailureSet, g: &GaitFile, seed: u64| -> Result<f64> {
         let mut c = config.plan.clone();
         c.rrt.seed = seed;
-        let p = plan_cosmo(r, g, f, &c, parallel, Termination::default(), &mut |_| {})?;
-        Ok(p.report.coverage_percent)
+        memo.get_or(
+            &memo.plans,
+            Memo::key(r, f, g, seed, &format!("plan {:?}", config.plan)),
+            || {
+                let p = plan_cosmo(r, g, f, &c, parallel, Termination::default(), &mut |_| {})?;
+                Ok(p.report.coverage_percent)
+            },
+        )
     };
     let mut healthy = Vec::new();
     let threshold = match config.threshold_percent {
@@ -123,8 +200,6 @@ pub fn recover_robot(
         max_rounds: config.max_rounds,
         always_detach: config.always_detach,
     };
-    let mut rounds = 0u64;
-    let original = robot.len();
     // Both capabilities report progress.
     let progress = std::cell::RefCell::new(progress);
     let recovery = recover(
@@ -136,20 +211,32 @@ pub fn recover_robot(
             (progress.borrow_mut())(RecoverPhase::Plan);
             coverage(r, f, g, config.plan.rrt.seed)
         },
-        &mut |r, f, g| {
+        &mut |r, f, g, round| {
             (progress.borrow_mut())(RecoverPhase::Relearn);
-            rounds += 1;
             let mut lc = LearnConfig::new(r);
             lc.optimizer = OptimizerChoice::Pso(PsoParams {
                 particles: config.particles,
                 ..PsoParams::default()
             });
             lc.iterations = config.learn_iterations;
-            lc.seed = config.seed + 1000 * rounds + if r.len() != original { 500 } else { 0 };
+            lc.seed =
+                config.seed + 1000 * round.round as u64 + if round.detached { 500 } else { 0 };
             lc.seconds = config.plan.primitive_seconds;
             lc.params = config.plan.params.clone();
             lc.warm_start = Some(g.clone());
-            learn(r, f, &lc, evaluate_batch, &mut |_| {})
+            let key = Memo::key(
+                r,
+                f,
+                g,
+                lc.seed,
+                &format!(
+                    "learn {} x {} for {:?}",
+                    config.particles, config.learn_iterations, config.plan
+                ),
+            );
+            memo.get_or(&memo.learned, key, || {
+                learn(r, f, &lc, evaluate_batch, &mut |_| {})
+            })
         },
     )?;
     Ok(RecoverReport {
@@ -195,6 +282,7 @@ mod tests {
             &config,
             &super::super::plan::sequential,
             &mut |p, b| p.evaluate_all(b),
+            &Memo::default(),
             &mut |p| phases.push(p),
         )
         .unwrap();

@@ -22,9 +22,9 @@
 //! case centre-fix 0:fix       # a case: name and failures
 //! ```
 
-use super::learn::BatchEvaluator;
+use super::learn::{Fitness, FitnessProblem};
 use super::plan::{plan_cosmo, CosmoPlanConfig, Parallel};
-use super::recover::{recover_robot, RecoverConfig, RecoverPhase};
+use super::recover::{recover_robot, Memo, RecoverConfig, RecoverPhase};
 use crate::cpg::GaitFile;
 use crate::failure::FailureSet;
 use crate::plan::{RrtParams, Termination};
@@ -33,6 +33,7 @@ use crate::robot::Robot;
 use crate::sim::SimParams;
 use crate::Result;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// An experiment, as read from its file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -344,19 +345,60 @@ pub struct ExperimentProgress {
     pub done: usize,
     /// Of how many.
     pub total: usize,
-    /// Inside the current unit.
+    /// The work unit reporting (healthy runs first, then this shard's recovery runs).
+    pub unit: usize,
+    /// What that unit is doing.
     pub phase: RecoverPhase,
 }
 
-/// Run (a shard of) an experiment for `robot` (healthy gaits `gaits`).
+/// A learning batch evaluator that parallel runs can share.
+pub type SharedEvaluator<'a> = dyn Fn(&FitnessProblem, &[Vec<f64>]) -> Vec<Fitness> + Sync + 'a;
+
+/// How an experiment runs its independent work units: `units(n, job)` returns `job(0..n)` in
+/// order, one after the other or in parallel (the CLI runs them on its thread pool, each
+/// unit's own plans and learning batches nested on the same pool).
+pub type UnitMap<'a> = dyn Fn(usize, &(dyn Fn(usize) -> Result<UnitResult> + Sync)) -> Vec<Result<UnitResult>>
+    + Sync
+    + 'a;
+
+/// What a work unit produced.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UnitResult {
+    /// A healthy run.
+    Healthy(HealthyRun),
+    /// A recovery run of case `case`.
+    Recovery {
+        /// The case's index.
+        case: usize,
+        /// The run.
+        run: RunResult,
+    },
+}
+
+/// Run the units one after the other.
+pub fn units_in_order(
+    n: usize,
+    job: &(dyn Fn(usize) -> Result<UnitResult> + Sync),
+) -> Vec<Result<UnitResult>> {
+    (0..n).map(job).collect()
+}
+
+/// Run (a shard of) an experiment for `robot` (healthy gaits `gaits`): first the healthy runs
+/// (every shard runs them all: the threshold depends on them), then this shard's recovery runs,
+/// each through `units`. Plans run their primitives through `parallel`, learning batches
+/// through `evaluate`. Plans and re-learnings with the same inputs are computed once (a
+/// [`Memo`] shared by the runs); the results do not depend on the order the units run in.
+#[allow(clippy::too_many_arguments)]
 pub fn run_experiment(
     exp: &Experiment,
     robot: &Robot,
     gaits: &GaitFile,
     shard: Shard,
     parallel: &Parallel<'_>,
-    evaluate_batch: &mut BatchEvaluator<'_>,
-    progress: &mut dyn FnMut(ExperimentProgress),
+    evaluate: &SharedEvaluator<'_>,
+    units: &UnitMap<'_>,
+    memo: &Memo,
+    progress: &(dyn Fn(ExperimentProgress) + Sync),
 ) -> Result<ExperimentResults> {
     let cases = exp.check_cases(robot, &exp.name)?;
     let mut params = SimParams::default();
@@ -380,15 +422,18 @@ pub fn run_experiment(
         .filter(|&u| shard.owns(u))
         .collect();
     let total = exp.runs + mine.len();
-    let mut done = 0;
-    let mut healthy = Vec::new();
-    for run in 0..exp.runs {
-        let seed = exp.seed + run as u64;
+    let done = AtomicUsize::new(0);
+    let report = |unit: usize, phase: RecoverPhase| {
         progress(ExperimentProgress {
-            done,
+            done: done.load(Ordering::Relaxed),
             total,
-            phase: RecoverPhase::HealthyPlan,
-        });
+            unit,
+            phase,
+        })
+    };
+    let healthy_job = |run: usize| -> Result<UnitResult> {
+        let seed = exp.seed + run as u64;
+        report(run, RecoverPhase::HealthyPlan);
         let p = plan_cosmo(
             robot,
             gaits,
@@ -398,12 +443,18 @@ pub fn run_experiment(
             Termination::default(),
             &mut |_| {},
         )?;
-        healthy.push(HealthyRun {
+        done.fetch_add(1, Ordering::Relaxed);
+        Ok(UnitResult::Healthy(HealthyRun {
             run,
             seed,
             coverage_percent: p.report.coverage_percent,
-        });
-        done += 1;
+        }))
+    };
+    let mut healthy = Vec::new();
+    for r in units(exp.runs, &healthy_job) {
+        if let UnitResult::Healthy(h) = r? {
+            healthy.push(h);
+        }
     }
     let threshold = match exp.threshold_percent {
         Some(t) => t,
@@ -412,16 +463,8 @@ pub fn run_experiment(
             threshold_from_healthy(&c, exp.margin_percent).unwrap_or(0.0)
         }
     };
-    let mut results: Vec<CaseResult> = exp
-        .cases
-        .iter()
-        .map(|c| CaseResult {
-            name: c.name.clone(),
-            failures: c.failures.clone(),
-            runs: Vec::new(),
-        })
-        .collect();
-    for u in mine {
+    let recovery_job = |i: usize| -> Result<UnitResult> {
+        let u = mine[i];
         let (c, run) = (u / exp.runs, u % exp.runs);
         let seed = exp.seed + run as u64;
         let config = RecoverConfig {
@@ -435,33 +478,50 @@ pub fn run_experiment(
             margin_percent: exp.margin_percent,
             always_detach: true,
         };
+        let mut eval = |p: &FitnessProblem, batch: &[Vec<f64>]| evaluate(p, batch);
         let r = recover_robot(
             robot,
             gaits,
             &cases[c],
             &config,
             parallel,
-            evaluate_batch,
-            &mut |phase| {
-                progress(ExperimentProgress { done, total, phase });
-            },
+            &mut eval,
+            memo,
+            &mut |phase| report(exp.runs + i, phase),
         )?
         .recovery;
+        done.fetch_add(1, Ordering::Relaxed);
         let modules_after = r.steps.iter().find_map(|s| match s {
             RecoveryStep::Detach { modules_after, .. } => Some(*modules_after),
             _ => None,
         });
-        results[c].runs.push(RunResult {
-            run,
-            seed,
-            initial_percent: r.initial_coverage_percent,
-            before_detaching_percent: r.best_before_detaching_percent,
-            after_detaching_percent: r.best_after_detaching_percent,
-            outcome: r.outcome,
-            modules_after_detaching: modules_after,
-            step_coverages: r.plan_coverages(),
-        });
-        done += 1;
+        Ok(UnitResult::Recovery {
+            case: c,
+            run: RunResult {
+                run,
+                seed,
+                initial_percent: r.initial_coverage_percent,
+                before_detaching_percent: r.best_before_detaching_percent,
+                after_detaching_percent: r.best_after_detaching_percent,
+                outcome: r.outcome,
+                modules_after_detaching: modules_after,
+                step_coverages: r.plan_coverages(),
+            },
+        })
+    };
+    let mut results: Vec<CaseResult> = exp
+        .cases
+        .iter()
+        .map(|c| CaseResult {
+            name: c.name.clone(),
+            failures: c.failures.clone(),
+            runs: Vec::new(),
+        })
+        .collect();
+    for r in units(mine.len(), &recovery_job) {
+        if let UnitResult::Recovery { case, run } = r? {
+            results[case].runs.push(run);
+        }
     }
     Ok(ExperimentResults {
         experiment: exp.clone(),

@@ -7,6 +7,6 @@ pub mod reconfigure;
 
 pub use procedure::{
     map_gaits, recover, threshold_from_healthy, RecoveryOutcome, RecoveryParams, RecoveryReport,
-    RecoveryStep,
+    RecoveryStep, Round,
 };
 pub use reconfigure::{detach, ModuleFate, Reconfiguration};

@@ -66,6 +66,16 @@ pub enum RecoveryStep {
     },
 }
 
+/// Which re-learning a `relearn` call is: round `round` (from 1) of the phase before or after
+/// detaching.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub struct Round {
+    /// Whether on the detached robot.
+    pub detached: bool,
+    /// From 1, per phase.
+    pub round: usize,
+}
+
 /// Tunables of the procedure.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RecoveryParams {
@@ -179,14 +189,15 @@ pub fn map_gaits(gaits: &GaitFile, r: &Reconfiguration) -> GaitFile {
 
 /// Run A5 for `robot` broken as `failures`, starting from `gaits`. `plan` returns a coverage
 /// (percent); `relearn` returns gaits learned warm-started from the ones it is given. Both get
-/// the robot, its failures and the current gaits.
+/// the robot, its failures and the current gaits; `relearn` also hears which round of which
+/// phase it is (so each round can draw its own seed).
 pub fn recover(
     robot: &Robot,
     failures: &FailureSet,
     gaits: &GaitFile,
     params: &RecoveryParams,
     plan: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<f64>,
-    relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<GaitFile>,
+    relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile, Round) -> Result<GaitFile>,
 ) -> Result<RecoveryReport> {
     let t = params.threshold_percent;
     let mut steps = Vec::new();
@@ -288,12 +299,12 @@ fn relearn_phase(
     detached: bool,
     params: &RecoveryParams,
     plan: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<f64>,
-    relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<GaitFile>,
+    relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile, Round) -> Result<GaitFile>,
     steps: &mut Vec<RecoveryStep>,
 ) -> Result<(f64, GaitFile, bool)> {
     let (mut best, mut best_gaits) = (start, gaits.clone());
     for round in 1..=params.max_rounds {
-        let learned = relearn(robot, failures, &best_gaits)?;
+        let learned = relearn(robot, failures, &best_gaits, Round { detached, round })?;
         steps.push(RecoveryStep::Relearn { detached, round });
         let c = plan(robot, failures, &learned)?;
         steps.push(RecoveryStep::Plan {
@@ -380,7 +391,7 @@ mod tests {
                 planned.push((r.len(), f.to_string()));
                 Ok(queue.next().expect("more plans than scripted"))
             },
-            &mut |_, _, g| Ok(g.clone()),
+            &mut |_, _, g, _| Ok(g.clone()),
         )
         .unwrap();
         (report, planned)

@@ -826,6 +826,7 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
         &config,
         &parallel,
         &mut evaluate,
+        &cosmo::experiment::recover::Memo::default(),
         &mut |phase| {
             step += 1;
             let what = match phase {

@@ -5,9 +5,10 @@ use super::plan::{evaluate_on, load_gaits, run_on, thread_pool};
 use super::svg::{box_plot, BoxGroup};
 use anyhow::{bail, Context, Result};
 use cosmo::experiment::plan::CosmoState;
-use cosmo::experiment::recover::RecoverPhase;
+use cosmo::experiment::recover::{Memo, RecoverPhase};
 use cosmo::experiment::study::{
-    merge, parse_experiment, run_experiment, to_csv, ExperimentResults, Shard,
+    merge, parse_experiment, run_experiment, to_csv, units_in_order, ExperimentResults, Shard,
+    UnitResult,
 };
 use std::path::Path;
 use std::time::Instant;
@@ -29,6 +30,24 @@ pub struct ExperimentArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// RRT iterations per plan, overriding the file (a reduced budget).
+    #[arg(long)]
+    pub plan_iterations: Option<usize>,
+    /// PSO iterations per primitive per re-learning, overriding the file.
+    #[arg(long)]
+    pub learn_iterations: Option<usize>,
+    /// PSO swarm size, overriding the file.
+    #[arg(long)]
+    pub particles: Option<usize>,
+    /// Re-learning rounds per phase at most, overriding the file.
+    #[arg(long)]
+    pub rounds: Option<usize>,
+    /// Run independent runs side by side on the pool (for machines with more cores than a
+    /// plan's four primitives can use). By default one run at a time, each on every thread:
+    /// then every plan or re-learning an earlier run already did is reused, where side by side
+    /// two runs may do the same work at once. The results are the same either way.
+    #[arg(long)]
+    pub parallel_runs: bool,
     /// Write the results (JSON) here (default: standard output).
     #[arg(long)]
     pub out: Option<String>,
@@ -100,6 +119,30 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     if let Some(s) = a.seed {
         exp.seed = s;
     }
+    let b = &mut exp.budget;
+    for (v, field, name) in [
+        (
+            a.plan_iterations,
+            &mut b.plan_iterations,
+            "--plan-iterations",
+        ),
+        (
+            a.learn_iterations,
+            &mut b.learn_iterations,
+            "--learn-iterations",
+        ),
+        (a.particles, &mut b.particles, "--particles"),
+    ] {
+        if let Some(v) = v {
+            if v == 0 {
+                bail!("{name} must be at least 1");
+            }
+            *field = v;
+        }
+    }
+    if let Some(r) = a.rounds {
+        b.rounds = r;
+    }
     let shard = match &a.shard {
         Some(s) => Shard::parse(s)
             .with_context(|| format!("--shard '{s}': expected I/N with 0 ≤ I < N"))?,
@@ -128,35 +171,51 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     let pool = thread_pool(a.threads)?;
     let parallel =
         |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
-    let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
+    let evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
         evaluate_on(&pool, problem, batch)
     };
+    let side_by_side = a.parallel_runs;
+    let units = |n: usize, job: &(dyn Fn(usize) -> cosmo::Result<UnitResult> + Sync)| {
+        if side_by_side {
+            use rayon::prelude::*;
+            pool.install(|| (0..n).into_par_iter().map(job).collect())
+        } else {
+            units_in_order(n, job)
+        }
+    };
     let started = Instant::now();
-    let mut last = (usize::MAX, RecoverPhase::Plan);
+    let memo = Memo::default();
     let results = run_experiment(
         &exp,
         &robot,
         &gaits,
         shard,
         &parallel,
-        &mut evaluate,
-        &mut |p| {
-            if (p.done, p.phase) != last {
-                last = (p.done, p.phase);
-                eprintln!(
-                    "experiment [{:>7.1} s] {}/{} runs done; {}",
-                    started.elapsed().as_secs_f64(),
-                    p.done,
-                    p.total,
-                    match p.phase {
-                        RecoverPhase::HealthyPlan => "healthy plan",
-                        RecoverPhase::Plan => "plan",
-                        RecoverPhase::Relearn => "re-learning",
-                    }
-                );
-            }
+        &evaluate,
+        &units,
+        &memo,
+        &|p| {
+            eprintln!(
+                "experiment [{:>7.1} s] {}/{} runs done; run {}: {}",
+                started.elapsed().as_secs_f64(),
+                p.done,
+                p.total,
+                p.unit,
+                match p.phase {
+                    RecoverPhase::HealthyPlan => "healthy plan",
+                    RecoverPhase::Plan => "plan",
+                    RecoverPhase::Relearn => "re-learning",
+                }
+            );
         },
     )?;
+    eprintln!(
+        "experiment: {} runs in {:.1} s; recovery plans and re-learnings: {} computed, {} reused",
+        results.healthy.len() + results.cases.iter().map(|c| c.runs.len()).sum::<usize>(),
+        started.elapsed().as_secs_f64(),
+        memo.misses(),
+        memo.hits()
+    );
     write_outputs(
         &results,
         a.out.as_deref(),

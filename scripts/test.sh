@@ -1,15 +1,16 @@
 #!/usr/bin/env bash
 # Every test of CoSMO Lab. Installs what it needs on a machine with Rust and Node: the wasm32
-# target and wasm-bindgen-cli at the version in Cargo.lock.
+# target and wasm-bindgen-cli at the version in Cargo.lock, the npm packages. The browser tests
+# drive Chromium at /usr/bin/chromium (Debian's; .ci/run installs it), or $CHROMIUM.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-rustup target add wasm32-unknown-unknown
-wb=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
-if ! wasm-bindgen-test-runner --version 2>/dev/null | grep -qx "wasm-bindgen-test-runner $wb"; then
-  # --locked fails: the cli's lockfile pins a crate version the registry no longer has.
-  # No default features: they only add TLS, and the test runner talks to localhost alone.
-  cargo install wasm-bindgen-cli --version "$wb" --no-default-features
+source scripts/wasm-tools.sh
+npm ci --no-audit --no-fund
+if [ -z "${CHROMIUM:-}" ] && [ ! -x /usr/bin/chromium ]; then
+  # Debian's Chromium: a test tool's own browser download does not work on our machines.
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get install -y chromium || { apt-get update && apt-get install -y chromium; }
 fi
 
 cargo fmt --all -- --check
@@ -26,6 +27,13 @@ node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo
 
 cargo test
 cargo test --target wasm32-unknown-unknown --test wasm
+
+# The browser app: type-checked, built into dist/ over the test-profile core, and driven in
+# Chromium by Playwright (www/tests).
+bash scripts/build-wasm.sh dev
+npm run typecheck
+npm run build
+npm run test:e2e
 
 # The cluster job script on a real scheduler: a one-node Slurm cluster from Debian's packages,
 # the tiny experiment as a two-task job array, the merged shards against the unsharded run.

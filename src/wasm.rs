@@ -10,6 +10,12 @@ fn js_err(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
+/// A value as plain JavaScript: objects as objects (not Maps), numbers as numbers.
+fn to_js(v: &impl serde::Serialize) -> Result<JsValue, JsError> {
+    v.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(js_err)
+}
+
 /// Validate a robot file; returns its summary (name, modules, docks, bodies).
 #[wasm_bindgen(js_name = checkRobot)]
 pub fn check_robot(text: &str, file: &str) -> Result<JsValue, JsError> {
@@ -20,7 +26,7 @@ pub fn check_robot(text: &str, file: &str) -> Result<JsValue, JsError> {
         "docks": r.docks.len(),
         "bodies": r.rigid_groups().bodies,
     });
-    serde_wasm_bindgen::to_value(&summary).map_err(js_err)
+    to_js(&summary)
 }
 
 /// The text of a shipped robot file, by name.
@@ -64,11 +70,8 @@ pub fn simulate_json(robot_text: &str, file: &str, options: JsValue) -> Result<S
     serde_json::to_string(&report).map_err(js_err)
 }
 
-fn simulate_report(
-    robot_text: &str,
-    file: &str,
-    options: JsValue,
-) -> Result<experiment::SimulationReport, JsError> {
+/// The request `options` describe for a robot file's robot.
+fn request(robot_text: &str, file: &str, options: JsValue) -> Result<SimulateRequest, JsError> {
     let o: SimulateOptions = if options.is_undefined() || options.is_null() {
         SimulateOptions::default()
     } else {
@@ -104,5 +107,198 @@ fn simulate_report(
         let gf = GaitFile::from_json(&o.gait, "gait").map_err(js_err)?;
         req = req.with_gait_file(&gf, primitive).map_err(js_err)?;
     }
-    experiment::simulate(&req).map_err(js_err)
+    Ok(req)
+}
+
+fn simulate_report(
+    robot_text: &str,
+    file: &str,
+    options: JsValue,
+) -> Result<experiment::SimulationReport, JsError> {
+    experiment::simulate(&request(robot_text, file, options)?).map_err(js_err)
+}
+
+/// Names of the shipped robots.
+#[wasm_bindgen(js_name = shippedRobots)]
+pub fn shipped_robots() -> Vec<String> {
+    crate::robot::BUILTIN_ROBOTS
+        .iter()
+        .map(|(n, _)| (*n).to_string())
+        .collect()
+}
+
+/// The text of a shipped robot's shipped gait file (robots/gaits), by the robot's name.
+#[wasm_bindgen(js_name = shippedGaitText)]
+pub fn shipped_gait_text(name: &str) -> Option<String> {
+    experiment::SHIPPED_GAITS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| (*t).to_string())
+}
+
+/// Edge of a module, in metres (one unit of the ground grid).
+#[wasm_bindgen(js_name = moduleSize)]
+pub fn module_size() -> f64 {
+    crate::robot::MODULE_SIZE_M
+}
+
+/// The boxes of a module's halves in the module's frame, for drawing: for half A then B, two
+/// boxes each as [cx, cy, cz, hx, hy, hz] in metres (centre, half extents): 24 numbers.
+#[wasm_bindgen(js_name = halfGeometry)]
+pub fn half_geometry() -> Vec<f64> {
+    [crate::robot::Half::A, crate::robot::Half::B]
+        .iter()
+        .flat_map(|&h| crate::sim::scene::half_boxes(h))
+        .flat_map(|(c, e)| c.into_iter().chain(e))
+        .collect()
+}
+
+/// A simulation stepped by the caller, for watching it: the robot of a robot file with the
+/// options of [`simulate`] (gait, primitive, failures, failAtS; seconds is ignored).
+#[wasm_bindgen]
+pub struct LiveSim {
+    run: experiment::LiveRun,
+    gaits: Option<GaitFile>,
+    poses: Vec<f32>,
+}
+
+#[wasm_bindgen]
+impl LiveSim {
+    /// Build it; a bad robot file, gait or option is an error that says what and where.
+    #[wasm_bindgen(constructor)]
+    pub fn new(robot_text: &str, file: &str, options: JsValue) -> Result<LiveSim, JsError> {
+        let gait_text = if options.is_object() {
+            js_sys::Reflect::get(&options, &"gait".into())
+                .ok()
+                .and_then(|g| g.as_string())
+                .unwrap_or_default()
+        } else {
+            String::new()
+        };
+        let run = experiment::LiveRun::new(&request(robot_text, file, options)?).map_err(js_err)?;
+        let gaits = if gait_text.trim().is_empty() {
+            None
+        } else {
+            Some(GaitFile::from_json(&gait_text, "gait").map_err(js_err)?)
+        };
+        let poses = vec![0.0; run.pose_floats()];
+        Ok(LiveSim { run, gaits, poses })
+    }
+
+    /// Play `primitive` ("forward", "backward", "left", "right") from now on: its gait from the
+    /// gait file the simulation was built with, or the default wave without one.
+    #[wasm_bindgen(js_name = setPrimitive)]
+    pub fn set_primitive(&mut self, primitive: &str) -> Result<(), JsError> {
+        let p: Primitive = primitive.parse().map_err(|e: String| JsError::new(&e))?;
+        let gait = match &self.gaits {
+            Some(g) => Some(g.gait(p, self.run.sim().modules()).map_err(js_err)?),
+            None => None,
+        };
+        self.run.set_gait(gait, p).map_err(js_err)
+    }
+
+    /// Modules.
+    pub fn modules(&self) -> usize {
+        self.run.sim().modules()
+    }
+
+    /// Step size, seconds.
+    pub fn dt(&self) -> f64 {
+        self.run.sim().params().dt_s
+    }
+
+    /// Simulated time, seconds.
+    pub fn time(&self) -> f64 {
+        self.run.sim().time_s()
+    }
+
+    /// Advance `steps` steps; a divergence is an error naming when and why.
+    pub fn advance(&mut self, steps: u32) -> Result<(), JsError> {
+        self.run
+            .advance(steps)
+            .map_err(|d| JsError::new(&format!("the simulation diverged: {d:?}")))
+    }
+
+    /// Every half's pose (module order, A then B): x, y, z in metres then the quaternion x, y,
+    /// z, w, 7 floats each, in one new Float32Array (the caller may transfer it).
+    #[wasm_bindgen(js_name = halfPoses)]
+    pub fn half_poses(&mut self) -> js_sys::Float32Array {
+        self.run.half_poses(&mut self.poses);
+        js_sys::Float32Array::from(&self.poses[..])
+    }
+
+    /// The robot's position (centre of mass), units: [x, y].
+    pub fn position(&self) -> Vec<f64> {
+        self.run.sim().position().to_vec()
+    }
+
+    /// Progress along the primitive since the start, units.
+    pub fn progress(&self) -> f64 {
+        self.run.progress()
+    }
+
+    /// Each module's hinge: "healthy", "fixed", "free" or "locked".
+    #[wasm_bindgen(js_name = hingeStates)]
+    pub fn hinge_states(&self) -> Vec<String> {
+        use crate::sim::HingeState;
+        self.run
+            .sim()
+            .hinge_states()
+            .map(|h| {
+                match h {
+                    HingeState::Healthy => "healthy",
+                    HingeState::Fixed { .. } => "fixed",
+                    HingeState::Free => "free",
+                    HingeState::Locked => "locked",
+                }
+                .to_string()
+            })
+            .collect()
+    }
+
+    /// Module `m`'s hinge angle and its servo setpoint, radians: [actual, commanded].
+    pub fn hinge(&self, m: usize) -> Vec<f64> {
+        let s = self.run.sim();
+        if m >= s.modules() {
+            return vec![f64::NAN, f64::NAN];
+        }
+        vec![s.hinge_angle(m), s.setpoint(m)]
+    }
+}
+
+/// The size of a robot's failure space (E2.2): states of `modules` modules with at most
+/// `max_broken` broken, each as fix-joint or free-joint (`both_kinds`) or one kind only. As a
+/// decimal string: it can pass 2^53.
+#[wasm_bindgen(js_name = failureSpaceSize)]
+pub fn failure_space_size(
+    modules: usize,
+    max_broken: usize,
+    both_kinds: bool,
+) -> Result<String, JsError> {
+    use crate::failure::FailureKind;
+    let kinds: &[FailureKind] = if both_kinds {
+        &[FailureKind::Fix, FailureKind::Free]
+    } else {
+        &[FailureKind::Fix]
+    };
+    let space = crate::failure::space::FailureSpace::new(modules, kinds, max_broken.min(modules))
+        .map_err(js_err)?;
+    Ok(space.count().to_string())
+}
+
+/// Check a robot file: `null` when it is valid, else the error as {line, message, text} (line
+/// from 1, 0 when the error is not at a line).
+#[wasm_bindgen(js_name = robotError)]
+pub fn robot_error(text: &str, file: &str) -> JsValue {
+    match crate::robot::parse_robot(text, file) {
+        Ok(_) => JsValue::NULL,
+        Err(e) => {
+            let v = serde_json::json!({
+                "line": e.line,
+                "message": e.kind.to_string(),
+                "text": e.to_string(),
+            });
+            to_js(&v).unwrap_or(JsValue::NULL)
+        }
+    }
 }

@@ -221,6 +221,82 @@ pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
     })
 }
 
+/// A simulation run step by step for a viewer: the request's robot, gait and failures, its
+/// halves' poses read after each batch of steps (the browser renders them as they come).
+pub struct LiveRun {
+    robot: Robot,
+    sim: Simulation,
+    cpg: SineCpg,
+    primitive: Primitive,
+    start: [f64; 2],
+}
+
+impl LiveRun {
+    /// Build the run of `req` (its `seconds` is ignored: a live run goes on until dropped).
+    pub fn new(req: &SimulateRequest) -> Result<LiveRun> {
+        let mut r = req.clone();
+        r.seconds = 0.0;
+        let (sim, cpg) = prepare(&r)?;
+        let start = sim.position();
+        Ok(LiveRun {
+            robot: req.robot.clone(),
+            sim,
+            cpg,
+            primitive: req.primitive,
+            start,
+        })
+    }
+
+    /// Advance `steps` steps; stops at a divergence and returns it.
+    pub fn advance(&mut self, steps: u32) -> std::result::Result<(), Divergence> {
+        for _ in 0..steps {
+            self.sim.step(&mut self.cpg)?;
+        }
+        Ok(())
+    }
+
+    /// Switch to `gait` (checked against the robot), measuring progress along `primitive`
+    /// from here. The CPG is a function of the simulation's clock, so the new gait picks up at
+    /// the current time; the speed-limited servos smooth the change.
+    pub fn set_gait(&mut self, gait: Option<Gait>, primitive: Primitive) -> Result<()> {
+        let n = self.sim.modules();
+        let robot_len_gait = match gait {
+            Some(g) => Gait::new(g.params().to_vec(), n)?,
+            None => self.default_wave(primitive),
+        };
+        self.cpg = SineCpg::new(robot_len_gait);
+        self.primitive = primitive;
+        self.start = self.sim.position();
+        Ok(())
+    }
+
+    fn default_wave(&self, primitive: Primitive) -> Gait {
+        Gait::travelling_wave(&self.robot, primitive)
+    }
+
+    /// The simulation.
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// Floats [`LiveRun::half_poses`] writes: [`POSE_FLOATS`] per half, two halves per module.
+    pub fn pose_floats(&self) -> usize {
+        2 * self.sim.modules() * POSE_FLOATS
+    }
+
+    /// Every half's pose (see [`Simulation::half_poses`]) into `out`.
+    pub fn half_poses(&self, out: &mut [f32]) {
+        self.sim.half_poses(out);
+    }
+
+    /// Signed progress along the primitive since the start, in units (A3).
+    pub fn progress(&self) -> f64 {
+        let p = self.sim.position();
+        self.primitive
+            .progress([p[0] - self.start[0], p[1] - self.start[1]])
+    }
+}
+
 /// The outcome of a lean evaluation (no per-step bookkeeping beyond the simulator's own).
 #[derive(Debug, Clone, Serialize)]
 pub struct Evaluation {
@@ -285,5 +361,39 @@ impl Fnv {
             self.0 ^= u64::from(b);
             self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_live_run_is_the_simulation_a_report_runs_and_switches_gaits() {
+        let robot = shipped_robot("cross").unwrap().unwrap();
+        let gaits = shipped_gaits("cross").unwrap().unwrap();
+        let mut req = SimulateRequest::new(robot)
+            .with_gait_file(&gaits, Primitive::Forward)
+            .unwrap();
+        req.seconds = 1.0;
+        let report = simulate(&req).unwrap();
+        let mut live = LiveRun::new(&req).unwrap();
+        live.advance(report.steps as u32).unwrap();
+        assert_eq!(live.sim().position(), report.position, "bit for bit");
+        assert_eq!(live.progress().to_bits(), report.progress.to_bits());
+        let mut poses = vec![0.0; live.pose_floats()];
+        live.half_poses(&mut poses);
+        assert_eq!(poses.len(), 2 * 9 * POSE_FLOATS);
+        assert!(poses.iter().all(|p| p.is_finite()));
+        // Switching to backward: progress restarts and then grows backward.
+        let back = gaits.gait(Primitive::Backward, 9).unwrap();
+        live.set_gait(Some(back), Primitive::Backward).unwrap();
+        assert_eq!(live.progress(), 0.0);
+        live.advance(report.steps as u32 * 4).unwrap();
+        assert!(live.progress() > 0.1, "{}", live.progress());
+        // A gait for another robot is an error, and the run goes on with the old one.
+        let snake = shipped_robot("snake").unwrap().unwrap();
+        let wrong = Gait::travelling_wave(&snake, Primitive::Forward);
+        assert!(live.set_gait(Some(wrong), Primitive::Forward).is_err());
     }
 }

@@ -33,6 +33,9 @@ pub struct ExperimentArgs {
     /// RRT iterations per plan, overriding the file (a reduced budget).
     #[arg(long)]
     pub plan_iterations: Option<usize>,
+    /// T_prim and T_sim (seconds), overriding the file: plans and re-learning both use it.
+    #[arg(long)]
+    pub primitive_seconds: Option<f64>,
     /// PSO iterations per primitive per re-learning, overriding the file.
     #[arg(long)]
     pub learn_iterations: Option<usize>,
@@ -142,6 +145,12 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     }
     if let Some(r) = a.rounds {
         b.rounds = r;
+    }
+    if let Some(t) = a.primitive_seconds {
+        if !(0.1..=600.0).contains(&t) {
+            bail!("--primitive-seconds must be from 0.1 to 600, not {t}");
+        }
+        b.primitive_seconds = t;
     }
     let shard = match &a.shard {
         Some(s) => Shard::parse(s)

@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Builds the core as WebAssembly for the browser app into www/pkg (ES module + .wasm).
+# Usage: scripts/build-wasm.sh [release|dev]   (release: the wasm-release profile, small and
+# fast, as `npm run build` ships; dev: the test profile, optimised dependencies, quick to build)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/wasm-tools.sh
+profile=${1:-release}
+case "$profile" in
+  release) cargo build --target wasm32-unknown-unknown --lib --profile wasm-release
+           dir=wasm-release ;;
+  dev)     cargo build --target wasm32-unknown-unknown --lib
+           dir=debug ;;
+  *) echo "build-wasm.sh: profile must be release or dev, not '$profile'" >&2; exit 2 ;;
+esac
+wasm-bindgen --target web --out-dir www/pkg "target/wasm32-unknown-unknown/$dir/cosmo.wasm"
+echo "www/pkg: $(du -h www/pkg/cosmo_bg.wasm | cut -f1) wasm ($profile), $(gzip -9c www/pkg/cosmo_bg.wasm | wc -c) bytes gzipped"

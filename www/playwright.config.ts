@@ -1,0 +1,36 @@
+import { defineConfig } from "@playwright/test";
+
+// Browser tests against the built app (dist/, served by `vite preview`), in Debian's Chromium:
+// a test tool's own browser download does not work on our machines.
+export default defineConfig({
+  testDir: "tests",
+  timeout: 60_000,
+  workers: 1,
+  reporter: [["list"]],
+  outputDir: "../test-results",
+  use: {
+    baseURL: "http://127.0.0.1:4173/",
+    launchOptions: {
+      executablePath: process.env.CHROMIUM ?? "/usr/bin/chromium",
+      args: [
+        "--headless",
+        "--no-sandbox",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--no-first-run",
+        "--disable-quic",
+      ],
+    },
+    viewport: { width: 1280, height: 800 },
+  },
+  webServer: {
+    command: "npx vite preview --config www/vite.config.ts --port 4173 --strictPort",
+    cwd: "..",
+    url: "http://127.0.0.1:4173/",
+    reuseExistingServer: false,
+    timeout: 60_000,
+  },
+});

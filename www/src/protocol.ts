@@ -1,0 +1,74 @@
+// The message protocol between the page and its workers. Every message carries the protocol
+// version; a worker or page that receives another version reports an error instead of guessing.
+
+export const PROTOCOL_VERSION = 1;
+
+export type Primitive = "forward" | "backward" | "left" | "right";
+
+/** Where a robot comes from: a shipped robot by name, or a robot file's text. */
+export type RobotSource =
+  | { kind: "shipped"; name: string }
+  | { kind: "text"; text: string; file: string };
+
+/** Page → simulation worker. */
+export type ToSim =
+  | { v: 1; type: "hello" }
+  | {
+      v: 1;
+      type: "load";
+      robot: RobotSource;
+      /** Gait file text (JSON); empty for the shipped gaits of a shipped robot, else the default wave. */
+      gait: string;
+      primitive: Primitive;
+      /** "3:fix,5:free" */
+      failures: string;
+      /** When the failures happen (s); 0: from the start. */
+      failAtS: number;
+    }
+  | { v: 1; type: "primitive"; primitive: Primitive }
+  /** Validate a robot file's text (the editor, as the user types). */
+  | { v: 1; type: "check"; text: string; file: string }
+  /** The size of the failure space (E2.2) of a robot of `modules` modules. */
+  | { v: 1; type: "space"; modules: number; maxBroken: number }
+  | { v: 1; type: "pause"; paused: boolean };
+
+/** What the page needs to draw a robot. */
+export interface RobotInfo {
+  name: string;
+  modules: number;
+  /** Module edge, metres (one grid unit). */
+  moduleSize: number;
+  /** For half A then B: two boxes each as [cx, cy, cz, hx, hy, hz] in metres, module frame. */
+  halfGeometry: number[];
+  /** Per module: "healthy", "fixed", "free" or "locked". */
+  hingeStates: string[];
+  /** Whether shipped gaits drive it (else the default travelling wave). */
+  shippedGaits: boolean;
+  /** The robot file's text (for the editor). */
+  text: string;
+}
+
+/** Simulation worker → page. */
+export type FromSim =
+  | { v: 1; type: "ready"; robots: string[] }
+  | { v: 1; type: "loaded"; robot: RobotInfo }
+  | {
+      v: 1;
+      type: "frame";
+      /** 7 floats per half (x, y, z m; qx, qy, qz, qw), module order, A then B. */
+      poses: Float32Array;
+      time: number;
+      /** Centre of mass, units. */
+      position: [number, number];
+      progress: number;
+      /** Per module [actual, commanded] hinge angle, radians, flattened. */
+      hinges: Float64Array;
+    }
+  | { v: 1; type: "checked"; error: { line: number; message: string; text: string } | null }
+  /** Failure-space sizes for one kind (fix) and two kinds (fix, free), decimal strings. */
+  | { v: 1; type: "space"; modules: number; maxBroken: number; oneKind: string; twoKinds: string }
+  | { v: 1; type: "error"; message: string };
+
+export function isCurrent(m: { v?: unknown }): boolean {
+  return m.v === PROTOCOL_VERSION;
+}

@@ -1,0 +1,205 @@
+// The 3D view: the ground grid in units, lights and shadows, orbit and follow cameras, and the
+// robot drawn as its modules' L-shaped halves with the hinge between them, coloured by state.
+// It only draws: poses come from the simulation worker.
+import * as THREE from "three";
+import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
+import type { RobotInfo } from "./protocol";
+
+export const STATE_COLOURS: Record<string, number> = {
+  healthy: 0x3d7bd9,
+  fixed: 0xd9453d,
+  free: 0xe0a526,
+  locked: 0x7a7f87,
+};
+
+export class View {
+  readonly renderer: THREE.WebGLRenderer;
+  readonly scene = new THREE.Scene();
+  readonly camera: THREE.PerspectiveCamera;
+  readonly controls: OrbitControls;
+  /** The physics world is z-up; this group turns it into three's y-up. */
+  private readonly world = new THREE.Group();
+  private robot = new THREE.Group();
+  private halves: THREE.Group[] = [];
+  private materials: THREE.MeshStandardMaterial[] = [];
+  private hingeMaterial = new THREE.MeshStandardMaterial({ color: 0x2b2f36, metalness: 0.4, roughness: 0.5 });
+  private sun: THREE.DirectionalLight;
+  private unit = 0.105;
+  follow = true;
+  private lastCentre = new THREE.Vector3();
+  /** Frames drawn, for the frame-rate readout. */
+  frames = 0;
+
+  constructor(private readonly host: HTMLElement) {
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.shadowMap.enabled = true;
+    this.renderer.shadowMap.type = THREE.PCFSoftShadowMap;
+    host.appendChild(this.renderer.domElement);
+    this.scene.background = new THREE.Color(0xeef1f5);
+    this.world.rotation.x = -Math.PI / 2;
+    this.scene.add(this.world);
+    this.camera = new THREE.PerspectiveCamera(45, 1, 0.01, 100);
+    this.camera.position.set(0.9, 0.8, 1.1);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.enableDamping = true;
+    this.controls.addEventListener("start", () => (this.follow = false));
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8f99, 1.2));
+    this.sun = new THREE.DirectionalLight(0xffffff, 2.0);
+    this.sun.castShadow = true;
+    this.sun.shadow.mapSize.set(2048, 2048);
+    const s = this.sun.shadow.camera;
+    s.left = -1.5; s.right = 1.5; s.top = 1.5; s.bottom = -1.5; s.near = 0.1; s.far = 10;
+    this.scene.add(this.sun, this.sun.target);
+    this.world.add(this.robot);
+    new ResizeObserver(() => this.resize()).observe(host);
+    this.resize();
+  }
+
+  /** The ground: a shadow-catching plane and a grid with one line per unit (module edge). */
+  private ground(unit: number) {
+    const old = this.world.getObjectByName("ground");
+    if (old) this.world.remove(old);
+    const g = new THREE.Group();
+    g.name = "ground";
+    const size = 200 * unit;
+    const plane = new THREE.Mesh(
+      new THREE.PlaneGeometry(size, size),
+      // Pushed back in depth so the grid lines on it always win.
+      new THREE.MeshStandardMaterial({ color: 0xd8dde4, roughness: 1, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 4 }),
+    );
+    plane.receiveShadow = true;
+    g.add(plane);
+    const grid = new THREE.GridHelper(size, 200, 0x5b6472, 0x9aa3af);
+    grid.rotation.x = Math.PI / 2; // three's grid lies in x-z; the ground is x-y
+    grid.position.z = 0.001;
+    g.add(grid);
+    this.world.add(g);
+  }
+
+  /** Build the robot's meshes: per half, its two boxes and the hinge barrel on half A. */
+  setRobot(info: RobotInfo) {
+    this.world.remove(this.robot);
+    this.robot.traverse((o) => {
+      if (o instanceof THREE.Mesh) o.geometry.dispose();
+    });
+    this.robot = new THREE.Group();
+    this.halves = [];
+    this.materials = [];
+    this.unit = info.moduleSize;
+    this.ground(info.moduleSize);
+    const g = info.halfGeometry;
+    for (let m = 0; m < info.modules; m++) {
+      const mat = new THREE.MeshStandardMaterial({ color: STATE_COLOURS.healthy, roughness: 0.55 });
+      this.materials.push(mat);
+      for (let h = 0; h < 2; h++) {
+        const half = new THREE.Group();
+        half.userData = { module: m, half: h === 0 ? "A" : "B" };
+        for (let b = 0; b < 2; b++) {
+          const o = (2 * h + b) * 6;
+          // A hair smaller than the physics box, so docked neighbours show their seam.
+          const box = new THREE.Mesh(
+            new THREE.BoxGeometry(2 * g[o + 3] * 0.985, 2 * g[o + 4] * 0.985, 2 * g[o + 5] * 0.985),
+            mat,
+          );
+          box.position.set(g[o], g[o + 1], g[o + 2]);
+          box.castShadow = box.receiveShadow = true;
+          box.userData = { module: m };
+          half.add(box);
+        }
+        if (h === 0) {
+          // The hinge: a barrel along the module's y axis in the notch at the top centre.
+          const r = info.moduleSize * 0.16;
+          const barrel = new THREE.Mesh(
+            new THREE.CylinderGeometry(r, r, info.moduleSize * 0.9, 20),
+            this.hingeMaterial,
+          );
+          barrel.position.set(0, 0, info.moduleSize * 0.25);
+          barrel.castShadow = true;
+          barrel.userData = { module: m };
+          half.add(barrel);
+        }
+        this.robot.add(half);
+        this.halves.push(half);
+      }
+    }
+    this.setStates(info.hingeStates);
+    this.world.add(this.robot);
+    this.follow = true;
+  }
+
+  setStates(states: string[]) {
+    states.forEach((s, m) => this.materials[m]?.color.setHex(STATE_COLOURS[s] ?? STATE_COLOURS.healthy));
+  }
+
+  /** Place every half (7 floats each: position, then quaternion x, y, z, w). */
+  setPoses(p: Float32Array) {
+    const c = new THREE.Vector3();
+    this.halves.forEach((h, i) => {
+      const o = 7 * i;
+      h.position.set(p[o], p[o + 1], p[o + 2]);
+      h.quaternion.set(p[o + 3], p[o + 4], p[o + 5], p[o + 6]);
+      c.add(h.position);
+    });
+    if (this.halves.length) this.lastCentre.copy(c.divideScalar(this.halves.length));
+  }
+
+  /** The module under a point of the canvas (client coordinates), if any. */
+  pick(clientX: number, clientY: number): number | null {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const hit = ray.intersectObject(this.robot, true)[0];
+    return hit ? (hit.object.userData.module as number) : null;
+  }
+
+  /** Where module `m`'s top face shows on the canvas (client coordinates), or null. */
+  screenPoint(m: number): [number, number] | null {
+    const half = this.halves[2 * m];
+    if (!half) return null;
+    this.scene.updateMatrixWorld();
+    // The top of half A's floor box, off the hinge barrel.
+    const p = new THREE.Vector3(-0.25 * this.unit, 0, 0.0).applyMatrix4(half.matrixWorld);
+    p.project(this.camera);
+    const r = this.renderer.domElement.getBoundingClientRect();
+    return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+  }
+
+  /** Module `m`'s colour (hex), as drawn. */
+  colour(m: number): number | null {
+    return this.materials[m]?.color.getHex() ?? null;
+  }
+
+  /** The robot's centre in three's frame. */
+  private centre(): THREE.Vector3 {
+    return this.lastCentre.clone().applyMatrix4(this.world.matrixWorld);
+  }
+
+  render() {
+    const target = this.centre();
+    if (this.follow) {
+      // Follow: keep the camera's offset from the robot, move both with it.
+      const delta = target.clone().sub(this.controls.target);
+      this.controls.target.add(delta);
+      this.camera.position.add(delta);
+    }
+    this.sun.position.copy(target).add(new THREE.Vector3(1.2, 2.5, 0.8));
+    this.sun.target.position.copy(target);
+    this.controls.update();
+    this.renderer.render(this.scene, this.camera);
+    this.frames++;
+  }
+
+  private resize() {
+    const w = this.host.clientWidth || 1;
+    const h = this.host.clientHeight || 1;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  get unitMetres() {
+    return this.unit;
+  }
+}

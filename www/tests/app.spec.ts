@@ -1,0 +1,99 @@
+// The app in a real browser: it opens on the cross walking, switches robots, fails modules by
+// clicking them, and shows a malformed robot file's error at its line.
+import { expect, test, type Page } from "@playwright/test";
+
+interface Frame { time: number; position: [number, number]; progress: number }
+interface Cosmo { frame(): Frame | null; robot(): { name: string; modules: number; hingeStates: string[] } | null }
+const cosmo = (page: Page) => page.evaluate(() => {
+  const c = (window as unknown as { cosmo: Cosmo }).cosmo;
+  return { frame: c.frame(), robot: c.robot() };
+});
+
+/** Console errors and uncaught exceptions of the page, collected as it runs. */
+function watchErrors(page: Page): string[] {
+  const errors: string[] = [];
+  page.on("console", (m) => {
+    if (m.type() === "error") errors.push(m.text());
+  });
+  page.on("pageerror", (e) => errors.push(e.message));
+  return errors;
+}
+
+/** Wait until the page has drawn a frame of the simulation at least `t` seconds in. */
+async function simulatedPast(page: Page, t: number) {
+  await expect.poll(async () => (await cosmo(page)).frame?.time ?? 0, { timeout: 30_000 }).toBeGreaterThan(t);
+  return (await cosmo(page)).frame!;
+}
+
+test("opening the link shows the cross walking forward, without console errors", async ({ page }, info) => {
+  const errors = watchErrors(page);
+  await page.goto("./");
+  const first = await simulatedPast(page, 0.5);
+  const later = await simulatedPast(page, first.time + 2);
+  expect((await cosmo(page)).robot?.name).toBe("robots/cross.robot");
+  const moved = Math.hypot(later.position[0] - first.position[0], later.position[1] - first.position[1]);
+  expect(moved).toBeGreaterThan(0.01);
+  expect(later.progress).toBeGreaterThan(first.progress);
+  await page.screenshot({ path: info.outputPath("cross.png") });
+  expect(errors).toEqual([]);
+});
+
+test("the robot picker shows another shipped robot", async ({ page }, info) => {
+  const errors = watchErrors(page);
+  await page.goto("./");
+  await simulatedPast(page, 0.2);
+  await page.selectOption("#robot", "dog");
+  await expect.poll(async () => (await cosmo(page)).robot?.name).toBe("robots/dog.robot");
+  const dog = (await cosmo(page)).robot!;
+  expect(dog.modules).toBeGreaterThan(5);
+  await expect(page).toHaveURL(/robot=dog/);
+  await page.screenshot({ path: info.outputPath("dog.png") });
+  expect(errors).toEqual([]);
+});
+
+test("clicking a module fails it: its colour and the URL change", async ({ page }, info) => {
+  await page.goto("./?robot=cross");
+  await simulatedPast(page, 0.2);
+  await page.locator("#pause").click();
+  const hook = <T>(f: string, m: number) =>
+    page.evaluate(([f, m]) => (window as unknown as Record<string, Record<string, (m: number) => unknown>>).cosmo[f](m as number), [f, m] as const) as Promise<T>;
+  // Module 2, the front arm's tip.
+  const healthy = await hook<number>("colour", 2);
+  const at = (await hook<[number, number]>("screenPoint", 2))!;
+  await page.mouse.click(at[0], at[1]);
+  await expect(page).toHaveURL(/fail=2%3Afix/);
+  await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[2]).toBe("fixed");
+  await expect.poll(() => hook<number>("colour", 2)).not.toBe(healthy);
+  const fixed = await hook<number>("colour", 2);
+  expect(fixed >> 16).toBeGreaterThan(fixed & 0xff); // red, not blue
+  expect(await hook<number>("colour", 0)).toBe(healthy); // the others stay as they were
+  await expect(page.locator("#failures")).toContainText("module 2: fix-joint");
+  await expect(page.locator("#space")).toContainText("835 with fix and free");
+  await page.screenshot({ path: info.outputPath("fixed.png") });
+  // A second click makes it free-joint, a third heals it.
+  const again = (await hook<[number, number]>("screenPoint", 2))!;
+  await page.mouse.click(again[0], again[1]);
+  await expect(page).toHaveURL(/fail=2%3Afree/);
+  await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[2]).toBe("free");
+  const third = (await hook<[number, number]>("screenPoint", 2))!;
+  await page.mouse.click(third[0], third[1]);
+  await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[2]).toBe("healthy");
+  await expect(page).not.toHaveURL(/fail=/);
+});
+
+test("a malformed robot file shows its error at its line, and the robot stays", async ({ page }) => {
+  await page.goto("./");
+  await simulatedPast(page, 0.2);
+  await page.locator("#upload").setInputFiles({
+    name: "broken.robot",
+    mimeType: "text/plain",
+    buffer: Buffer.from("name broken\nmodule a 0 0 pitch-y\nmodule b 1 0 sideways\n"),
+  });
+  await expect(page.locator("#editor-error")).toContainText("line 3");
+  await expect(page.locator("#error")).toContainText("broken.robot:3");
+  // The error is shown as text, and the cross keeps walking.
+  expect(await page.locator("#error").innerHTML()).not.toContain("<");
+  const before = (await cosmo(page)).frame!.time;
+  await simulatedPast(page, before + 0.5);
+  expect((await cosmo(page)).robot?.name).toBe("robots/cross.robot");
+});

@@ -1,0 +1,12 @@
+import { defineConfig } from "vite";
+
+// A static app: relative asset paths so dist/ works from any static host under any path.
+export default defineConfig({
+  root: import.meta.dirname,
+  base: "./",
+  publicDir: "public",
+  build: { outDir: "../dist", emptyOutDir: true, target: "es2022", chunkSizeWarningLimit: 800 },
+  worker: { format: "es" },
+  server: { host: "127.0.0.1", port: 5173, strictPort: false },
+  preview: { host: "127.0.0.1", port: 4173 },
+});

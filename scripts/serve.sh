@@ -9,4 +9,4 @@ port=${1:-4173}
 [ -d node_modules/vite ] || npm ci --no-audit --no-fund
 bash scripts/build-wasm.sh release
 npm run build
-exec npx vite preview --config www/vite.config.ts --port "$port"
+exec npx vite preview --config www/vite.config.mts --port "$port"

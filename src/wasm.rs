@@ -16,6 +16,25 @@ fn to_js(v: &impl serde::Serialize) -> Result<JsValue, JsError> {
         .map_err(js_err)
 }
 
+/// Read an options object, refusing fields it does not know: serde-wasm-bindgen reads only the
+/// fields it knows, and a misspelt option must not be silently ignored.
+fn strict<T: serde::de::DeserializeOwned>(
+    options: JsValue,
+    known: &[&str],
+    what: &str,
+) -> Result<T, JsError> {
+    for key in js_sys::Object::keys(&js_sys::Object::from(options.clone())).iter() {
+        let key = key.as_string().unwrap_or_default();
+        if !known.contains(&key.as_str()) {
+            return Err(JsError::new(&format!(
+                "{what}: unknown field `{key}`, expected one of {}",
+                known.join(", ")
+            )));
+        }
+    }
+    serde_wasm_bindgen::from_value(options).map_err(|e| JsError::new(&format!("{what}: {e}")))
+}
+
 /// Validate a robot file; returns its summary (name, modules, docks, bodies).
 #[wasm_bindgen(js_name = checkRobot)]
 pub fn check_robot(text: &str, file: &str) -> Result<JsValue, JsError> {
@@ -75,20 +94,11 @@ fn request(robot_text: &str, file: &str, options: JsValue) -> Result<SimulateReq
     let o: SimulateOptions = if options.is_undefined() || options.is_null() {
         SimulateOptions::default()
     } else {
-        // serde-wasm-bindgen reads only the fields it knows; a misspelt option must not be
-        // silently ignored.
-        const KNOWN: [&str; 5] = ["gait", "primitive", "seconds", "failures", "failAtS"];
-        for key in js_sys::Object::keys(&js_sys::Object::from(options.clone())).iter() {
-            let key = key.as_string().unwrap_or_default();
-            if !KNOWN.contains(&key.as_str()) {
-                return Err(JsError::new(&format!(
-                    "simulate options: unknown field `{key}`, expected one of {}",
-                    KNOWN.join(", ")
-                )));
-            }
-        }
-        serde_wasm_bindgen::from_value(options)
-            .map_err(|e| JsError::new(&format!("simulate options: {e}")))?
+        strict(
+            options,
+            &["gait", "primitive", "seconds", "failures", "failAtS"],
+            "simulate options",
+        )?
     };
     let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
     let primitive: Primitive = o
@@ -202,6 +212,14 @@ impl LiveSim {
         self.run.sim().modules()
     }
 
+    /// The primitives the robot has (line-shaped robots: forward and backward).
+    pub fn primitives(&self) -> Vec<String> {
+        Primitive::for_robot(self.run.robot())
+            .iter()
+            .map(|p| p.name().to_string())
+            .collect()
+    }
+
     /// Step size, seconds.
     pub fn dt(&self) -> f64 {
         self.run.sim().params().dt_s
@@ -300,5 +318,249 @@ pub fn robot_error(text: &str, file: &str) -> JsValue {
             });
             to_js(&v).unwrap_or(JsValue::NULL)
         }
+    }
+}
+
+/// Options of a [`Learner`], as a JavaScript object; every field may be left out.
+#[derive(Debug, serde::Deserialize)]
+#[serde(default, rename_all = "camelCase")]
+struct LearnOptions {
+    /// Primitive names, or empty for all the robot has.
+    primitives: Vec<String>,
+    /// "pso" (default) or "cmaes".
+    optimizer: String,
+    /// Swarm size or population (default 20).
+    particles: usize,
+    /// Iterations per primitive (default 200).
+    iterations: usize,
+    /// Seed (default 0).
+    seed: u64,
+    /// T_sim, seconds (default 15).
+    seconds: f64,
+    /// Broken modules, "3:fix,5:free".
+    failures: String,
+    /// The accuracy bar, millimetres (default 1).
+    max_hinge_separation_mm: f64,
+    /// A gait file's text to warm-start from.
+    warm_start: String,
+}
+
+impl Default for LearnOptions {
+    fn default() -> Self {
+        LearnOptions {
+            primitives: Vec::new(),
+            optimizer: "pso".into(),
+            particles: 20,
+            iterations: 200,
+            seed: 0,
+            seconds: 15.0,
+            failures: String::new(),
+            max_hinge_separation_mm: 1.0,
+            warm_start: String::new(),
+        }
+    }
+}
+
+/// A learning run (A1 over A3) driven from JavaScript: `ask` gives the next batch, whoever
+/// evaluates it (the page's worker pool, through [`Evaluator`]) hands the scores to `tell`,
+/// until `ask` returns null; `finish` gives the gait file, the same text `cosmo learn` writes
+/// for the same options. The same code as the native loop: same options and seed, same gaits.
+#[wasm_bindgen]
+pub struct Learner {
+    run: Option<experiment::learn::Learning>,
+}
+
+#[wasm_bindgen]
+impl Learner {
+    /// Start a run for a robot file's robot; bad options are an error naming the option.
+    #[wasm_bindgen(constructor)]
+    pub fn new(robot_text: &str, file: &str, options: JsValue) -> Result<Learner, JsError> {
+        use crate::experiment::learn::{LearnConfig, OptimizerChoice};
+        let o: LearnOptions = if options.is_undefined() || options.is_null() {
+            LearnOptions::default()
+        } else {
+            strict(
+                options,
+                &[
+                    "primitives",
+                    "optimizer",
+                    "particles",
+                    "iterations",
+                    "seed",
+                    "seconds",
+                    "failures",
+                    "maxHingeSeparationMm",
+                    "warmStart",
+                ],
+                "learn options",
+            )?
+        };
+        let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
+        let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
+        let mut config = LearnConfig::new(&robot);
+        if !o.primitives.is_empty() {
+            let mut ps = Vec::new();
+            for name in &o.primitives {
+                let p: Primitive = name.parse().map_err(|e: String| JsError::new(&e))?;
+                if !Primitive::for_robot(&robot).contains(&p) {
+                    return Err(JsError::new(&format!(
+                        "{} is line-shaped: it has forward and backward primitives only",
+                        robot.name
+                    )));
+                }
+                ps.push(p);
+            }
+            config.primitives = ps;
+        }
+        config.optimizer = match o.optimizer.as_str() {
+            "pso" => OptimizerChoice::Pso(crate::optimize::PsoParams {
+                particles: o.particles,
+                ..Default::default()
+            }),
+            "cmaes" => OptimizerChoice::Cmaes(crate::optimize::CmaesParams {
+                population: o.particles,
+                ..Default::default()
+            }),
+            other => {
+                return Err(JsError::new(&format!(
+                    "learn options: optimizer must be pso or cmaes, not '{other}'"
+                )))
+            }
+        };
+        if !(1..=100_000).contains(&o.iterations) {
+            return Err(JsError::new(&format!(
+                "learn options: iterations must be from 1 to 100000, not {}",
+                o.iterations
+            )));
+        }
+        if !(o.seconds.is_finite() && o.seconds > 0.0 && o.seconds <= 600.0) {
+            return Err(JsError::new(&format!(
+                "learn options: seconds must be more than 0 and at most 600, not {}",
+                o.seconds
+            )));
+        }
+        if !(o.max_hinge_separation_mm.is_finite() && o.max_hinge_separation_mm > 0.0) {
+            return Err(JsError::new(
+                "learn options: maxHingeSeparationMm must be a positive number of millimetres",
+            ));
+        }
+        config.iterations = o.iterations;
+        config.seed = o.seed;
+        config.seconds = o.seconds;
+        config.max_hinge_separation_m = o.max_hinge_separation_mm * 1e-3;
+        if !o.warm_start.trim().is_empty() {
+            config.warm_start =
+                Some(GaitFile::from_json(&o.warm_start, "warm start").map_err(js_err)?);
+        }
+        let run = experiment::learn::Learning::new(&robot, &failures, &config).map_err(js_err)?;
+        Ok(Learner { run: Some(run) })
+    }
+
+    /// The next batch: {problem (JSON text for [`Evaluator`]), primitive, candidates (one
+    /// Float64Array each)}, or null when the run is done.
+    pub fn ask(&self) -> Result<JsValue, JsError> {
+        let Some((problem, batch)) = self.run.as_ref().and_then(|r| r.ask()) else {
+            return Ok(JsValue::NULL);
+        };
+        let spec = problem.spec();
+        let out = js_sys::Object::new();
+        let set = |k: &str, v: &JsValue| js_sys::Reflect::set(&out, &k.into(), v);
+        let json = serde_json::to_string(&spec).map_err(js_err)?;
+        set("problem", &json.into()).map_err(|_| JsError::new("ask: cannot build the batch"))?;
+        set("primitive", &spec.primitive.name().into())
+            .map_err(|_| JsError::new("ask: cannot build the batch"))?;
+        let list = js_sys::Array::new();
+        for x in batch {
+            list.push(&js_sys::Float64Array::from(&x[..]));
+        }
+        set("candidates", &list).map_err(|_| JsError::new("ask: cannot build the batch"))?;
+        Ok(out.into())
+    }
+
+    /// Scores of the batch `ask` gave, in order: values, and per candidate whether it diverged
+    /// and whether it broke the accuracy bar (1 or 0). Returns the progress after an iteration
+    /// ({primitive, iteration, iterations, best, mean, evaluations}) or null after a warm start.
+    pub fn tell(
+        &mut self,
+        values: &[f64],
+        diverged: &[u8],
+        inaccurate: &[u8],
+    ) -> Result<JsValue, JsError> {
+        use crate::experiment::learn::Fitness;
+        if diverged.len() != values.len() || inaccurate.len() != values.len() {
+            return Err(JsError::new(
+                "tell: values, diverged and inaccurate differ in length",
+            ));
+        }
+        let scores: Vec<Fitness> = values
+            .iter()
+            .zip(diverged.iter().zip(inaccurate))
+            .map(|(&value, (&d, &i))| Fitness {
+                value,
+                diverged: d != 0,
+                inaccurate: i != 0,
+            })
+            .collect();
+        let run = self
+            .run
+            .as_mut()
+            .ok_or_else(|| JsError::new("tell: the run is finished"))?;
+        let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+        match run.tell(&scores).map_err(js_err)? {
+            None => Ok(JsValue::NULL),
+            Some(p) => to_js(&serde_json::json!({
+                "primitive": p.primitive.name(),
+                "iteration": p.iteration,
+                "iterations": p.iterations,
+                "best": p.best,
+                "mean": mean,
+                "evaluations": p.evaluations,
+            })),
+        }
+    }
+
+    /// Iterations done and in all, every primitive: [done, total].
+    pub fn iterations(&self) -> Vec<usize> {
+        let (d, t) = self.run.as_ref().map_or((0, 0), |r| r.iterations());
+        vec![d, t]
+    }
+
+    /// The gait file (JSON text, as `cosmo learn` writes it); the run cannot go on after.
+    pub fn finish(&mut self) -> Result<String, JsError> {
+        let run = self
+            .run
+            .take()
+            .ok_or_else(|| JsError::new("finish: the run is already finished"))?;
+        Ok(serde_json::to_string_pretty(&run.finish()).map_err(js_err)? + "\n")
+    }
+}
+
+/// Scores gait vectors for one fitness problem (a [`Learner`]'s batch's `problem`): a pool
+/// worker keeps one per problem it has seen.
+#[wasm_bindgen]
+pub struct Evaluator {
+    problem: experiment::learn::FitnessProblem,
+}
+
+#[wasm_bindgen]
+impl Evaluator {
+    /// Build from a problem's JSON text.
+    #[wasm_bindgen(constructor)]
+    pub fn new(problem_json: &str) -> Result<Evaluator, JsError> {
+        let spec: experiment::learn::ProblemSpec = serde_json::from_str(problem_json)
+            .map_err(|e| JsError::new(&format!("problem: {e}")))?;
+        Ok(Evaluator {
+            problem: experiment::learn::FitnessProblem::from_spec(&spec).map_err(js_err)?,
+        })
+    }
+
+    /// Score one gait vector (A3): [value, diverged (1/0), inaccurate (1/0)].
+    pub fn evaluate(&self, params: &[f64]) -> Vec<f64> {
+        let f = self.problem.evaluate(params);
+        vec![
+            f.value,
+            f64::from(u8::from(f.diverged)),
+            f64::from(u8::from(f.inaccurate)),
+        ]
     }
 }

@@ -27,7 +27,7 @@ export default defineConfig({
     viewport: { width: 1280, height: 800 },
   },
   webServer: {
-    command: "npx vite preview --config www/vite.config.ts --port 4173 --strictPort",
+    command: "npx vite preview --config www/vite.config.mts --port 4173 --strictPort",
     cwd: "..",
     url: "http://127.0.0.1:4173/",
     reuseExistingServer: false,

@@ -54,7 +54,53 @@ pub struct FitnessProblem {
     max_hinge_separation_m: f64,
 }
 
+/// A [`FitnessProblem`] as plain data, to send to another worker (a Web Worker, a process):
+/// the robot as its file text, everything else as is. [`FitnessProblem::from_spec`] rebuilds
+/// the same problem, whose evaluations are the same bits.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProblemSpec {
+    /// The robot, in the robot format.
+    pub robot: String,
+    /// Its failures, "3:fix,5:free".
+    pub failures: String,
+    /// Physics.
+    pub params: SimParams,
+    /// The primitive.
+    pub primitive: Primitive,
+    /// T_sim, seconds.
+    pub seconds: f64,
+    /// The accuracy bar, metres.
+    pub max_hinge_separation_m: f64,
+}
+
 impl FitnessProblem {
+    /// The problem as plain data.
+    pub fn spec(&self) -> ProblemSpec {
+        let r = &self.request;
+        ProblemSpec {
+            robot: r.robot.to_text(),
+            failures: r.failures.to_string(),
+            params: r.params.clone(),
+            primitive: r.primitive,
+            seconds: r.seconds,
+            max_hinge_separation_m: self.max_hinge_separation_m,
+        }
+    }
+
+    /// Rebuild a problem from its spec; a bad robot text or failure is an error.
+    pub fn from_spec(spec: &ProblemSpec) -> Result<FitnessProblem> {
+        let robot = crate::robot::parse_robot(&spec.robot, "problem")?;
+        let failures = FailureSet::parse(&spec.failures, &robot)?;
+        Ok(FitnessProblem::new(
+            &robot,
+            &failures,
+            &spec.params,
+            spec.primitive,
+            spec.seconds,
+        )
+        .with_max_hinge_separation(spec.max_hinge_separation_m))
+    }
+
     /// The problem of learning `primitive` for `robot` with `failures` present from the start,
     /// over `seconds` (T_sim, 15 s in A3).
     pub fn new(
@@ -224,6 +270,245 @@ pub struct LearnProgress {
 /// Evaluates a batch of candidates for a problem: one [`Fitness`] per candidate, in order.
 pub type BatchEvaluator<'a> = dyn FnMut(&FitnessProblem, &[Vec<f64>]) -> Vec<Fitness> + 'a;
 
+/// What a [`Learning`] waits for: the evaluation of a warm start, or of an iteration's batch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Waiting {
+    WarmStart,
+    Iteration,
+}
+
+/// The primitive being learned.
+struct Current {
+    primitive: Primitive,
+    problem: FitnessProblem,
+    /// Built once the warm start (if any) is scored.
+    opt: Option<Box<dyn Optimizer>>,
+    waiting: Waiting,
+    batch: Vec<Vec<f64>>,
+    history: Vec<HistoryPoint>,
+    diverged: u64,
+    inaccurate: u64,
+    spent: u64,
+    iteration: usize,
+}
+
+/// A learning run as a state machine the caller drives: [`Learning::ask`] gives the next batch
+/// to evaluate (with its problem), [`Learning::tell`] takes its scores, until `ask` says it is
+/// done and [`Learning::finish`] gives the gait file. [`learn`] drives it with an evaluator;
+/// the browser drives it from its worker pool. Both run exactly this code, so a run learned in
+/// the browser is the native run.
+pub struct Learning {
+    robot: Robot,
+    failures: FailureSet,
+    config: LearnConfig,
+    bounds: (Vec<f64>, Vec<f64>),
+    next_primitive: usize,
+    current: Option<Current>,
+    primitives: BTreeMap<Primitive, PrimitiveGait>,
+    evaluations: u64,
+}
+
+impl Learning {
+    /// Start learning every primitive of `config` for `robot` with `failures`.
+    pub fn new(robot: &Robot, failures: &FailureSet, config: &LearnConfig) -> Result<Learning> {
+        if config.iterations == 0 {
+            return Err(crate::optimize::OptimizeError::InvalidParam {
+                name: "iterations",
+                value: 0.0,
+                expected: "at least 1 per primitive",
+            }
+            .into());
+        }
+        let mut l = Learning {
+            robot: robot.clone(),
+            failures: failures.clone(),
+            config: config.clone(),
+            bounds: gait_bounds(robot.len()),
+            next_primitive: 0,
+            current: None,
+            primitives: BTreeMap::new(),
+            evaluations: 0,
+        };
+        l.start_next()?;
+        Ok(l)
+    }
+
+    /// Move on to the next primitive (or to the end).
+    fn start_next(&mut self) -> Result<()> {
+        self.current = None;
+        let Some(&primitive) = self.config.primitives.get(self.next_primitive) else {
+            return Ok(());
+        };
+        self.next_primitive += 1;
+        let c = &self.config;
+        let problem =
+            FitnessProblem::new(&self.robot, &self.failures, &c.params, primitive, c.seconds)
+                .with_max_hinge_separation(c.max_hinge_separation_m);
+        let warm = c
+            .warm_start
+            .as_ref()
+            .and_then(|w| w.primitives.get(&primitive))
+            .map(|w| w.params.clone());
+        let mut cur = Current {
+            primitive,
+            problem,
+            opt: None,
+            waiting: Waiting::WarmStart,
+            batch: Vec::new(),
+            history: Vec::with_capacity(c.iterations),
+            diverged: 0,
+            inaccurate: 0,
+            spent: 0,
+            iteration: 0,
+        };
+        match warm {
+            // Re-score the warm start under this problem first (the failures may be new).
+            Some(w) => cur.batch = vec![w],
+            None => {
+                cur.opt = Some(self.build(primitive, None)?);
+                cur.waiting = Waiting::Iteration;
+                cur.batch = cur
+                    .opt
+                    .as_mut()
+                    .map(|o| o.ask().map(|b| b.to_vec()))
+                    .transpose()?
+                    .unwrap_or_default();
+            }
+        }
+        self.current = Some(cur);
+        Ok(())
+    }
+
+    fn build(
+        &self,
+        primitive: Primitive,
+        warm: Option<(&[f64], f64)>,
+    ) -> Result<Box<dyn Optimizer>> {
+        let k = Primitive::ALL
+            .iter()
+            .position(|p| *p == primitive)
+            .unwrap_or(0) as u64;
+        let (lo, hi) = &self.bounds;
+        self.config.optimizer.build(
+            lo.clone(),
+            hi.clone(),
+            self.config.seed.wrapping_add(k),
+            warm,
+        )
+    }
+
+    /// The next batch to evaluate and its problem, or `None` when the run is done.
+    pub fn ask(&self) -> Option<(&FitnessProblem, &[Vec<f64>])> {
+        self.current
+            .as_ref()
+            .map(|c| (&c.problem, c.batch.as_slice()))
+    }
+
+    /// Take the scores of the batch [`Learning::ask`] gave, in order. Returns the progress
+    /// after an iteration (`None` after scoring a warm start).
+    pub fn tell(&mut self, scores: &[Fitness]) -> Result<Option<LearnProgress>> {
+        let Some(mut cur) = self.current.take() else {
+            return Err(crate::optimize::OptimizeError::TellWithoutAsk.into());
+        };
+        if scores.len() != cur.batch.len() {
+            let expected = cur.batch.len();
+            self.current = Some(cur);
+            return Err(crate::optimize::OptimizeError::Dimension {
+                expected,
+                found: scores.len(),
+            }
+            .into());
+        }
+        if cur.waiting == Waiting::WarmStart {
+            self.evaluations += 1;
+            let warm = cur.batch.pop().unwrap_or_default();
+            let mut opt = self.build(cur.primitive, Some((&warm, scores[0].value)))?;
+            cur.batch = opt.ask()?.to_vec();
+            cur.opt = Some(opt);
+            cur.waiting = Waiting::Iteration;
+            self.current = Some(cur);
+            return Ok(None);
+        }
+        let values: Vec<f64> = scores.iter().map(|s| s.value).collect();
+        cur.diverged += scores.iter().filter(|s| s.diverged).count() as u64;
+        cur.inaccurate += scores.iter().filter(|s| s.inaccurate).count() as u64;
+        cur.spent += cur.batch.len() as u64;
+        let Some(opt) = cur.opt.as_mut() else {
+            unreachable!("an optimiser exists once the warm start is scored");
+        };
+        opt.tell(&values)?;
+        let best = opt.best().map_or(DIVERGED_FITNESS, |b| b.fitness);
+        let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+        cur.history.push(HistoryPoint { best, mean });
+        cur.iteration += 1;
+        let progress = LearnProgress {
+            primitive: cur.primitive,
+            iteration: cur.iteration,
+            iterations: self.config.iterations,
+            best,
+            evaluations: self.evaluations + cur.spent,
+        };
+        if cur.iteration < self.config.iterations {
+            cur.batch = opt.ask()?.to_vec();
+            self.current = Some(cur);
+        } else {
+            self.evaluations += cur.spent;
+            if let Some(best) = opt.best().cloned() {
+                self.primitives.insert(
+                    cur.primitive,
+                    PrimitiveGait {
+                        params: best.params,
+                        fitness: Some(best.fitness),
+                        evaluations: cur.spent,
+                        diverged: cur.diverged,
+                        inaccurate: cur.inaccurate,
+                        history: cur.history,
+                    },
+                );
+            }
+            self.start_next()?;
+        }
+        Ok(Some(progress))
+    }
+
+    /// Iterations done and in all (every primitive).
+    pub fn iterations(&self) -> (usize, usize) {
+        let per = self.config.iterations;
+        let done_before = self.next_primitive.saturating_sub(1) * per;
+        match &self.current {
+            Some(c) => (
+                done_before + c.iteration,
+                self.config.primitives.len() * per,
+            ),
+            None => (
+                self.config.primitives.len() * per,
+                self.config.primitives.len() * per,
+            ),
+        }
+    }
+
+    /// The gait file of the run (every primitive learned so far, with its record).
+    pub fn finish(self) -> GaitFile {
+        let config = &self.config;
+        GaitFile {
+            robot: self.robot.name.clone(),
+            failures: self.failures.to_string(),
+            learning: Some(LearningRecord {
+                optimizer: config.optimizer.name().to_string(),
+                settings: config.optimizer.settings(),
+                iterations: config.iterations,
+                seed: config.seed,
+                seconds: config.seconds,
+                dt_s: config.params.dt_s,
+                solver_iterations: config.params.solver_iterations,
+                max_hinge_separation_m: Some(config.max_hinge_separation_m),
+                warm_start: config.warm_start.as_ref().map(|w| w.robot.clone()),
+            }),
+            primitives: self.primitives,
+        }
+    }
+}
+
 /// Learn every primitive of `config` for `robot` with `failures`, evaluating each batch with
 /// `evaluate_batch(problem, batch)`, which must return one [`Fitness`] per candidate, in order.
 pub fn learn(
@@ -233,85 +518,14 @@ pub fn learn(
     evaluate_batch: &mut BatchEvaluator<'_>,
     progress: &mut dyn FnMut(LearnProgress),
 ) -> Result<GaitFile> {
-    let (lo, hi) = gait_bounds(robot.len());
-    let mut primitives = BTreeMap::new();
-    let mut evaluations = 0u64;
-    for &primitive in &config.primitives {
-        let k = Primitive::ALL
-            .iter()
-            .position(|p| *p == primitive)
-            .unwrap_or(0) as u64;
-        let problem =
-            FitnessProblem::new(robot, failures, &config.params, primitive, config.seconds)
-                .with_max_hinge_separation(config.max_hinge_separation_m);
-        let warm = config
-            .warm_start
-            .as_ref()
-            .and_then(|w| w.primitives.get(&primitive))
-            .map(|w| {
-                // Re-score the warm start under this problem (the failures may be new).
-                evaluations += 1;
-                (w.params.as_slice(), problem.evaluate(&w.params).value)
-            });
-        let mut opt =
-            config
-                .optimizer
-                .build(lo.clone(), hi.clone(), config.seed.wrapping_add(k), warm)?;
-        let mut history = Vec::with_capacity(config.iterations);
-        let mut diverged = 0u64;
-        let mut inaccurate = 0u64;
-        let mut spent = 0u64;
-        for it in 0..config.iterations {
-            let batch = opt.ask()?.to_vec();
-            let scores = evaluate_batch(&problem, &batch);
-            let values: Vec<f64> = scores.iter().map(|s| s.value).collect();
-            diverged += scores.iter().filter(|s| s.diverged).count() as u64;
-            inaccurate += scores.iter().filter(|s| s.inaccurate).count() as u64;
-            spent += batch.len() as u64;
-            opt.tell(&values)?;
-            let best = opt.best().map_or(DIVERGED_FITNESS, |b| b.fitness);
-            let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
-            history.push(HistoryPoint { best, mean });
-            progress(LearnProgress {
-                primitive,
-                iteration: it + 1,
-                iterations: config.iterations,
-                best,
-                evaluations: evaluations + spent,
-            });
-        }
-        evaluations += spent;
-        let best = opt.best().cloned();
-        if let Some(best) = best {
-            primitives.insert(
-                primitive,
-                PrimitiveGait {
-                    params: best.params,
-                    fitness: Some(best.fitness),
-                    evaluations: spent,
-                    diverged,
-                    inaccurate,
-                    history,
-                },
-            );
+    let mut run = Learning::new(robot, failures, config)?;
+    while let Some((problem, batch)) = run.ask() {
+        let scores = evaluate_batch(problem, batch);
+        if let Some(p) = run.tell(&scores)? {
+            progress(p);
         }
     }
-    Ok(GaitFile {
-        robot: robot.name.clone(),
-        failures: failures.to_string(),
-        learning: Some(LearningRecord {
-            optimizer: config.optimizer.name().to_string(),
-            settings: config.optimizer.settings(),
-            iterations: config.iterations,
-            seed: config.seed,
-            seconds: config.seconds,
-            dt_s: config.params.dt_s,
-            solver_iterations: config.params.solver_iterations,
-            max_hinge_separation_m: Some(config.max_hinge_separation_m),
-            warm_start: config.warm_start.as_ref().map(|w| w.robot.clone()),
-        }),
-        primitives,
-    })
+    Ok(run.finish())
 }
 
 #[cfg(test)]
@@ -357,6 +571,56 @@ mod tests {
             problem.evaluate(&g.params).value.to_bits(),
             g.fitness.unwrap().to_bits()
         );
+    }
+
+    #[test]
+    fn the_stepwise_run_is_the_loop_and_a_problem_travels_as_its_spec() {
+        let robot = crate::robot::builtin("cross").unwrap().unwrap();
+        let failures = FailureSet::parse("2:fix", &robot).unwrap();
+        let mut config = LearnConfig::new(&robot);
+        config.primitives = vec![Primitive::Left, Primitive::Forward];
+        config.optimizer = OptimizerChoice::Pso(PsoParams {
+            particles: 3,
+            ..PsoParams::default()
+        });
+        config.iterations = 2;
+        config.seconds = 1.0;
+        config.seed = 4;
+        config.warm_start = crate::experiment::shipped_gaits("cross").map(|g| g.unwrap());
+        let looped = learn(
+            &robot,
+            &failures,
+            &config,
+            &mut |p, b| p.evaluate_all(b),
+            &mut |_| {},
+        )
+        .unwrap();
+        // Driven by hand, each batch scored by a problem rebuilt from its spec (as a worker
+        // does), with the batch's candidates scored in reverse order.
+        let mut run = Learning::new(&robot, &failures, &config).unwrap();
+        let mut asks = 0;
+        while let Some((problem, batch)) = run.ask() {
+            asks += 1;
+            let spec = problem.spec();
+            let json = serde_json::to_string(&spec).unwrap();
+            let back: ProblemSpec = serde_json::from_str(&json).unwrap();
+            assert_eq!(back, spec);
+            let remote = FitnessProblem::from_spec(&back).unwrap();
+            let mut scores: Vec<Fitness> = batch.iter().rev().map(|x| remote.evaluate(x)).collect();
+            scores.reverse();
+            run.tell(&scores).unwrap();
+        }
+        // Two primitives: a warm start and two iterations each.
+        assert_eq!(asks, 6);
+        assert_eq!(run.iterations(), (4, 4));
+        assert_eq!(
+            serde_json::to_string(&run.finish()).unwrap(),
+            serde_json::to_string(&looped).unwrap()
+        );
+        // A wrong number of scores is an error, and the batch stays asked.
+        let mut run = Learning::new(&robot, &failures, &config).unwrap();
+        assert!(run.tell(&[]).is_err());
+        assert!(run.ask().is_some());
     }
 
     #[test]

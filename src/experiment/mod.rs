@@ -274,6 +274,11 @@ impl LiveRun {
         Gait::travelling_wave(&self.robot, primitive)
     }
 
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
     /// The simulation.
     pub fn sim(&self) -> &Simulation {
         &self.sim

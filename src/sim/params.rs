@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 /// The hinge servo (SPEC §2): a position servo tracking the desired angle within a speed and a
 /// torque limit.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ServoParams {
     /// Fastest the setpoint may move, in rad/s. Default 2π/3 rad/s, the module's maximal
     /// hinge speed (SPEC §2).
@@ -37,7 +37,7 @@ impl Default for ServoParams {
 }
 
 /// When a simulation counts as diverged (SPEC §5: NaN, a body far away, a torn joint).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DivergenceParams {
     /// A body farther than this from the origin horizontally, in metres. Default 100 m: ten
     /// times the planning area's half-width (50 units = 5.25 m), so no real gait reaches it.
@@ -61,7 +61,7 @@ impl Default for DivergenceParams {
 }
 
 /// Everything that sets how a robot is simulated.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimParams {
     /// Time step, in seconds. Default 1/60 s: with 9 iterations, the cheapest setting measured
     /// to hold the hinges within 1 mm, with a margin, in all 20 default-gait runs of the

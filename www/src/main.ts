@@ -3,6 +3,10 @@
 import { View } from "./view";
 import { isCurrent, PROTOCOL_VERSION, type FromSim, type Primitive, type RobotInfo, type ToSim } from "./protocol";
 import { readState, writeState, type AppState } from "./state";
+import { WorkerPool } from "./pool";
+import { learnInPool, type LearnOptions } from "./learn";
+import { ConvergencePlot, HingePlot } from "./plots";
+import { get as idbGet, set as idbSet, del as idbDel } from "idb-keyval";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const params = new URLSearchParams(location.search);
@@ -13,6 +17,10 @@ const state: AppState = readState(location.search);
 let robot: RobotInfo | null = null;
 let lastFrame: Extract<FromSim, { type: "frame" }> | null = null;
 let paused = false;
+/** A gait file the user learned or uploaded for the robot shown; null: its shipped gaits. */
+let gait: { text: string; source: string } | null = null;
+/** The gait before an upload, restored if the upload does not load. */
+let gaitBefore: { text: string; source: string } | null | undefined;
 
 const worker = new Worker(new URL("./sim-worker.ts", import.meta.url), { type: "module" });
 const send = (m: ToSim) => worker.postMessage(m);
@@ -32,7 +40,7 @@ function load() {
     v: PROTOCOL_VERSION,
     type: "load",
     robot: text ? { kind: "text", ...text } : { kind: "shipped", name: state.robot },
-    gait: "",
+    gait: gait?.text ?? "",
     primitive: state.primitive,
     failures: failureText(),
     failAtS: state.failAtS,
@@ -73,10 +81,11 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
       );
       if (!m.robots.includes(state.robot)) state.robot = "cross";
       sel.value = state.robot;
-      load();
+      void restoreGait().then(load);
       break;
     }
     case "loaded":
+      gaitBefore = undefined;
       if (pending) {
         state.robotText = pending.text;
         state.robotFile = pending.file;
@@ -88,12 +97,16 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
       $<HTMLTextAreaElement>("editor").value = m.robot.text;
       checkEditor();
       updateFailurePanel();
+      updateLearnPanel();
       setPrimitive(state.primitive);
       break;
-    case "frame":
+    case "frame": {
       lastFrame = m;
       view.setPoses(m.poses);
+      const h = Number($<HTMLSelectElement>("hinge-module").value) || 0;
+      hingePlot.push(m.time, m.hinges[2 * h], m.hinges[2 * h + 1]);
       break;
+    }
     case "checked": {
       const box = $<HTMLTextAreaElement>("editor");
       box.classList.toggle("invalid", m.error !== null);
@@ -108,7 +121,9 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
         `${BigInt(m.twoKinds).toLocaleString("en")} with fix and free.`;
       break;
     case "error":
-      // A robot that failed to load leaves the one shown running.
+      // A robot or gait that failed to load leaves the one shown running.
+      if (gaitBefore !== undefined) gait = gaitBefore;
+      gaitBefore = undefined;
       if (pending) state.failures = pendingFailures;
       pending = null;
       showError(m.message);
@@ -159,7 +174,7 @@ $<HTMLSelectElement>("robot").addEventListener("change", (e) => {
   state.robotText = null;
   state.failures.clear();
   syncUrl();
-  load();
+  void restoreGait().then(load);
 });
 for (const b of document.querySelectorAll<HTMLButtonElement>("[data-primitive]"))
   b.addEventListener("click", () => setPrimitive(b.dataset.primitive as Primitive));
@@ -227,6 +242,136 @@ window.addEventListener("drop", (e) => {
   if (f) void readFile(f);
 });
 
+// Learning: the optimiser here, evaluations in a pool of workers; the result drives the robot.
+const pool = new WorkerPool(WorkerPool.defaultSize(), () => new Worker(new URL("./eval-worker.ts", import.meta.url), { type: "module" }));
+$("pool-size").textContent = `${pool.size} workers`;
+const convergence = new ConvergencePlot($("convergence"));
+const hingePlot = new HingePlot($("hinge-plot"));
+let learning: AbortController | null = null;
+let lastLearned: string | null = null;
+
+/** The key gaits are kept under in IndexedDB: the robot and its failures. */
+const gaitKey = () => `gait:${state.robotText !== null ? state.robotFile : state.robot}:${failureText()}`;
+
+async function restoreGait() {
+  gait = null;
+  try {
+    const text = await idbGet<string>(gaitKey());
+    if (typeof text === "string") gait = { text, source: "learned here (kept in this browser)" };
+  } catch {
+    // No IndexedDB (private mode): gaits just do not persist.
+  }
+}
+
+function updateLearnPanel() {
+  if (!robot) return;
+  for (const box of document.querySelectorAll<HTMLInputElement>('input[name="prim"]')) {
+    box.disabled = !robot.primitives.includes(box.value);
+    if (box.disabled) box.checked = false;
+  }
+  for (const b of document.querySelectorAll<HTMLButtonElement>("[data-primitive]"))
+    b.disabled = !robot.primitives.includes(b.dataset.primitive!);
+  $("gait-source").textContent = gait ? gait.source : robot.shippedGaits ? "shipped gaits" : "default wave";
+  ($("gait-download") as HTMLButtonElement).disabled = robot.gait === "";
+  const sel = $<HTMLSelectElement>("hinge-module");
+  const keep = sel.value;
+  sel.replaceChildren(
+    ...Array.from({ length: robot.modules }, (_, m) => {
+      const o = document.createElement("option");
+      o.value = o.textContent = String(m);
+      return o;
+    }),
+  );
+  sel.value = Number(keep) < robot.modules ? keep : "0";
+  hingePlot.clear();
+}
+
+function learnOptions(): LearnOptions {
+  const num = (id: string) => Number($<HTMLInputElement>(id).value);
+  const primitives = [...document.querySelectorAll<HTMLInputElement>('input[name="prim"]:checked')].map((b) => b.value);
+  return {
+    primitives,
+    optimizer: $<HTMLSelectElement>("optimizer").value as "pso" | "cmaes",
+    particles: num("particles"),
+    iterations: num("iterations"),
+    seed: num("seed"),
+    seconds: num("seconds"),
+    failures: failureText(),
+    warmStart: $<HTMLInputElement>("warm").checked ? robot?.gait ?? "" : "",
+  };
+}
+
+$("learn-run").addEventListener("click", async () => {
+  if (!robot || learning) return;
+  const options = learnOptions();
+  if (options.primitives.length === 0) return showError("choose at least one primitive to learn");
+  learning = new AbortController();
+  ($("learn-run") as HTMLButtonElement).disabled = true;
+  ($("learn-cancel") as HTMLButtonElement).disabled = false;
+  convergence.reset(options.primitives);
+  const started = performance.now();
+  const status = $("learn-status");
+  status.textContent = "starting…";
+  const bar = $<HTMLProgressElement>("learn-progress");
+  bar.value = 0;
+  try {
+    const text = await learnInPool(robot.text, robot.name, options, pool, (p) => {
+      convergence.push(p.primitive, p.best, p.mean);
+      const secs = (performance.now() - started) / 1000;
+      const rate = p.evaluations / Math.max(secs, 1e-3);
+      const left = p.done > 0 ? (secs / p.done) * (p.total - p.done) : 0;
+      bar.value = p.done / p.total;
+      status.textContent = `${p.primitive} ${p.iteration}/${p.iterations} · best ${p.best.toFixed(3)} units · ${rate.toFixed(1)} evaluations/s · ${left.toFixed(0)} s left`;
+    }, learning.signal);
+    lastLearned = text;
+    const secs = (performance.now() - started) / 1000;
+    status.textContent = `done in ${secs.toFixed(1)} s${pool.restarts ? ` (${pool.restarts} worker restarts)` : ""}`;
+    gait = { text, source: "learned here (kept in this browser)" };
+    try {
+      await idbSet(gaitKey(), text);
+    } catch {
+      // No IndexedDB: the gait still drives the robot until the page closes.
+    }
+    load(); // the robot walks with the new gait
+  } catch (e) {
+    status.textContent = e instanceof DOMException && e.name === "AbortError" ? "cancelled" : "";
+    if (!(e instanceof DOMException && e.name === "AbortError")) showError(e instanceof Error ? e.message : String(e));
+  } finally {
+    learning = null;
+    ($("learn-run") as HTMLButtonElement).disabled = false;
+    ($("learn-cancel") as HTMLButtonElement).disabled = true;
+  }
+});
+$("learn-cancel").addEventListener("click", () => learning?.abort());
+
+// Gait files: download what drives the robot, upload one (the same JSON `cosmo learn` writes).
+$("gait-download").addEventListener("click", () => {
+  if (robot?.gait) download(`${robot.name.replace(/^.*\//, "").replace(/\.robot$/, "")}-gaits.json`, robot.gait);
+});
+$<HTMLInputElement>("gait-upload").addEventListener("change", async (e) => {
+  const f = (e.target as HTMLInputElement).files?.[0];
+  if (!f) return;
+  gaitBefore = gait;
+  gait = { text: await f.text(), source: `uploaded ${f.name}` };
+  load(); // a gait that does not fit the robot comes back as an error and the old one stays
+});
+$("gait-shipped").addEventListener("click", async () => {
+  gait = null;
+  try {
+    await idbDel(gaitKey());
+  } catch {
+    // nothing kept
+  }
+  load();
+});
+function download(name: string, text: string) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(new Blob([text], { type: "application/json" }));
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
 let fpsFrames = 0;
 let fpsStart = performance.now();
@@ -240,6 +385,7 @@ function frame() {
     fpsFrames = 0;
     fpsStart = now;
   }
+  hingePlot.draw();
   if (lastFrame) {
     const [x, y] = lastFrame.position;
     $("status").textContent =
@@ -255,5 +401,13 @@ requestAnimationFrame(frame);
   robot: () => robot && { name: robot.name, modules: robot.modules, hingeStates: [...robot.hingeStates] },
   fps: () => fps,
   screenPoint: (m: number) => view.screenPoint(m),
+  learned: () => lastLearned,
+  plottedIterations: () => convergence.points(),
+  poolRestarts: () => pool.restarts,
+  killBusyWorker: () => {
+    const i = pool.busyWorker();
+    if (i !== null) pool.crashed(i);
+    return i;
+  },
   colour: (m: number) => view.colour(m),
 };

@@ -44,6 +44,10 @@ export interface RobotInfo {
   hingeStates: string[];
   /** Whether shipped gaits drive it (else the default travelling wave). */
   shippedGaits: boolean;
+  /** The gait file text driving it ("" for the default travelling wave). */
+  gait: string;
+  /** The primitives it has (line-shaped robots: forward and backward). */
+  primitives: string[];
   /** The robot file's text (for the editor). */
   text: string;
 }
@@ -72,3 +76,12 @@ export type FromSim =
 export function isCurrent(m: { v?: unknown }): boolean {
   return m.v === PROTOCOL_VERSION;
 }
+
+/** Page → evaluation worker (the pool): score one gait vector for a fitness problem. */
+export type ToEval = { v: 1; type: "evaluate"; task: number; problem: string; candidate: Float64Array };
+
+/** Evaluation worker → page. `score` is [value, diverged 1/0, inaccurate 1/0]. */
+export type FromEval =
+  | { v: 1; type: "ready" }
+  | { v: 1; type: "evaluated"; task: number; score: [number, number, number] }
+  | { v: 1; type: "error"; task: number | null; message: string };

@@ -91,11 +91,11 @@ function load(m: Extract<ToSim, { type: "load" }>) {
   sim?.free();
   sim = next;
   clock = { wall: performance.now() / 1000, sim: 0 };
-  postLoaded(next, file, text, shipped);
+  postLoaded(next, file, text, shipped, gait);
   postFrame(next);
 }
 
-function postLoaded(next: LiveSim, file: string, text: string, shipped: boolean) {
+function postLoaded(next: LiveSim, file: string, text: string, shipped: boolean, gait: string) {
   post({
     v: PROTOCOL_VERSION,
     type: "loaded",
@@ -106,6 +106,8 @@ function postLoaded(next: LiveSim, file: string, text: string, shipped: boolean)
       halfGeometry: Array.from(halfGeometry()),
       hingeStates: next.hingeStates(),
       shippedGaits: shipped,
+      gait,
+      primitives: next.primitives(),
       text,
     },
   });

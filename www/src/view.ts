@@ -34,7 +34,7 @@ export class View {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.shadowMap.enabled = true;
-    this.renderer.shadowMap.type = THREE.PCFSoftShadowMap;
+    this.renderer.shadowMap.type = THREE.PCFShadowMap;
     host.appendChild(this.renderer.domElement);
     this.scene.background = new THREE.Color(0xeef1f5);
     this.world.rotation.x = -Math.PI / 2;
@@ -57,6 +57,7 @@ export class View {
   }
 
   /** The ground: a shadow-catching plane and a grid with one line per unit (module edge). */
+  private grid: THREE.LineSegments | null = null;
   private ground(unit: number) {
     const old = this.world.getObjectByName("ground");
     if (old) this.world.remove(old);
@@ -70,10 +71,8 @@ export class View {
     );
     plane.receiveShadow = true;
     g.add(plane);
-    const grid = new THREE.GridHelper(size, 200, 0x5b6472, 0x9aa3af);
-    grid.rotation.x = Math.PI / 2; // three's grid lies in x-z; the ground is x-y
-    grid.position.z = 0.001;
-    g.add(grid);
+    this.grid = gridLines(unit);
+    g.add(this.grid);
     this.world.add(g);
   }
 
@@ -184,6 +183,11 @@ export class View {
       this.controls.target.add(delta);
       this.camera.position.add(delta);
     }
+    if (this.grid) {
+      // The grid follows the robot in whole blocks, so it looks endless and never shifts.
+      const block = GRID_BLOCK * this.unit;
+      this.grid.position.set(Math.round(this.lastCentre.x / block) * block, Math.round(this.lastCentre.y / block) * block, 0.001);
+    }
     this.sun.position.copy(target).add(new THREE.Vector3(1.2, 2.5, 0.8));
     this.sun.target.position.copy(target);
     this.controls.update();
@@ -202,4 +206,34 @@ export class View {
   get unitMetres() {
     return this.unit;
   }
+}
+
+/** Units per grid segment; the grid is GRID_SPAN units wide. */
+const GRID_BLOCK = 5;
+const GRID_SPAN = 80;
+
+/**
+ * Grid lines one unit apart in the ground plane (z = 0), every 5th darker, as short segments
+ * rather than lines across the whole grid: SwiftShader (headless Chromium) drops a line with an
+ * end behind the camera, and GridHelper's lines all span the grid.
+ */
+function gridLines(unit: number): THREE.LineSegments {
+  const h = (GRID_SPAN / 2) * unit;
+  const pos: number[] = [];
+  const col: number[] = [];
+  const minor = new THREE.Color(0xa7afba);
+  const major = new THREE.Color(0x6b7480);
+  for (let i = -GRID_SPAN / 2; i <= GRID_SPAN / 2; i++) {
+    const c = i % GRID_BLOCK === 0 ? major : minor;
+    const k = i * unit;
+    for (let s = -h; s < h - 1e-9; s += GRID_BLOCK * unit) {
+      const e = s + GRID_BLOCK * unit;
+      pos.push(s, k, 0, e, k, 0, k, s, 0, k, e, 0);
+      for (let n = 0; n < 4; n++) col.push(c.r, c.g, c.b);
+    }
+  }
+  const geo = new THREE.BufferGeometry();
+  geo.setAttribute("position", new THREE.Float32BufferAttribute(pos, 3));
+  geo.setAttribute("color", new THREE.Float32BufferAttribute(col, 3));
+  return new THREE.LineSegments(geo, new THREE.LineBasicMaterial({ vertexColors: true, toneMapped: false }));
 }

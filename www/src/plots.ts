@@ -1,0 +1,108 @@
+// The page's plots (uPlot): learning convergence (best and mean fitness per iteration, per
+// primitive) and one hinge's commanded and actual angle over the last seconds.
+import uPlot from "uplot";
+
+const COLOURS: Record<string, string> = { forward: "#3d7bd9", backward: "#d9453d", left: "#2f9e5b", right: "#a35cc7" };
+
+export class ConvergencePlot {
+  private plot: uPlot | null = null;
+  private series: { primitive: string; best: number[]; mean: number[] }[] = [];
+
+  constructor(private readonly host: HTMLElement) {}
+
+  reset(primitives: string[]) {
+    this.series = primitives.map((primitive) => ({ primitive, best: [], mean: [] }));
+    this.plot?.destroy();
+    const width = this.host.clientWidth || 300;
+    this.plot = new uPlot(
+      {
+        width,
+        height: 180,
+        title: "fitness (units) per iteration",
+        scales: { x: { time: false } },
+        axes: [{ label: "iteration" }, {}],
+        series: [
+          {},
+          ...this.series.flatMap((s) => [
+            { label: `${s.primitive} best`, stroke: COLOURS[s.primitive], width: 2 },
+            { label: `${s.primitive} mean`, stroke: COLOURS[s.primitive], dash: [4, 4], width: 1 },
+          ]),
+        ],
+      },
+      this.data(),
+      this.host,
+    );
+  }
+
+  /** Add an iteration. Diverged means (−1000) are clipped to keep the scale readable. */
+  push(primitive: string, best: number, mean: number) {
+    const s = this.series.find((x) => x.primitive === primitive);
+    if (!s) return;
+    s.best.push(best);
+    s.mean.push(Math.max(mean, -5));
+    this.plot?.setData(this.data());
+  }
+
+  private data(): uPlot.AlignedData {
+    const n = Math.max(1, ...this.series.map((s) => s.best.length));
+    const x = Array.from({ length: n }, (_, i) => i + 1);
+    const col = (v: number[]) => x.map((_, i) => (i < v.length ? v[i] : null));
+    return [x, ...this.series.flatMap((s) => [col(s.best), col(s.mean)])] as uPlot.AlignedData;
+  }
+
+  /** Points drawn so far (tests read it). */
+  points(): number {
+    return this.series.reduce((a, s) => a + s.best.length, 0);
+  }
+}
+
+export class HingePlot {
+  private plot: uPlot;
+  private t: number[] = [];
+  private actual: number[] = [];
+  private commanded: number[] = [];
+  private last = -1;
+
+  constructor(host: HTMLElement, private readonly windowS = 8) {
+    this.plot = new uPlot(
+      {
+        width: host.clientWidth || 300,
+        height: 140,
+        scales: { x: { time: false }, y: { range: [-1.7, 1.7] } },
+        axes: [{ label: "s" }, { label: "rad" }],
+        series: [
+          {},
+          { label: "actual", stroke: "#3d7bd9", width: 2 },
+          { label: "commanded", stroke: "#1d2330", dash: [5, 4], width: 1 },
+        ],
+      },
+      [[], [], []],
+      host,
+    );
+  }
+
+  clear() {
+    this.t = [];
+    this.actual = [];
+    this.commanded = [];
+    this.last = -1;
+  }
+
+  push(time: number, actual: number, commanded: number) {
+    if (time < this.last) this.clear(); // a new run
+    if (time === this.last) return;
+    this.last = time;
+    this.t.push(time);
+    this.actual.push(actual);
+    this.commanded.push(commanded);
+    while (this.t.length && this.t[0] < time - this.windowS) {
+      this.t.shift();
+      this.actual.shift();
+      this.commanded.shift();
+    }
+  }
+
+  draw() {
+    this.plot.setData([this.t, this.actual, this.commanded]);
+  }
+}

@@ -1,0 +1,145 @@
+// A pool of evaluation workers, one wasm instance each. Tasks are independent; results come
+// back in task order whatever worker ran them, so a run's numbers do not depend on the pool's
+// size or timing. A worker that crashes is replaced and its task sent again.
+import { isCurrent, PROTOCOL_VERSION, type FromEval, type ToEval } from "./protocol";
+
+export interface Task {
+  problem: string;
+  candidate: Float64Array;
+}
+
+interface Slot {
+  worker: Worker;
+  /** The task it is running: index into the current batch. */
+  busy: number | null;
+}
+
+export class PoolCancelled extends Error {
+  constructor() {
+    super("cancelled");
+  }
+}
+
+export class WorkerPool {
+  private slots: Slot[] = [];
+  private queue: number[] = [];
+  private batch: Task[] = [];
+  private results: ([number, number, number] | undefined)[] = [];
+  private pending = 0;
+  private settle: { resolve: (r: [number, number, number][]) => void; reject: (e: Error) => void } | null = null;
+  private taskBase = 0;
+  /** Workers replaced after a crash, for the record. */
+  restarts = 0;
+
+  constructor(readonly size: number, private readonly spawn: () => Worker) {
+    for (let i = 0; i < size; i++) this.slots.push(this.start(i));
+  }
+
+  /** Default size: one worker per core the browser reports. */
+  static defaultSize(): number {
+    return Math.max(1, navigator.hardwareConcurrency || 2);
+  }
+
+  private start(i: number): Slot {
+    const worker = this.spawn();
+    const slot: Slot = { worker, busy: null };
+    worker.onmessage = (e: MessageEvent<FromEval>) => this.onMessage(i, e.data);
+    // An uncaught error or a wasm trap in the worker: replace it and run its task again.
+    worker.onerror = (e) => {
+      e.preventDefault();
+      this.crashed(i);
+    };
+    return slot;
+  }
+
+  private onMessage(i: number, m: FromEval) {
+    if (!isCurrent(m)) return this.fail(new Error(`pool worker speaks protocol ${String(m.v)}`));
+    const slot = this.slots[i];
+    switch (m.type) {
+      case "ready":
+        this.feed();
+        break;
+      case "evaluated": {
+        const t = m.task - this.taskBase;
+        if (slot.busy === null || t !== slot.busy) return; // from a cancelled batch
+        slot.busy = null;
+        if (this.results[t] === undefined) {
+          this.results[t] = m.score;
+          this.pending--;
+        }
+        if (this.pending === 0) this.finish();
+        else this.feed();
+        break;
+      }
+      case "error":
+        // The core refused the task (a bad problem): that is an answer, not a crash.
+        this.fail(new Error(m.message));
+        break;
+    }
+  }
+
+  /** Treat worker `i` as crashed: terminate it, start a new one, send its task again. */
+  crashed(i: number) {
+    const old = this.slots[i];
+    old.worker.terminate();
+    this.restarts++;
+    if (old.busy !== null && this.results[old.busy] === undefined) this.queue.unshift(old.busy);
+    this.slots[i] = this.start(i);
+  }
+
+  /** For tests: the index of a worker that is running a task now, if any. */
+  busyWorker(): number | null {
+    const i = this.slots.findIndex((s) => s.busy !== null);
+    return i < 0 ? null : i;
+  }
+
+  private feed() {
+    for (const slot of this.slots) {
+      if (slot.busy !== null || this.queue.length === 0) continue;
+      const t = this.queue.shift()!;
+      slot.busy = t;
+      const task = this.batch[t];
+      const m: ToEval = { v: PROTOCOL_VERSION, type: "evaluate", task: this.taskBase + t, problem: task.problem, candidate: task.candidate };
+      slot.worker.postMessage(m);
+    }
+  }
+
+  private finish() {
+    const s = this.settle;
+    this.settle = null;
+    s?.resolve(this.results as [number, number, number][]);
+  }
+
+  private fail(e: Error) {
+    const s = this.settle;
+    this.settle = null;
+    this.queue = [];
+    for (const slot of this.slots) slot.busy = null;
+    s?.reject(e);
+  }
+
+  /** Score a batch; results in task order. One batch at a time. */
+  run(tasks: Task[]): Promise<[number, number, number][]> {
+    if (this.settle) return Promise.reject(new Error("the pool is already running a batch"));
+    this.taskBase += this.batch.length + 1;
+    this.batch = tasks;
+    this.results = new Array(tasks.length).fill(undefined);
+    this.pending = tasks.length;
+    this.queue = tasks.map((_, i) => i);
+    return new Promise((resolve, reject) => {
+      this.settle = { resolve, reject };
+      if (tasks.length === 0) this.finish();
+      else this.feed();
+    });
+  }
+
+  /** Drop the current batch; its promise rejects with PoolCancelled. */
+  cancel() {
+    this.fail(new PoolCancelled());
+  }
+
+  terminate() {
+    for (const s of this.slots) s.worker.terminate();
+    this.slots = [];
+  }
+}

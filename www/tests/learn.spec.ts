@@ -1,0 +1,56 @@
+// Learning in the browser: the optimiser on the page, evaluations in the worker pool. A small
+// run draws its convergence plot and gives exactly the gait file `cosmo learn` writes for the
+// same options; killing a worker mid-run changes nothing.
+import { expect, test, type Page } from "@playwright/test";
+import { execFileSync } from "node:child_process";
+import { resolve } from "node:path";
+
+const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
+
+function native(args: string[]): string {
+  return execFileSync(COSMO, ["learn", "cross", ...args], { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] });
+}
+
+const hook = (page: Page, f: string) =>
+  page.evaluate((f) => (window as unknown as Record<string, Record<string, () => unknown>>).cosmo[f](), f);
+
+async function setUp(page: Page, particles: number, iterations: number, seed: number) {
+  await page.goto("./?robot=cross");
+  await expect.poll(() => hook(page, "robot")).not.toBeNull();
+  for (const p of ["backward", "left", "right"]) await page.locator(`input[name="prim"][value="${p}"]`).uncheck();
+  await page.locator('input[name="prim"][value="forward"]').check();
+  await page.fill("#particles", String(particles));
+  await page.fill("#iterations", String(iterations));
+  await page.fill("#seconds", "2");
+  await page.fill("#seed", String(seed));
+}
+
+test("a small learning run draws its plot and equals the native run", async ({ page }, info) => {
+  const errors: string[] = [];
+  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  await setUp(page, 4, 3, 5);
+  await page.locator("#learn-run").click();
+  await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
+  expect(await hook(page, "plottedIterations")).toBe(3);
+  await expect(page.locator("#convergence canvas")).toHaveCount(1);
+  const browser = (await hook(page, "learned")) as string;
+  const cli = native(["--primitive", "forward", "--particles", "4", "--iterations", "3", "--seconds", "2", "--seed", "5"]);
+  expect(browser).toBe(cli);
+  // The robot now walks with the learned gait.
+  await expect(page.locator("#gait-source")).toContainText("learned here");
+  await page.screenshot({ path: info.outputPath("learned.png") });
+  expect(errors).toEqual([]);
+});
+
+test("a worker killed mid-run is replaced and the result does not change", async ({ page }) => {
+  await setUp(page, 6, 4, 11);
+  await page.locator("#learn-run").click();
+  // Once the run is under way, crash a worker that holds a task.
+  await expect.poll(() => hook(page, "plottedIterations"), { timeout: 60_000 }).toBeGreaterThanOrEqual(1);
+  await expect.poll(() => hook(page, "killBusyWorker"), { timeout: 30_000, intervals: [5] }).not.toBeNull();
+  await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
+  expect(await hook(page, "poolRestarts")).toBeGreaterThanOrEqual(1);
+  const browser = (await hook(page, "learned")) as string;
+  const cli = native(["--primitive", "forward", "--particles", "6", "--iterations", "4", "--seconds", "2", "--seed", "11"]);
+  expect(browser).toBe(cli);
+});

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Builds the core as WebAssembly for the browser app into www/pkg (ES module + .wasm).
-# Usage: scripts/build-wasm.sh [release|dev]   (release: the wasm-release profile, small and
-# fast, as `npm run build` ships; dev: the test profile, optimised dependencies, quick to build)
+# Builds the core as WebAssembly: for the browser app into www/pkg (ES module + .wasm), or for
+# node into node/pkg (CommonJS, the headless API in node/).
+# Usage: scripts/build-wasm.sh [release|dev] [web|node]   (release: the wasm-release profile,
+# small and fast, as `npm run build` ships; dev: the test profile, optimised dependencies,
+# quick to build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/wasm-tools.sh
@@ -13,5 +15,10 @@ case "$profile" in
            dir=debug ;;
   *) echo "build-wasm.sh: profile must be release or dev, not '$profile'" >&2; exit 2 ;;
 esac
-wasm-bindgen --target web --out-dir www/pkg "target/wasm32-unknown-unknown/$dir/cosmo.wasm"
-echo "www/pkg: $(du -h www/pkg/cosmo_bg.wasm | cut -f1) wasm ($profile), $(gzip -9c www/pkg/cosmo_bg.wasm | wc -c) bytes gzipped"
+case "${2:-web}" in
+  web)  target=web;    out=www/pkg ;;
+  node) target=nodejs; out=node/pkg ;;
+  *) echo "build-wasm.sh: target must be web or node, not '$2'" >&2; exit 2 ;;
+esac
+wasm-bindgen --target "$target" --out-dir "$out" "target/wasm32-unknown-unknown/$dir/cosmo.wasm"
+echo "$out: $(du -h "$out/cosmo_bg.wasm" | cut -f1) wasm ($profile), $(gzip -9c "$out/cosmo_bg.wasm" | wc -c) bytes gzipped"

@@ -28,6 +28,11 @@ node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo
 cargo test
 cargo test --target wasm32-unknown-unknown --test wasm
 
+# The node API (node/) over the nodejs build, against the native CLI; its example runs.
+bash scripts/build-wasm.sh dev node
+npm run test:node
+node node/example.js
+
 # The browser app: type-checked, built into dist/ over the test-profile core, and driven in
 # Chromium by Playwright (www/tests).
 bash scripts/build-wasm.sh dev

@@ -6,6 +6,7 @@ import { readState, writeState, type AppState } from "./state";
 import { WorkerPool } from "./pool";
 import { learnInPool, type LearnOptions } from "./learn";
 import { ConvergencePlot, HingePlot } from "./plots";
+import { drawGrid } from "./grid-editor";
 import { get as idbGet, set as idbSet, del as idbDel } from "idb-keyval";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -112,6 +113,10 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
       box.classList.toggle("invalid", m.error !== null);
       $("editor-error").textContent = m.error ? `line ${m.error.line}: ${m.error.message}` : "";
       ($("apply") as HTMLButtonElement).disabled = m.error !== null || box.value === robot?.text;
+      if (applyWhenValid && m.error === null && box.value !== robot?.text) {
+        applyWhenValid = false;
+        useRobotText(box.value, state.robotFile);
+      }
       break;
     }
     case "space":
@@ -203,11 +208,19 @@ $("copy-link").addEventListener("click", () => {
 
 // Your own robot: the editor validates as you type; files load by picker or drag and drop.
 let checkTimer = 0;
+/** Apply the editor's text as soon as it is valid (grid edits do). */
+let applyWhenValid = false;
 function checkEditor() {
   const text = $<HTMLTextAreaElement>("editor").value;
+  drawGrid($("grid"), text, () => $<HTMLInputElement>("grid-rotate").checked, (edited) => {
+    $<HTMLTextAreaElement>("editor").value = edited;
+    applyWhenValid = true;
+    checkEditor();
+  });
   send({ v: PROTOCOL_VERSION, type: "check", text, file: state.robotFile });
 }
 $("editor").addEventListener("input", () => {
+  applyWhenValid = false;
   clearTimeout(checkTimer);
   checkTimer = window.setTimeout(checkEditor, 150);
 });

@@ -97,3 +97,29 @@ test("a malformed robot file shows its error at its line, and the robot stays", 
   await simulatedPast(page, before + 0.5);
   expect((await cosmo(page)).robot?.name).toBe("robots/cross.robot");
 });
+
+test("the grid editor and the text editor stay in sync and drive the robot", async ({ page }, info) => {
+  await page.goto("./?robot=cross");
+  await simulatedPast(page, 0.2);
+  const cell = (x: number, y: number) => page.locator(`#grid .cell[data-x="${x}"][data-y="${y}"]`);
+  await expect(cell(2, 0)).toHaveClass(/module/);
+  // Add a module ahead of the front tip: the text gains its line and the robot its module.
+  await cell(3, 0).click();
+  await expect(page.locator("#editor")).toHaveValue(/module m9 3 0 pitch-y/);
+  await expect.poll(async () => (await cosmo(page)).robot?.modules).toBe(10);
+  await expect(cell(3, 0)).toHaveClass(/module/);
+  await page.screenshot({ path: info.outputPath("grid-editor.png") });
+  // Rotate its hinge (shift-click), then remove it.
+  await cell(3, 0).click({ modifiers: ["Shift"] });
+  await expect(page.locator("#editor")).toHaveValue(/module m9 3 0 pitch-x/);
+  await cell(3, 0).click();
+  await expect(page.locator("#editor")).not.toHaveValue(/m9/);
+  await expect.poll(async () => (await cosmo(page)).robot?.modules).toBe(9);
+  // Typing in the text editor redraws the grid; an error shows at its line and is not applied.
+  const text = await page.locator("#editor").inputValue();
+  await page.locator("#editor").fill(text + "\nmodule extra 0 5 pitch-y\n");
+  await expect(page.locator("#editor-error")).toContainText("line");
+  await expect(cell(0, 5)).toHaveClass(/module/);
+  await expect(page.locator("#apply")).toBeDisabled();
+  expect((await cosmo(page)).robot?.modules).toBe(9);
+});

@@ -1,0 +1,78 @@
+// Types of the node API (index.js).
+
+export type Primitive = "forward" | "backward" | "left" | "right";
+
+export declare class Robot {
+  /** Parse a robot file's text; throws "FILE:LINE: message" for a malformed one. */
+  constructor(text: string, file: string);
+  readonly text: string;
+  readonly file: string;
+  readonly name: string;
+  readonly modules: number;
+}
+
+export interface SimulateOptions {
+  /** A gait file's text (JSON); absent for the default travelling wave. */
+  gait?: string;
+  primitive?: Primitive;
+  /** Simulated seconds (default 15). */
+  seconds?: number;
+  /** Broken modules, "3:fix,5:free". */
+  failures?: string;
+  /** When they break, seconds (default 0: from the start). */
+  failAtS?: number;
+}
+
+/** The report of `cosmo simulate --json`. */
+export interface SimulationReport {
+  robot: string;
+  primitive: Primitive;
+  default_gait: boolean;
+  gait: number[];
+  failures: string;
+  seconds: number;
+  steps: number;
+  dt_s: number;
+  start: [number, number];
+  position: [number, number];
+  displacement: [number, number];
+  progress: number;
+  diverged: boolean;
+  trajectory_hash: string;
+  [more: string]: unknown;
+}
+
+export interface LearnOptions {
+  /** Default: every primitive the robot has. */
+  primitives?: Primitive[];
+  optimizer?: "pso" | "cmaes";
+  /** Swarm size or population (default 20). */
+  particles?: number;
+  /** Per primitive (default 200). */
+  iterations?: number;
+  seed?: number;
+  /** T_sim, seconds (default 15). */
+  seconds?: number;
+  failures?: string;
+  maxHingeSeparationMm?: number;
+  /** A gait file's text to warm-start from. */
+  warmStart?: string;
+}
+
+export interface LearnProgress {
+  primitive: Primitive;
+  iteration: number;
+  iterations: number;
+  best: number;
+  mean: number;
+  evaluations: number;
+}
+
+export function shippedRobots(): string[];
+export function loadRobot(nameOrPath: string): Robot;
+export function parseRobot(text: string, file?: string): Robot;
+export function shippedGaits(name: string): string | undefined;
+export function simulate(robot: Robot, options?: SimulateOptions): SimulationReport;
+/** The gait file text `cosmo learn` writes for the same options. */
+export function learn(robot: Robot, options?: LearnOptions, onProgress?: (p: LearnProgress) => void): string;
+export function failureSpaceSize(modules: number, maxBroken: number, kinds?: ("fix" | "free")[]): bigint;

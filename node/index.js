@@ -1,0 +1,91 @@
+// CoSMO Lab from node: a small typed API (index.d.ts) over the core's nodejs WebAssembly build
+// (node/pkg, `bash scripts/build-wasm.sh release node`). Same core, same numbers as the CLI and
+// the browser.
+"use strict";
+const fs = require("node:fs");
+const core = require("./pkg/cosmo.js");
+
+/** A robot: its file text and the name it goes by in errors. */
+class Robot {
+  constructor(text, file) {
+    const summary = core.checkRobot(text, file); // throws FILE:LINE: message
+    this.text = text;
+    this.file = file;
+    this.name = summary.name;
+    this.modules = summary.modules;
+  }
+}
+
+/** The names of the shipped robots. */
+function shippedRobots() {
+  return core.shippedRobots();
+}
+
+/** A shipped robot by name, or a robot file by path. */
+function loadRobot(nameOrPath) {
+  const shipped = core.shippedRobotText(nameOrPath);
+  if (shipped !== undefined) return new Robot(shipped, `robots/${nameOrPath}.robot`);
+  let text;
+  try {
+    text = fs.readFileSync(nameOrPath, "utf8");
+  } catch (e) {
+    throw new Error(`${nameOrPath}: neither a shipped robot (${core.shippedRobots().join(", ")}) nor a readable file (${e.code ?? e.message})`);
+  }
+  return new Robot(text, nameOrPath);
+}
+
+/** Parse a robot file's text. */
+function parseRobot(text, file = "robot.robot") {
+  return new Robot(text, file);
+}
+
+/** The shipped gait file (JSON text) of a shipped robot, or undefined. */
+function shippedGaits(name) {
+  return core.shippedGaitText(name);
+}
+
+/** Simulate: the report of `cosmo simulate --json`. */
+function simulate(robot, options = {}) {
+  return JSON.parse(core.simulateJson(robot.text, robot.file, options));
+}
+
+/**
+ * Learn gaits (PSO or CMA-ES over A3): the gait file text `cosmo learn` writes for the same
+ * options. Evaluations run one after the other in this thread.
+ */
+function learn(robot, options = {}, onProgress = () => {}) {
+  const learner = new core.Learner(robot.text, robot.file, options);
+  try {
+    for (;;) {
+      const batch = learner.ask();
+      if (batch === null) break;
+      const evaluator = new core.Evaluator(batch.problem);
+      const n = batch.candidates.length;
+      const values = new Float64Array(n);
+      const diverged = new Uint8Array(n);
+      const inaccurate = new Uint8Array(n);
+      try {
+        batch.candidates.forEach((c, i) => {
+          const s = evaluator.evaluate(c);
+          values[i] = s[0];
+          diverged[i] = s[1];
+          inaccurate[i] = s[2];
+        });
+      } finally {
+        evaluator.free();
+      }
+      const p = learner.tell(values, diverged, inaccurate);
+      if (p) onProgress(p);
+    }
+    return learner.finish();
+  } finally {
+    learner.free();
+  }
+}
+
+/** Size of the failure space (E2.2), as a BigInt. */
+function failureSpaceSize(modules, maxBroken, kinds = ["fix", "free"]) {
+  return BigInt(core.failureSpaceSize(modules, maxBroken, kinds.length > 1));
+}
+
+module.exports = { Robot, shippedRobots, loadRobot, parseRobot, shippedGaits, simulate, learn, failureSpaceSize };

@@ -10,9 +10,9 @@ source scripts/wasm-tools.sh
 profile=${1:-release}
 case "$profile" in
   release) cargo build --target wasm32-unknown-unknown --lib --profile wasm-release
-           dir=wasm-release ;;
+           dir=wasm-release; strip=(--remove-name-section --remove-producers-section) ;;
   dev)     cargo build --target wasm32-unknown-unknown --lib
-           dir=debug ;;
+           dir=debug; strip=() ;;
   *) echo "build-wasm.sh: profile must be release or dev, not '$profile'" >&2; exit 2 ;;
 esac
 case "${2:-web}" in
@@ -20,5 +20,5 @@ case "${2:-web}" in
   node) target=nodejs; out=node/pkg ;;
   *) echo "build-wasm.sh: target must be web or node, not '$2'" >&2; exit 2 ;;
 esac
-wasm-bindgen --target "$target" --out-dir "$out" "target/wasm32-unknown-unknown/$dir/cosmo.wasm"
+wasm-bindgen --target "$target" "${strip[@]}" --out-dir "$out" "target/wasm32-unknown-unknown/$dir/cosmo.wasm"
 echo "$out: $(du -h "$out/cosmo_bg.wasm" | cut -f1) wasm ($profile), $(gzip -9c "$out/cosmo_bg.wasm" | wc -c) bytes gzipped"

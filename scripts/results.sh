@@ -8,8 +8,8 @@ out=${1:-docs/results}
 cosmo=${2:-target/release/cosmo}
 [ -x "$cosmo" ] || { cargo build --release --bin cosmo; cosmo=target/release/cosmo; }
 mkdir -p "$out"
-budget=(--runs 3 --primitive-seconds 5 --plan-iterations 60 --learn-iterations 5 --particles 8 --rounds 2)
-for name in s-shape cross dog; do
+budget=(--runs 3 --primitive-seconds 5 --plan-iterations 60 --max-expansions 3 --learn-iterations 5 --particles 8 --rounds 2)
+for name in cross dog s-shape; do
   start=$(date +%s)
   "$cosmo" experiment "robots/experiments/$name.experiment" "${budget[@]}" \
     --out "$out/$name.json" --csv "$out/$name.csv" --svg "$out/$name.svg" 2> "$out/$name.log"

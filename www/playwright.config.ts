@@ -26,11 +26,21 @@ export default defineConfig({
     },
     viewport: { width: 1280, height: 800 },
   },
-  webServer: {
-    command: "npx vite preview --config www/vite.config.mts --port 4173 --strictPort",
-    cwd: "..",
-    url: "http://127.0.0.1:4173/",
-    reuseExistingServer: false,
-    timeout: 60_000,
-  },
+  webServer: [
+    {
+      command: "npx vite preview --config www/vite.config.mts --port 4173 --strictPort",
+      cwd: "..",
+      url: "http://127.0.0.1:4173/",
+      reuseExistingServer: false,
+      timeout: 60_000,
+    },
+    {
+      // dist/ from a plain static server, under a sub-path, with no special headers.
+      command: "node scripts/static-server.mjs dist /courses/robots/cosmo/ 4174",
+      cwd: "..",
+      url: "http://127.0.0.1:4174/courses/robots/cosmo/",
+      reuseExistingServer: false,
+      timeout: 60_000,
+    },
+  ],
 });

@@ -5,7 +5,14 @@ export default defineConfig({
   root: import.meta.dirname,
   base: "./",
   publicDir: "public",
-  build: { outDir: "../dist", emptyOutDir: true, target: "es2022", chunkSizeWarningLimit: 800 },
+  build: {
+    outDir: "../dist",
+    emptyOutDir: true,
+    target: "es2022",
+    chunkSizeWarningLimit: 800,
+    // The app, and the benchmark page (scripts/bench-browser.mjs).
+    rollupOptions: { input: { main: "index.html", bench: "bench.html" } },
+  },
   worker: { format: "es" },
   server: { host: "127.0.0.1", port: 5173, strictPort: false },
   preview: { host: "127.0.0.1", port: 4173 },

@@ -18,6 +18,8 @@ const state: AppState = readState(location.search);
 let robot: RobotInfo | null = null;
 let lastFrame: Extract<FromSim, { type: "frame" }> | null = null;
 let paused = false;
+/** When the first simulated frame arrived (ms since navigation started): the page is live. */
+let firstFrameAt: number | null = null;
 /** A gait file the user learned or uploaded for the robot shown; null: its shipped gaits. */
 let gait: { text: string; source: string } | null = null;
 /** The gait before an upload, restored if the upload does not load. */
@@ -102,7 +104,12 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
       setPrimitive(state.primitive);
       break;
     case "frame": {
+      firstFrameAt ??= performance.now();
       lastFrame = m;
+      if (m.states && robot) {
+        robot.hingeStates = m.states;
+        view.setStates(m.states);
+      }
       view.setPoses(m.poses);
       const h = Number($<HTMLSelectElement>("hinge-module").value) || 0;
       hingePlot.push(m.time, m.hinges[2 * h], m.hinges[2 * h + 1]);
@@ -166,6 +173,12 @@ $("heal").addEventListener("click", () => {
   load();
 });
 $<HTMLInputElement>("fail-at").value = String(state.failAtS);
+$<HTMLInputElement>("seed").value = String(state.seed);
+$<HTMLInputElement>("seed").addEventListener("change", (e) => {
+  const v = Number((e.target as HTMLInputElement).value);
+  state.seed = Number.isSafeInteger(v) && v >= 0 ? v : 0;
+  syncUrl();
+});
 $<HTMLInputElement>("fail-at").addEventListener("change", (e) => {
   const v = Number((e.target as HTMLInputElement).value);
   state.failAtS = Number.isFinite(v) && v >= 0 ? v : 0;
@@ -338,7 +351,7 @@ $("learn-run").addEventListener("click", async () => {
     }, learning.signal);
     lastLearned = text;
     const secs = (performance.now() - started) / 1000;
-    status.textContent = `done in ${secs.toFixed(1)} s${pool.restarts ? ` (${pool.restarts} worker restarts)` : ""}`;
+    status.textContent = `done in ${secs.toFixed(1)} s${pool.restarts ? ` (${pool.restarts} worker restart${pool.restarts > 1 ? "s" : ""})` : ""}`;
     gait = { text, source: "learned here (kept in this browser)" };
     try {
       await idbSet(gaitKey(), text);
@@ -413,14 +426,12 @@ requestAnimationFrame(frame);
   frame: () => lastFrame && { time: lastFrame.time, position: [...lastFrame.position], progress: lastFrame.progress },
   robot: () => robot && { name: robot.name, modules: robot.modules, hingeStates: [...robot.hingeStates] },
   fps: () => fps,
+  firstFrameAt: () => firstFrameAt,
   screenPoint: (m: number) => view.screenPoint(m),
   learned: () => lastLearned,
   plottedIterations: () => convergence.points(),
   poolRestarts: () => pool.restarts,
-  killBusyWorker: () => {
-    const i = pool.busyWorker();
-    if (i !== null) pool.crashed(i);
-    return i;
-  },
+  /** Kill the worker that gets the n-th task from now, mid-task (a crash, for tests). */
+  crashWorkerAtTask: (n: number) => (pool.crashAtDispatch = pool.dispatched + n),
   colour: (m: number) => view.colour(m),
 };

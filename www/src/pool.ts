@@ -30,6 +30,10 @@ export class WorkerPool {
   private taskBase = 0;
   /** Workers replaced after a crash, for the record. */
   restarts = 0;
+  /** Tasks sent to workers so far (every batch). */
+  dispatched = 0;
+  /** For tests: kill the worker that gets this dispatch, just after sending it the task. */
+  crashAtDispatch: number | null = null;
 
   constructor(readonly size: number, private readonly spawn: () => Worker) {
     for (let i = 0; i < size; i++) this.slots.push(this.start(i));
@@ -87,13 +91,7 @@ export class WorkerPool {
     this.slots[i] = this.start(i);
   }
 
-  /** For tests: the index of a worker that is running a task now, if any. */
-  busyWorker(): number | null {
-    const i = this.slots.findIndex((s) => s.busy !== null);
-    return i < 0 ? null : i;
-  }
-
-  private feed() {
+  private feed(): void {
     for (const slot of this.slots) {
       if (slot.busy !== null || this.queue.length === 0) continue;
       const t = this.queue.shift()!;
@@ -101,6 +99,11 @@ export class WorkerPool {
       const task = this.batch[t];
       const m: ToEval = { v: PROTOCOL_VERSION, type: "evaluate", task: this.taskBase + t, problem: task.problem, candidate: task.candidate };
       slot.worker.postMessage(m);
+      if (++this.dispatched === this.crashAtDispatch) {
+        this.crashAtDispatch = null;
+        this.crashed(this.slots.indexOf(slot));
+        return this.feed();
+      }
     }
   }
 

@@ -67,6 +67,8 @@ export type FromSim =
       progress: number;
       /** Per module [actual, commanded] hinge angle, radians, flattened. */
       hinges: Float64Array;
+      /** The hinge states, when they changed (a failure at a chosen second happened). */
+      states?: string[];
     }
   | { v: 1; type: "checked"; error: { line: number; message: string; text: string } | null }
   /** Failure-space sizes for one kind (fix) and two kinds (fix, free), decimal strings. */

@@ -23,7 +23,12 @@ let clock = { wall: 0, sim: 0 };
 /** At most this much simulated time per tick, so a slow machine slows the robot, not the page. */
 const MAX_LAG_S = 0.1;
 
+let lastStates = "";
 function postFrame(sim: LiveSim) {
+  const states = sim.hingeStates();
+  const key = states.join(",");
+  const changed = key !== lastStates;
+  lastStates = key;
   const n = sim.modules();
   const hinges = new Float64Array(2 * n);
   for (let m = 0; m < n; m++) hinges.set(sim.hinge(m), 2 * m);
@@ -38,6 +43,7 @@ function postFrame(sim: LiveSim) {
       position: [p[0], p[1]],
       progress: sim.progress(),
       hinges,
+      ...(changed ? { states } : {}),
     },
     [poses.buffer, hinges.buffer],
   );

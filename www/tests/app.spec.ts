@@ -81,6 +81,20 @@ test("clicking a module fails it: its colour and the URL change", async ({ page 
   await expect(page).not.toHaveURL(/fail=/);
 });
 
+test("a failure at a chosen second happens then, and the link restores it", async ({ page }) => {
+  await page.goto("./?robot=cross&fail=4:free&at=1&primitive=left&seed=7");
+  await expect(page.locator("#fail-at")).toHaveValue("1");
+  await expect(page.locator("#seed")).toHaveValue("7");
+  await expect(page.locator('[data-primitive="left"]')).toHaveClass(/active/);
+  const before = await simulatedPast(page, 0.1);
+  expect(before.time).toBeLessThan(1);
+  expect((await cosmo(page)).robot?.hingeStates[4]).toBe("healthy");
+  await simulatedPast(page, 1.2);
+  await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[4]).toBe("free");
+  await expect(page).toHaveURL(/fail=4%3Afree/);
+  await expect(page).toHaveURL(/at=1/);
+});
+
 test("a malformed robot file shows its error at its line, and the robot stays", async ({ page }) => {
   await page.goto("./");
   await simulatedPast(page, 0.2);
@@ -123,3 +137,18 @@ test("the grid editor and the text editor stay in sync and drive the robot", asy
   await expect(page.locator("#apply")).toBeDisabled();
   expect((await cosmo(page)).robot?.modules).toBe(9);
 });
+
+test("dist/ works from a plain static server under any path, with no console errors", async ({ page }) => {
+  const errors = watchErrors(page);
+  const requests: string[] = [];
+  page.on("request", (r) => requests.push(r.url()));
+  await page.goto("http://127.0.0.1:4174/courses/robots/cosmo/?robot=dog&embed=1");
+  const first = await simulatedPast(page, 0.3);
+  await simulatedPast(page, first.time + 0.5);
+  expect((await cosmo(page)).robot?.name).toBe("robots/dog.robot");
+  // The embedded view has no panels; every request stayed on the page's own origin and path.
+  await expect(page.locator("#panel")).toBeHidden();
+  expect(requests.every((u) => u.startsWith("http://127.0.0.1:4174/courses/robots/cosmo/"))).toBe(true);
+  expect(errors).toEqual([]);
+});
+

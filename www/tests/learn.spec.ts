@@ -4,6 +4,7 @@
 import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { resolve } from "node:path";
+import { writeFileSync } from "node:fs";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
 
@@ -36,6 +37,11 @@ test("a small learning run draws its plot and equals the native run", async ({ p
   const browser = (await hook(page, "learned")) as string;
   const cli = native(["--primitive", "forward", "--particles", "4", "--iterations", "3", "--seconds", "2", "--seed", "5"]);
   expect(browser).toBe(cli);
+  // The learned gait reproduces its fitness in `cosmo simulate`, bit for bit.
+  const file = info.outputPath("learned.json");
+  writeFileSync(file, browser);
+  const sim = JSON.parse(execFileSync(COSMO, ["simulate", "cross", "--gait", file, "--primitive", "forward", "--seconds", "2", "--json"], { encoding: "utf8" }));
+  expect(sim.progress).toBe(JSON.parse(browser).primitives.forward.fitness);
   // The robot now walks with the learned gait.
   await expect(page.locator("#gait-source")).toContainText("learned here");
   await page.screenshot({ path: info.outputPath("learned.png") });
@@ -44,12 +50,12 @@ test("a small learning run draws its plot and equals the native run", async ({ p
 
 test("a worker killed mid-run is replaced and the result does not change", async ({ page }) => {
   await setUp(page, 6, 4, 11);
+  // The worker that gets the 10th task (in the second iteration) is killed while it runs it.
+  await page.evaluate(() => (window as unknown as { cosmo: { crashWorkerAtTask(n: number): void } }).cosmo.crashWorkerAtTask(10));
   await page.locator("#learn-run").click();
-  // Once the run is under way, crash a worker that holds a task.
-  await expect.poll(() => hook(page, "plottedIterations"), { timeout: 60_000 }).toBeGreaterThanOrEqual(1);
-  await expect.poll(() => hook(page, "killBusyWorker"), { timeout: 30_000, intervals: [5] }).not.toBeNull();
   await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
-  expect(await hook(page, "poolRestarts")).toBeGreaterThanOrEqual(1);
+  await expect(page.locator("#learn-status")).toContainText("1 worker restart");
+  expect(await hook(page, "poolRestarts")).toBe(1);
   const browser = (await hook(page, "learned")) as string;
   const cli = native(["--primitive", "forward", "--particles", "6", "--iterations", "4", "--seconds", "2", "--seed", "11"]);
   expect(browser).toBe(cli);

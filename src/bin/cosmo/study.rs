@@ -33,6 +33,9 @@ pub struct ExperimentArgs {
     /// RRT iterations per plan, overriding the file (a reduced budget).
     #[arg(long)]
     pub plan_iterations: Option<usize>,
+    /// Chained expansions per RRT iteration at most, overriding the file.
+    #[arg(long)]
+    pub max_expansions: Option<usize>,
     /// T_prim and T_sim (seconds), overriding the file: plans and re-learning both use it.
     #[arg(long)]
     pub primitive_seconds: Option<f64>,
@@ -135,6 +138,7 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
             "--learn-iterations",
         ),
         (a.particles, &mut b.particles, "--particles"),
+        (a.max_expansions, &mut b.max_expansions, "--max-expansions"),
     ] {
         if let Some(v) = v {
             if v == 0 {

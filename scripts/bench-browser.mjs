@@ -56,13 +56,13 @@ try {
     }
     return v.sort((a, b) => a - b);
   };
-  const idle = await sample(4);
-  console.log(`frame rate idle: median ${idle[idle.length >> 1].toFixed(0)} fps`);
+  const idle = await sample(8);
+  console.log(`frame rate idle: median ${idle[idle.length >> 1].toFixed(0)} fps, last ${idle.at(-1).toFixed(0)}; quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-3 (adapted from 3)`);
   await app.fill("#particles", "20");
   await app.fill("#iterations", "3");
   await app.click("#learn-run");
   const busy = await sample(6);
-  console.log(`frame rate while learning: median ${busy[busy.length >> 1].toFixed(0)} fps, min ${busy[0].toFixed(0)} (target 60)`);
+  console.log(`frame rate while learning: median ${busy[busy.length >> 1].toFixed(0)} fps, min ${busy[0].toFixed(0)} (target 60); quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-3`);
   if (await app.isEnabled("#learn-cancel")) await app.click("#learn-cancel");
 } finally {
   await browser.close();

@@ -399,6 +399,9 @@ function download(name: string, text: string) {
 }
 
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
+/** `?quality=full` keeps full quality however slow the frames (screenshots, comparisons). */
+const fixedQuality = params.get("quality") === "full";
+let lastPlotDraw = 0;
 let fpsFrames = 0;
 let fpsStart = performance.now();
 let fps = 0;
@@ -410,8 +413,13 @@ function frame() {
     fps = (fpsFrames * 1000) / (now - fpsStart);
     fpsFrames = 0;
     fpsStart = now;
+    if (!fixedQuality) view.adapt(fps);
   }
-  hingePlot.draw();
+  // The hinge plot redraws ten times a second: enough to read, cheap for the frame.
+  if (now - lastPlotDraw > 100) {
+    lastPlotDraw = now;
+    hingePlot.draw();
+  }
   if (lastFrame) {
     const [x, y] = lastFrame.position;
     $("status").textContent =
@@ -426,6 +434,7 @@ requestAnimationFrame(frame);
   frame: () => lastFrame && { time: lastFrame.time, position: [...lastFrame.position], progress: lastFrame.progress },
   robot: () => robot && { name: robot.name, modules: robot.modules, hingeStates: [...robot.hingeStates] },
   fps: () => fps,
+  quality: () => view.quality,
   firstFrameAt: () => firstFrameAt,
   screenPoint: (m: number) => view.screenPoint(m),
   learned: () => lastLearned,

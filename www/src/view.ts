@@ -29,9 +29,12 @@ export class View {
   private lastCentre = new THREE.Vector3();
   /** Frames drawn, for the frame-rate readout. */
   frames = 0;
+  /** Rendering quality, 0 (lowest) to QUALITY_STEPS.length − 1; lowered while frames are slow. */
+  quality = QUALITY_STEPS.length - 1;
 
   constructor(private readonly host: HTMLElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true });
+    // Multisampling costs a software rasteriser (no GPU) four times the fragment work.
+    this.renderer = new THREE.WebGLRenderer({ antialias: !softwareRendering() });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.shadowMap.enabled = true;
     this.renderer.shadowMap.type = THREE.PCFShadowMap;
@@ -195,6 +198,35 @@ export class View {
     this.frames++;
   }
 
+  /**
+   * Keep the frame rate: called once a second with the measured rate, it steps the quality down
+   * (fewer pixels, then no shadows) while frames are slow, and back up when there is headroom.
+   * A software rasteriser (SwiftShader, no GPU) needs the low steps; a GPU keeps the top one.
+   */
+  adapt(fps: number) {
+    const before = this.quality;
+    if (fps < 45 && this.quality > 0) this.quality--;
+    else if (fps > 58 && this.quality < QUALITY_STEPS.length - 1 && this.headroom++ > 5) this.quality++;
+    if (this.quality !== before) {
+      this.headroom = 0;
+      this.applyQuality();
+    }
+  }
+  private headroom = 0;
+
+  private applyQuality() {
+    const q = QUALITY_STEPS[this.quality];
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2) * q.pixels);
+    if (this.renderer.shadowMap.enabled !== q.shadows) {
+      this.renderer.shadowMap.enabled = q.shadows;
+      // Materials compile with or without shadow code.
+      this.scene.traverse((o) => {
+        if (o instanceof THREE.Mesh) (o.material as THREE.Material).needsUpdate = true;
+      });
+    }
+    this.resize();
+  }
+
   private resize() {
     const w = this.host.clientWidth || 1;
     const h = this.host.clientHeight || 1;
@@ -207,6 +239,14 @@ export class View {
     return this.unit;
   }
 }
+
+/** Quality steps, lowest first: pixel-ratio factor and shadows. */
+const QUALITY_STEPS = [
+  { pixels: 0.35, shadows: false },
+  { pixels: 0.5, shadows: false },
+  { pixels: 0.75, shadows: true },
+  { pixels: 1, shadows: true },
+];
 
 /** Units per grid segment; the grid is GRID_SPAN units wide. */
 const GRID_BLOCK = 5;
@@ -236,4 +276,18 @@ function gridLines(unit: number): THREE.LineSegments {
   geo.setAttribute("position", new THREE.Float32BufferAttribute(pos, 3));
   geo.setAttribute("color", new THREE.Float32BufferAttribute(col, 3));
   return new THREE.LineSegments(geo, new THREE.LineBasicMaterial({ vertexColors: true, toneMapped: false }));
+}
+
+/** Whether WebGL here is a software rasteriser (SwiftShader, llvmpipe): no GPU to lean on. */
+function softwareRendering(): boolean {
+  try {
+    const gl = document.createElement("canvas").getContext("webgl2");
+    if (!gl) return true;
+    const info = gl.getExtension("WEBGL_debug_renderer_info");
+    const name = String(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER));
+    gl.getExtension("WEBGL_lose_context")?.loseContext();
+    return /swiftshader|llvmpipe|software/i.test(name);
+  } catch {
+    return false;
+  }
 }

@@ -1,6 +1,7 @@
 //! The facade over the core that the CLI and the WebAssembly bindings both drive: plain data in
 //! (robot text, gait file, options), plain data out (reports that serialise to JSON).
 
+pub mod demo;
 pub mod learn;
 pub mod plan;
 pub mod recover;

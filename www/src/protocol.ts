@@ -87,3 +87,11 @@ export type FromEval =
   | { v: 1; type: "ready" }
   | { v: 1; type: "evaluated"; task: number; score: [number, number, number] }
   | { v: 1; type: "error"; task: number | null; message: string };
+
+/** Page → demo worker: call one of the core's demo functions with its arguments. */
+export type ToDemo = { v: 1; type: "call"; id: number; fn: "basicRrt" | "diffDrive" | "psoAckley" | "ackleyGrid" | "shippedMapText"; args: unknown[] };
+/** Demo worker → page: the call's result, or its error. */
+export type FromDemo =
+  | { v: 1; type: "ready" }
+  | { v: 1; type: "result"; id: number; value: unknown }
+  | { v: 1; type: "error"; id: number; message: string };

@@ -564,3 +564,5 @@ impl Evaluator {
         ]
     }
 }
+
+mod demos;

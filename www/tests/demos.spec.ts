@@ -1,0 +1,66 @@
+// The teaching demos render, step, run and report; a malformed map shows its error's line.
+import { expect, test, type Page } from "@playwright/test";
+
+const status = (page: Page) => page.locator("#status");
+async function ran(page: Page) {
+  await page.waitForFunction(() => (window as unknown as { demoDone?: number }).demoDone != null, null, { timeout: 60_000 });
+}
+
+test("the basic RRT grows in 2D boxes and bowls, step by step and to 20, 200 and 2000 iterations", async ({ page }, info) => {
+  const errors: string[] = [];
+  page.on("pageerror", (e) => errors.push(e.message));
+  await page.goto("./demos.html?demo=rrt2d&seed=3");
+  await expect(status(page)).toContainText("0 iterations, 1 vertices");
+  await page.click("#step");
+  await expect(status(page)).toContainText("1 iterations");
+  await page.click('[data-target="20"]');
+  await ran(page);
+  await expect(status(page)).toContainText("20 iterations");
+  await page.evaluate(() => delete (window as unknown as { demoDone?: number }).demoDone);
+  await page.click('[data-target="2000"]');
+  await ran(page);
+  await expect(status(page)).toContainText("2000 iterations");
+  await expect(status(page)).toContainText("goal reached");
+  await page.screenshot({ path: info.outputPath("rrt2d.png") });
+  await page.selectOption("#region", "bowl");
+  await expect(status(page)).toContainText("2000 iterations");
+  await page.screenshot({ path: info.outputPath("rrt2d-bowl.png") });
+  await page.click("#reset");
+  await expect(status(page)).toContainText("0 iterations, 1 vertices");
+  expect(errors).toEqual([]);
+});
+
+test("the 3D RRT, the differential drive and PSO render; the seed is in the URL", async ({ page }, info) => {
+  await page.goto("./demos.html?demo=rrt3d&seed=4&embed=1");
+  await expect(page.locator("#view3d canvas")).toHaveCount(1);
+  await page.click("#run");
+  await ran(page);
+  await expect(status(page)).toContainText("200 iterations");
+  await page.screenshot({ path: info.outputPath("rrt3d.png") });
+
+  await page.click('[data-demo="diff"]');
+  await expect(page).toHaveURL(/demo=diff&seed=4/);
+  await page.selectOption("#map", "wall");
+  await expect(status(page)).toContainText("0 iterations");
+  await page.evaluate(() => delete (window as unknown as { demoDone?: number }).demoDone);
+  await page.click("#run");
+  await ran(page);
+  await expect(status(page)).toContainText("goal reached");
+  // Draw an obstacle with three clicks and close it: the map text gains its line.
+  const box = (await page.locator("#canvas").boundingBox())!;
+  for (const [x, y] of [[20, 40], [30, 40], [25, 50]]) await page.mouse.click(box.x + (x / 100) * box.width, box.y + (1 - y / 100) * box.height);
+  await page.click("#close-polygon");
+  await expect(page.locator("#map-text")).toHaveValue(/obstacle 20 40 {2}30 40 {2}25 50/);
+  await page.screenshot({ path: info.outputPath("diff.png") });
+  // A malformed map: the error names its line, as text.
+  await page.locator("#map-text").fill("start 10 10\ngoal 90 90\nobstacle 1 2 3\n");
+  await expect(page.locator("#map-error")).toContainText("drawn.map:3");
+
+  await page.click('[data-demo="pso"]');
+  await page.evaluate(() => delete (window as unknown as { demoDone?: number }).demoDone);
+  await page.click("#run");
+  await ran(page);
+  await expect(status(page)).toContainText("100 iterations: best");
+  await expect(page.locator("#curve canvas")).toHaveCount(1);
+  await page.screenshot({ path: info.outputPath("pso.png") });
+});

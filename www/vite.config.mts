@@ -11,7 +11,7 @@ export default defineConfig({
     target: "es2022",
     chunkSizeWarningLimit: 800,
     // The app, the teaching demos, and the benchmark page (scripts/bench-browser.mjs).
-    rollupOptions: { input: { main: "index.html", demos: "demos.html", bench: "bench.html" } },
+    rollupOptions: { input: { main: "index.html", demos: "demos.html", results: "results.html", bench: "bench.html" } },
   },
   worker: { format: "es" },
   server: { host: "127.0.0.1", port: 5173, strictPort: false },

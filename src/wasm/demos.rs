@@ -180,3 +180,12 @@ pub fn ackley_grid(n: usize, r: f64) -> Vec<f64> {
         .flat_map(|j| (0..n).map(move |i| crate::optimize::functions::ackley(&[at(i), at(j)])))
         .collect()
 }
+
+/// An experiment results file (`cosmo experiment --out`, or `cosmo merge`) checked and turned
+/// into the CSV the CLI writes (`--csv`). A file that is not one is an error naming where.
+#[wasm_bindgen(js_name = resultsCsv)]
+pub fn results_csv(json: &str, file: &str) -> Result<String, JsError> {
+    let r: crate::experiment::study::ExperimentResults = serde_json::from_str(json)
+        .map_err(|e| JsError::new(&format!("{file}: not an experiment results file: {e}")))?;
+    Ok(crate::experiment::study::to_csv(&r))
+}

@@ -1,0 +1,112 @@
+// Box plots of failure experiments (SPEC §9): the healthy runs first, then per case the
+// coverage keeping the broken modules and after detaching them side by side, the threshold as a
+// line. Built as SVG with the DOM (createElementNS, attributes, textContent): plotting
+// libraries that draw box plots (Observable Plot, Vega) style through an inline <style> or
+// style attributes, which the app's Content-Security-Policy (style-src 'self') refuses.
+
+const NS = "http://www.w3.org/2000/svg";
+
+export interface BoxGroup {
+  label: string;
+  /** Keeping the broken modules (the healthy runs for the healthy group). */
+  before: number[];
+  /** After detaching them. */
+  after: number[];
+}
+
+/** Quartiles by linear interpolation (the same rule as the CLI's plotters box plot). */
+export function quartiles(v: number[]): [number, number, number, number, number] {
+  const s = [...v].sort((a, b) => a - b);
+  const at = (p: number) => {
+    const i = p * (s.length - 1);
+    const lo = Math.floor(i);
+    return s[lo] + (s[Math.min(lo + 1, s.length - 1)] - s[lo]) * (i - lo);
+  };
+  return [s[0], at(0.25), at(0.5), at(0.75), s[s.length - 1]];
+}
+
+function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
+  const e = document.createElementNS(NS, name);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+
+export function boxPlot(title: string, groups: BoxGroup[], threshold: number): SVGSVGElement {
+  const slot = 90;
+  const left = 60;
+  const top = 40;
+  const h = 360;
+  const width = Math.max(620, left + 20 + slot * groups.length);
+  const height = top + h + 90;
+  const svg = el("svg", { xmlns: NS, width, height, viewBox: `0 0 ${width} ${height}`, "font-family": "sans-serif", "font-size": 12 }) as SVGSVGElement;
+  svg.append(el("rect", { x: 0, y: 0, width, height, fill: "#fff" }));
+  svg.append(el("text", { x: width / 2, y: 22, "text-anchor": "middle", "font-size": 16 }, title));
+  const y = (v: number) => top + h - (v / 100) * h;
+  for (let v = 0; v <= 100; v += 10) {
+    svg.append(el("line", { x1: left, x2: width - 10, y1: y(v), y2: y(v), stroke: "#eee" }));
+    svg.append(el("text", { x: left - 6, y: y(v) + 4, "text-anchor": "end" }, String(v)));
+  }
+  const axis = el("text", { x: 16, y: top + h / 2, "text-anchor": "middle", transform: `rotate(-90 16 ${top + h / 2})` }, "coverage (% of cells)");
+  svg.append(axis);
+  const box = (values: number[], cx: number, colour: string) => {
+    if (!values.length) return;
+    const [min, q1, med, q3, max] = quartiles(values);
+    const w = 18;
+    svg.append(el("line", { x1: cx, x2: cx, y1: y(max), y2: y(q3), stroke: colour, "stroke-width": 2 }));
+    svg.append(el("line", { x1: cx, x2: cx, y1: y(q1), y2: y(min), stroke: colour, "stroke-width": 2 }));
+    for (const v of [min, max]) svg.append(el("line", { x1: cx - w / 4, x2: cx + w / 4, y1: y(v), y2: y(v), stroke: colour, "stroke-width": 2 }));
+    svg.append(el("rect", { x: cx - w / 2, y: y(q3), width: w, height: Math.max(1, y(q1) - y(q3)), fill: "none", stroke: colour, "stroke-width": 2 }));
+    svg.append(el("line", { x1: cx - w / 2, x2: cx + w / 2, y1: y(med), y2: y(med), stroke: colour, "stroke-width": 3 }));
+  };
+  groups.forEach((g, i) => {
+    const cx = left + 20 + slot * i + slot / 2;
+    const both = g.after.length > 0;
+    box(g.before, both ? cx - 12 : cx, "#1f77b4");
+    box(g.after, cx + 12, "#d62728");
+    const label = el("text", { x: cx, y: top + h + 14, "text-anchor": "end", transform: `rotate(-35 ${cx} ${top + h + 14})` }, g.label);
+    svg.append(label);
+  });
+  svg.append(el("line", { x1: left, x2: width - 10, y1: y(threshold), y2: y(threshold), stroke: "#2f9e5b", "stroke-width": 2, "stroke-dasharray": "6 4" }));
+  svg.append(el("text", { x: width - 12, y: y(threshold) - 4, "text-anchor": "end", fill: "#2f9e5b" }, `threshold ${threshold.toFixed(1)} %`));
+  // Legend.
+  const ly = height - 14;
+  svg.append(el("rect", { x: left, y: ly - 9, width: 12, height: 10, fill: "none", stroke: "#1f77b4", "stroke-width": 2 }));
+  svg.append(el("text", { x: left + 18, y: ly }, "keeping the broken modules (healthy: as is)"));
+  svg.append(el("rect", { x: left + 300, y: ly - 9, width: 12, height: 10, fill: "none", stroke: "#d62728", "stroke-width": 2 }));
+  svg.append(el("text", { x: left + 318, y: ly }, "after detaching them"));
+  return svg;
+}
+
+/** Download an SVG element as a file. */
+export function downloadSvg(svg: SVGSVGElement, name: string) {
+  save(new Blob([new XMLSerializer().serializeToString(svg)], { type: "image/svg+xml" }), name);
+}
+
+/** Download an SVG element drawn into a PNG at twice its size. */
+export async function downloadPng(svg: SVGSVGElement, name: string) {
+  const url = URL.createObjectURL(new Blob([new XMLSerializer().serializeToString(svg)], { type: "image/svg+xml" }));
+  try {
+    const img = new Image();
+    img.src = url;
+    await img.decode();
+    const c = document.createElement("canvas");
+    c.width = 2 * svg.width.baseVal.value;
+    c.height = 2 * svg.height.baseVal.value;
+    const ctx = c.getContext("2d")!;
+    ctx.scale(2, 2);
+    ctx.drawImage(img, 0, 0);
+    const blob = await new Promise<Blob | null>((r) => c.toBlob(r, "image/png"));
+    if (blob) save(blob, name);
+  } finally {
+    URL.revokeObjectURL(url);
+  }
+}
+
+export function save(blob: Blob, name: string) {
+  const a = document.createElement("a");
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}

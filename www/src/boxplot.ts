@@ -42,8 +42,13 @@ export function boxPlot(title: string, groups: BoxGroup[], threshold: number): S
   const svg = el("svg", { xmlns: NS, width, height, viewBox: `0 0 ${width} ${height}`, "font-family": "sans-serif", "font-size": 12 }) as SVGSVGElement;
   svg.append(el("rect", { x: 0, y: 0, width, height, fill: "#fff" }));
   svg.append(el("text", { x: width / 2, y: 22, "text-anchor": "middle", "font-size": 16 }, title));
-  const y = (v: number) => top + h - (v / 100) * h;
-  for (let v = 0; v <= 100; v += 10) {
+  // Up to the next ten above the data and the threshold (as the CLI's plot): reduced budgets
+  // cover little of the area.
+  const highest = Math.max(threshold, ...groups.flatMap((g) => [...g.before, ...g.after]));
+  const yMax = Math.min(100, Math.max(10, Math.floor(highest / 10) * 10 + 10));
+  const y = (v: number) => top + h - (v / yMax) * h;
+  const step = yMax <= 30 ? 5 : 10;
+  for (let v = 0; v <= yMax; v += step) {
     svg.append(el("line", { x1: left, x2: width - 10, y1: y(v), y2: y(v), stroke: "#eee" }));
     svg.append(el("text", { x: left - 6, y: y(v) + 4, "text-anchor": "end" }, String(v)));
   }

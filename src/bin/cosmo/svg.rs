@@ -146,53 +146,96 @@ pub struct BoxGroup {
     pub after: Vec<f64>,
 }
 
+/// Quartiles by linear interpolation between order statistics, with the whiskers at the
+/// smallest and largest value: [min, q1, median, q3, max]. (plotters' `Quartiles` puts the
+/// whiskers at 1.5 interquartile ranges, past the data for a handful of runs.)
+pub fn five_numbers(values: &[f64]) -> Option<[f64; 5]> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let at = |p: f64| {
+        let i = p * (n - 1) as f64;
+        let lo = i.floor() as usize;
+        let hi = (lo + 1).min(n - 1);
+        v[lo] + (v[hi] - v[lo]) * (i - lo as f64)
+    };
+    (n > 0).then(|| [v[0], at(0.25), at(0.5), at(0.75), v[n - 1]])
+}
+
 /// SPEC §9's box plot: coverage per case, healthy first, before and after detaching side by
-/// side, the threshold as a line.
+/// side, the threshold as a line. Boxes span the quartiles, whiskers the whole range.
 pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<String> {
     let mut buf = String::new();
     {
         let width = (140 + 90 * groups.len() as u32).max(480);
         let root = SVGBackend::with_string(&mut buf, (width, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-        let n = groups.len() as u32;
+        let n = groups.len();
+        // Up to the next ten above the data and the threshold: reduced budgets cover little.
+        let top = groups
+            .iter()
+            .flat_map(|g| g.values.iter().chain(&g.after))
+            .fold(threshold, |a, &b| a.max(b));
+        let y_max = ((top / 10.0).floor() * 10.0 + 10.0).clamp(10.0, 100.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(60)
             .y_label_area_size(50)
-            .build_cartesian_2d((0..n).into_segmented(), 0f32..100f32)
+            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..y_max)
             .map_err(|e| anyhow!("{e}"))?;
-        let label_of = |v: &SegmentValue<u32>| match v {
-            SegmentValue::CenterOf(i) | SegmentValue::Exact(i) => groups
-                .get(*i as usize)
-                .map_or(String::new(), |g| g.label.clone()),
-            SegmentValue::Last => String::new(),
+        let label_of = |x: &f64| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 {
+                groups
+                    .get(i as usize)
+                    .map_or(String::new(), |g| g.label.clone())
+            } else {
+                String::new()
+            }
         };
         chart
             .configure_mesh()
-            .x_labels(groups.len())
+            .x_labels(n)
             .x_label_formatter(&label_of)
+            .disable_x_mesh()
             .y_desc("coverage (% of cells)")
             .light_line_style(RGBColor(238, 238, 238))
             .draw()
             .map_err(|e| anyhow!("{e}"))?;
         let before_style = RGBColor(31, 119, 180);
         let after_style = RGBColor(214, 39, 40);
-        let boxes = |values: &[f64], i: u32, offset: f64, colour: RGBColor| {
-            let q = Quartiles::new(values);
-            Boxplot::new_vertical(SegmentValue::CenterOf(i), &q)
-                .width(18)
-                .whisker_width(0.5)
-                .offset(offset)
-                .style(colour.stroke_width(2))
+        // One box: whiskers, the quartile box and the median, centred at x.
+        let boxes = |values: &[f64], x: f64, colour: RGBColor| -> Vec<PathElement<(f64, f64)>> {
+            let Some([min, q1, med, q3, max]) = five_numbers(values) else {
+                return Vec::new();
+            };
+            let (w, cap) = (0.1, 0.05);
+            let style = colour.stroke_width(2);
+            vec![
+                PathElement::new(vec![(x, min), (x, q1)], style),
+                PathElement::new(vec![(x, q3), (x, max)], style),
+                PathElement::new(vec![(x - cap, min), (x + cap, min)], style),
+                PathElement::new(vec![(x - cap, max), (x + cap, max)], style),
+                PathElement::new(
+                    vec![
+                        (x - w, q1),
+                        (x + w, q1),
+                        (x + w, q3),
+                        (x - w, q3),
+                        (x - w, q1),
+                    ],
+                    style,
+                ),
+                PathElement::new(vec![(x - w, med), (x + w, med)], colour.stroke_width(3)),
+            ]
         };
         let befores: Vec<_> = groups
             .iter()
             .enumerate()
-            .filter(|(_, g)| !g.values.is_empty())
-            .map(|(i, g)| {
-                let off = if g.after.is_empty() { 0.0 } else { -12.0 };
-                boxes(&g.values, i as u32, off, before_style)
+            .flat_map(|(i, g)| {
+                let off = if g.after.is_empty() { 0.0 } else { -0.13 };
+                boxes(&g.values, i as f64 + off, before_style)
             })
             .collect();
         chart
@@ -205,8 +248,7 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
         let afters: Vec<_> = groups
             .iter()
             .enumerate()
-            .filter(|(_, g)| !g.after.is_empty())
-            .map(|(i, g)| boxes(&g.after, i as u32, 12.0, after_style))
+            .flat_map(|(i, g)| boxes(&g.after, i as f64 + 0.13, after_style))
             .collect();
         chart
             .draw_series(afters)
@@ -215,10 +257,9 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
             .legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 14, y + 5)], after_style.stroke_width(2))
             });
-        let t = threshold as f32;
         chart
             .draw_series(std::iter::once(PathElement::new(
-                vec![(SegmentValue::Exact(0), t), (SegmentValue::Last, t)],
+                vec![(-0.5, threshold), (n as f64 - 0.5, threshold)],
                 RGBColor(0, 150, 0).stroke_width(2),
             )))
             .map_err(|e| anyhow!("{e}"))?
@@ -239,4 +280,23 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
         root.present().map_err(|e| anyhow!("{e}"))?;
     }
     Ok(buf)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn five_numbers_span_the_data() {
+        assert_eq!(five_numbers(&[]), None);
+        assert_eq!(five_numbers(&[3.0]), Some([3.0; 5]));
+        assert_eq!(
+            five_numbers(&[20.5, 23.5, 20.25]),
+            Some([20.25, 20.375, 20.5, 22.0, 23.5])
+        );
+        assert_eq!(
+            five_numbers(&[4.0, 1.0, 3.0, 2.0, 5.0]),
+            Some([1.0, 2.0, 3.0, 4.0, 5.0])
+        );
+    }
 }

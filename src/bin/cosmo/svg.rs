@@ -171,12 +171,13 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
         let root = SVGBackend::with_string(&mut buf, (width, 520)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
         let n = groups.len();
-        // Up to the next ten above the data and the threshold: reduced budgets cover little.
+        // Ten above the next ten over the data and the threshold, room for the legend: reduced
+        // budgets cover little of the area.
         let top = groups
             .iter()
             .flat_map(|g| g.values.iter().chain(&g.after))
             .fold(threshold, |a, &b| a.max(b));
-        let y_max = ((top / 10.0).floor() * 10.0 + 10.0).clamp(10.0, 100.0);
+        let y_max = ((top / 10.0).floor() * 10.0 + 20.0).clamp(10.0, 100.0);
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 18))
             .margin(12)

@@ -35,7 +35,7 @@ try {
       if (t === "done" || t.startsWith("error")) resolve();
     }),
   );
-  await page.goto(`${base}bench.html?iterations=${process.env.BENCH_ITERATIONS ?? 8}&repeats=15`);
+  await page.goto(`${base}bench.html?iterations=${process.env.BENCH_ITERATIONS ?? 4}&repeats=15`);
   await finished;
   const evalLine = lines.find((l) => l.startsWith("evaluation"));
   const ms = Number(/median ([\d.]+) ms/.exec(evalLine)[1]);
@@ -57,12 +57,12 @@ try {
     return v.sort((a, b) => a - b);
   };
   const idle = await sample(8);
-  console.log(`frame rate idle: median ${idle[idle.length >> 1].toFixed(0)} fps, last ${idle.at(-1).toFixed(0)}; quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-3 (adapted from 3)`);
+  console.log(`frame rate idle: median ${idle[idle.length >> 1].toFixed(0)} fps, last ${idle.at(-1).toFixed(0)}; quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-2 (adapted from 2)`);
   await app.fill("#particles", "20");
   await app.fill("#iterations", "3");
   await app.click("#learn-run");
   const busy = await sample(6);
-  console.log(`frame rate while learning: median ${busy[busy.length >> 1].toFixed(0)} fps, min ${busy[0].toFixed(0)} (target 60); quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-3`);
+  console.log(`frame rate while learning: median ${busy[busy.length >> 1].toFixed(0)} fps, min ${busy[0].toFixed(0)} (target 60); quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-2`);
   if (await app.isEnabled("#learn-cancel")) await app.click("#learn-cancel");
 } finally {
   await browser.close();

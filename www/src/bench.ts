@@ -46,21 +46,32 @@ async function main() {
   print(`evaluation (cross, 15 s): median ${median(times).toFixed(1)} ms, min ${Math.min(...times).toFixed(1)}, max ${Math.max(...times).toFixed(1)} over ${repeats}`);
 
   // 2. A learning run on 1 and on 2 workers: the same evaluations, the same result.
-  const options = { primitives: ["forward"], optimizer: "pso" as const, particles: 8, iterations: Number(q.get("iterations") ?? 4), seed: 3, seconds: 15, failures: "" };
-  const rates: number[] = [];
+  // The thesis's swarm of 20 by default: a batch of 20 on 2 workers is 10 each.
+  const options = { primitives: ["forward"], optimizer: "pso" as const, particles: Number(q.get("particles") ?? 20), iterations: Number(q.get("iterations") ?? 4), seed: 3, seconds: 15, failures: "" };
+  // Alternating 1 and 2 workers, three times each: this machine's speed drifts between runs, so
+  // each pair runs back to back and the best of each size is compared too.
+  const pools = new Map<number, WorkerPool>([[1, one]]);
+  const two = new WorkerPool(2, spawn);
+  await two.run([{ problem, candidate }, { problem, candidate }]);
+  pools.set(2, two);
+  const best = new Map<number, number>();
   const results: string[] = [];
-  for (const size of [1, 2]) {
-    const pool = size === 1 ? one : new WorkerPool(size, spawn);
-    if (size > 1) await pool.run(Array.from({ length: size }, () => ({ problem, candidate })));
-    let evals = 0;
-    const t = performance.now();
-    results.push(await learnInPool(robot, "robots/cross.robot", options, pool, (p) => (evals = p.evaluations)));
-    const s = (performance.now() - t) / 1000;
-    rates.push(evals / s);
-    print(`learning on ${size} worker${size > 1 ? "s" : ""}: ${evals} evaluations in ${s.toFixed(2)} s, ${(evals / s).toFixed(1)} evaluations/s`);
-    pool.terminate();
+  for (let round = 0; round < 3; round++) {
+    const rates: number[] = [];
+    for (const size of [1, 2]) {
+      let evals = 0;
+      const t = performance.now();
+      results.push(await learnInPool(robot, "robots/cross.robot", options, pools.get(size)!, (p) => (evals = p.evaluations)));
+      const s = (performance.now() - t) / 1000;
+      rates.push(evals / s);
+      best.set(size, Math.max(best.get(size) ?? 0, evals / s));
+      print(`learning on ${size} worker${size > 1 ? "s" : ""}: ${evals} evaluations in ${s.toFixed(2)} s, ${(evals / s).toFixed(1)} evaluations/s`);
+    }
+    print(`speed-up 2 workers / 1, round ${round + 1}: ${(rates[1] / rates[0]).toFixed(2)}x`);
   }
-  print(`speed-up 2 workers / 1: ${(rates[1] / rates[0]).toFixed(2)}x; same gait file: ${results[0] === results[1]}`);
+  print(`speed-up 2 workers / 1, best of 3 each: ${(best.get(2)! / best.get(1)!).toFixed(2)}x; same gait file every time: ${results.every((r) => r === results[0])}`);
+  one.terminate();
+  two.terminate();
   print("done");
 }
 

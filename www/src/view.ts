@@ -242,7 +242,6 @@ export class View {
 
 /** Quality steps, lowest first: pixel-ratio factor and shadows. */
 const QUALITY_STEPS = [
-  { pixels: 0.35, shadows: false },
   { pixels: 0.5, shadows: false },
   { pixels: 0.75, shadows: true },
   { pixels: 1, shadows: true },

@@ -6,6 +6,7 @@ import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import uPlot from "uplot";
 import { isCurrent, PROTOCOL_VERSION, type FromDemo, type ToDemo } from "./protocol";
+import { save } from "./boxplot";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const q = new URLSearchParams(location.search);
@@ -417,6 +418,15 @@ $("reset").addEventListener("click", () => {
   void show(demo === "pso" ? 1 : 0);
 });
 $("region").addEventListener("change", () => void show(shown));
+// The drawing as a PNG: the 2D canvas, or the 3D view (drawn again just before reading it).
+$("png").addEventListener("click", () => {
+  let c: HTMLCanvasElement = canvas;
+  if (demo === "rrt3d" && three) {
+    three.renderer.render(three.scene, three.camera);
+    c = three.renderer.domElement;
+  }
+  c.toBlob((b) => b && save(b, `cosmo-${demo}-seed${seed()}-${shown}.png`), "image/png");
+});
 seedBox.addEventListener("change", () => {
   syncUrl();
   void show(shown);

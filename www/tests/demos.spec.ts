@@ -1,5 +1,6 @@
 // The teaching demos render, step, run and report; a malformed map shows its error's line.
 import { expect, test, type Page } from "@playwright/test";
+import { readFileSync } from "node:fs";
 
 const status = (page: Page) => page.locator("#status");
 async function ran(page: Page) {
@@ -22,6 +23,12 @@ test("the basic RRT grows in 2D boxes and bowls, step by step and to 20, 200 and
   await expect(status(page)).toContainText("2000 iterations");
   await expect(status(page)).toContainText("goal reached");
   await page.screenshot({ path: info.outputPath("rrt2d.png") });
+  // The drawing downloads as a PNG named after the demo, seed and iterations.
+  const [dl] = await Promise.all([page.waitForEvent("download"), page.click("#png")]);
+  expect(dl.suggestedFilename()).toBe("cosmo-rrt2d-seed3-2000.png");
+  const png = info.outputPath("export.png");
+  await dl.saveAs(png);
+  expect(readFileSync(png).subarray(1, 4).toString()).toBe("PNG");
   await page.selectOption("#region", "bowl");
   await expect(status(page)).toContainText("2000 iterations");
   await page.screenshot({ path: info.outputPath("rrt2d-bowl.png") });

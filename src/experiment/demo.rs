@@ -9,7 +9,7 @@ use crate::plan::basic::BasicProblem;
 use crate::plan::coverage::CoverageGrid;
 use crate::plan::diff::{DiffDriveParams, DiffDriveProblem};
 use crate::plan::polygon::ObstacleMap;
-use crate::plan::{plan, Problem, RrtParams, Status, Termination};
+use crate::plan::{plan, Problem, RrtParams, Status, Termination, Tree};
 use crate::Result;
 use serde::Serialize;
 
@@ -58,16 +58,27 @@ pub fn basic_rrt<const K: usize>(
         (None, Some(g)) => (false, Some(tree.nearest(&g))),
         _ => (false, None),
     };
-    TreeDrawing {
-        points: tree.vertices.iter().flat_map(|v| v.point).collect(),
-        parents: tree
-            .vertices
-            .iter()
-            .map(|v| v.parent.map_or(-1, |(p, _)| p as i64))
-            .collect(),
-        path: end.map(|e| tree.path_to(e)).unwrap_or_default(),
-        reached,
-        iterations: tree.stats.iterations,
+    TreeDrawing::of(&tree, end, reached)
+}
+
+impl TreeDrawing {
+    /// Draw `tree`, with the path to `end` (none without an end).
+    fn of<S, C: Copy, const K: usize>(
+        tree: &Tree<S, C, K>,
+        end: Option<usize>,
+        reached: bool,
+    ) -> TreeDrawing {
+        TreeDrawing {
+            points: tree.vertices.iter().flat_map(|v| v.point).collect(),
+            parents: tree
+                .vertices
+                .iter()
+                .map(|v| v.parent.as_ref().map_or(-1, |(p, _)| *p as i64))
+                .collect(),
+            path: end.map(|e| tree.path_to(e)).unwrap_or_default(),
+            reached,
+            iterations: tree.stats.iterations,
+        }
     }
 }
 
@@ -163,17 +174,7 @@ pub fn diff_drive(
         })
         .collect();
     Ok(DiffDrawing {
-        tree: TreeDrawing {
-            points: tree.vertices.iter().flat_map(|v| v.point).collect(),
-            parents: tree
-                .vertices
-                .iter()
-                .map(|v| v.parent.map_or(-1, |(p, _)| p as i64))
-                .collect(),
-            path: tree.path_to(end),
-            reached,
-            iterations: tree.stats.iterations,
-        },
+        tree: TreeDrawing::of(&tree, Some(end), reached),
         headings: tree.vertices.iter().map(|v| v.state[2]).collect(),
         motions,
         coverage_percent: grid.percent(tree.vertices.iter().map(|v| problem.project(&v.state))),

@@ -263,6 +263,8 @@ pub struct LearnProgress {
     pub iterations: usize,
     /// Best fitness so far (units).
     pub best: f64,
+    /// Mean fitness of the iteration's batch (units; diverged runs count as their worst).
+    pub mean: f64,
     /// Evaluations done in the whole run.
     pub evaluations: u64,
 }
@@ -446,6 +448,7 @@ impl Learning {
             iteration: cur.iteration,
             iterations: self.config.iterations,
             best,
+            mean,
             evaluations: self.evaluations + cur.spent,
         };
         if cur.iteration < self.config.iterations {

@@ -505,7 +505,6 @@ impl Learner {
             .run
             .as_mut()
             .ok_or_else(|| JsError::new("tell: the run is finished"))?;
-        let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
         match run.tell(&scores).map_err(js_err)? {
             None => Ok(JsValue::NULL),
             Some(p) => to_js(&serde_json::json!({
@@ -513,7 +512,7 @@ impl Learner {
                 "iteration": p.iteration,
                 "iterations": p.iterations,
                 "best": p.best,
-                "mean": mean,
+                "mean": p.mean,
                 "evaluations": p.evaluations,
             })),
         }

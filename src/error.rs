@@ -21,6 +21,9 @@ pub enum Error {
     /// A simulation could not be built from the robot and parameters.
     #[error(transparent)]
     Build(#[from] BuildError),
+    /// Bytes that should be a simulation snapshot are not.
+    #[error(transparent)]
+    Snapshot(#[from] crate::sim::SnapshotError),
     /// An optimiser was misused or misconfigured.
     #[error(transparent)]
     Optimize(#[from] OptimizeError),

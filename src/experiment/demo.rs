@@ -9,7 +9,7 @@ use crate::plan::basic::BasicProblem;
 use crate::plan::coverage::CoverageGrid;
 use crate::plan::diff::{DiffDriveParams, DiffDriveProblem};
 use crate::plan::polygon::ObstacleMap;
-use crate::plan::{plan, Problem, RrtParams, Status, Termination, Tree};
+use crate::plan::{plan, RrtParams, Space, Status, Termination, Tree};
 use crate::Result;
 use serde::Serialize;
 

@@ -10,7 +10,10 @@
 
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;
-use crate::plan::{self, CoverageGrid, PlanStats, Problem, RrtParams, Status, Termination, Tree};
+use crate::plan::{
+    self, Ask, CoverageGrid, PlanStats, Problem, RrtParams, Search, Space, Status, Termination,
+    Tree,
+};
 use crate::robot::Robot;
 use crate::sim::{BuildError, SimParams, Simulation, Snapshot, POSE_FLOATS};
 use crate::Result;
@@ -69,16 +72,201 @@ impl Default for CosmoPlanConfig {
     }
 }
 
+/// Where a vertex's state puts the robot, whatever carries the simulation (a snapshot here, its
+/// bytes in the browser's coordinator).
+pub trait Placed {
+    /// The robot's position (centre of mass on the floor), in units.
+    fn position(&self) -> [f64; 2];
+    /// FNV-1a hash of the bits of every body pose.
+    fn pose_hash(&self) -> u64;
+}
+
+impl Placed for CosmoState {
+    fn position(&self) -> [f64; 2] {
+        self.position
+    }
+    fn pose_hash(&self) -> u64 {
+        self.pose_hash
+    }
+}
+
+/// A vertex's state in bytes ([`Snapshot::to_bytes`]), as it travels between Web Workers.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct WireState {
+    /// The snapshot.
+    #[serde(with = "serde_bytes")]
+    pub snapshot: Vec<u8>,
+    /// The robot's position, units.
+    pub position: [f64; 2],
+    /// Its pose hash.
+    pub pose_hash: u64,
+}
+
+impl Placed for WireState {
+    fn position(&self) -> [f64; 2] {
+        self.position
+    }
+    fn pose_hash(&self) -> u64 {
+        self.pose_hash
+    }
+}
+
+impl CosmoState {
+    /// The state in bytes.
+    pub fn to_wire(&self) -> WireState {
+        WireState {
+            snapshot: self.snapshot.to_bytes(),
+            position: self.position,
+            pose_hash: self.pose_hash,
+        }
+    }
+}
+
+/// The CoSMO planner's space (A4): the area and the primitives, without the simulator. The
+/// native problem and the browser's coordinator both plan in it, so they grow the same tree.
+#[derive(Debug, Clone)]
+pub struct CosmoSpace<S> {
+    /// The planning area: 100 × 100 units centred on the start (SPEC §6.4).
+    pub area: CoverageGrid,
+    /// The primitives tried, in order.
+    pub primitives: Vec<Primitive>,
+    state: std::marker::PhantomData<fn() -> S>,
+}
+
+impl<S: Placed> Space<2> for CosmoSpace<S> {
+    type State = S;
+    type Control = Primitive;
+
+    fn project(&self, s: &S) -> [f64; 2] {
+        s.position()
+    }
+
+    // A4 line 3: q_rand uniform over the area.
+    fn sample(&self, rng: &mut ChaCha8Rng) -> [f64; 2] {
+        let o = self.area.origin;
+        [
+            o[0] + rng.random::<f64>() * self.area.size,
+            o[1] + rng.random::<f64>() * self.area.size,
+        ]
+    }
+
+    fn controls(&self) -> &[Primitive] {
+        &self.primitives
+    }
+
+    // Collision free: the simulation did not diverge (the propagator returns no state then) and
+    // the robot stays in the planning area.
+    fn is_valid(&self, s: &S) -> bool {
+        self.area.cell_of(s.position()).is_some()
+    }
+
+    fn deterministic(&self) -> bool {
+        true
+    }
+}
+
+/// What a propagator needs to simulate primitives of a plan, as plain data (JSON) for the
+/// browser's workers.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct PlanSpec {
+    /// The robot, in the robot format.
+    pub robot: String,
+    /// Its failures, "3:fix,5:free".
+    pub failures: String,
+    /// Physics.
+    pub params: SimParams,
+    /// T_prim, seconds.
+    pub primitive_seconds: f64,
+    /// The primitives, in the planner's order.
+    pub primitives: Vec<Primitive>,
+    /// The gait of each primitive.
+    pub gaits: Vec<Gait>,
+}
+
+/// A plan's primitives and gaits, checked, and the simulation at its root.
+struct Setup {
+    primitives: Vec<Primitive>,
+    gaits: Vec<Gait>,
+    sim: Simulation,
+}
+
+fn setup(
+    robot: &Robot,
+    gaits: &GaitFile,
+    failures: &FailureSet,
+    config: &CosmoPlanConfig,
+) -> Result<Setup> {
+    let s = config.primitive_seconds;
+    if !(s.is_finite() && s > 0.0 && s <= 600.0) {
+        return Err(BuildError::InvalidParam {
+            name: "primitive_seconds",
+            value: s,
+            expected: "a duration in (0, 600] s",
+        }
+        .into());
+    }
+    if let Some(g) = config.goal {
+        if !(g[0].is_finite() && g[1].is_finite()) {
+            return Err(BuildError::InvalidParam {
+                name: "goal",
+                value: if g[0].is_finite() { g[1] } else { g[0] },
+                expected: "a finite point (units)",
+            }
+            .into());
+        }
+    }
+    if config.rrt.max_iterations > 100_000 || config.rrt.max_expansions == 0 {
+        return Err(BuildError::InvalidParam {
+            name: "iterations / max_expansions",
+            value: config.rrt.max_iterations as f64,
+            expected: "at most 100000 iterations and at least 1 expansion",
+        }
+        .into());
+    }
+    let mut primitives = Vec::new();
+    let mut gait_list = Vec::new();
+    for &p in Primitive::for_robot(robot) {
+        if gaits.primitives.contains_key(&p) {
+            gait_list.push(gaits.gait(p, robot.len())?);
+            primitives.push(p);
+        }
+    }
+    if primitives.is_empty() {
+        // The gait file has none of the robot's primitives: say which one is missing.
+        gaits.gait(Primitive::for_robot(robot)[0], robot.len())?;
+    }
+    let sim = Simulation::new(robot, failures, &config.params)?;
+    Ok(Setup {
+        primitives,
+        gaits: gait_list,
+        sim,
+    })
+}
+
+/// Simulate `gait` from `from` for `seconds`: restore, restart the CPG clock, run. `None` when
+/// the simulation diverged.
+fn simulate(
+    sim: &mut Simulation,
+    from: &Snapshot,
+    gait: &Gait,
+    seconds: f64,
+) -> Option<CosmoState> {
+    sim.restore(from);
+    sim.restart_clock();
+    let mut cpg = SineCpg::new(gait.clone());
+    let diverged = sim.run(&mut cpg, seconds).is_some();
+    (!diverged).then(|| state_of(sim))
+}
+
 /// The CoSMO planning problem: a robot, its primitives, the area.
 pub struct CosmoProblem<'a> {
     robot: Robot,
     failures: FailureSet,
     params: SimParams,
     seconds: f64,
-    primitives: Vec<Primitive>,
     gaits: Vec<Gait>,
-    /// The planning area: 100 × 100 units centred on the start (SPEC §6.4).
-    pub area: CoverageGrid,
+    /// The area and the primitives.
+    pub space: CosmoSpace<CosmoState>,
     parallel: &'a Parallel<'a>,
     /// Simulations to restore snapshots into, one per job under way.
     pool: Mutex<Vec<Simulation>>,
@@ -94,37 +282,23 @@ impl<'a> CosmoProblem<'a> {
         config: &CosmoPlanConfig,
         parallel: &'a Parallel<'a>,
     ) -> Result<(CosmoProblem<'a>, CosmoState)> {
-        let s = config.primitive_seconds;
-        if !(s.is_finite() && s > 0.0 && s <= 600.0) {
-            return Err(BuildError::InvalidParam {
-                name: "primitive_seconds",
-                value: s,
-                expected: "a duration in (0, 600] s",
-            }
-            .into());
-        }
-        let mut primitives = Vec::new();
-        let mut gait_list = Vec::new();
-        for &p in Primitive::for_robot(robot) {
-            if gaits.primitives.contains_key(&p) {
-                gait_list.push(gaits.gait(p, robot.len())?);
-                primitives.push(p);
-            }
-        }
-        if primitives.is_empty() {
-            // The gait file has none of the robot's primitives: say which one is missing.
-            gaits.gait(Primitive::for_robot(robot)[0], robot.len())?;
-        }
-        let sim = Simulation::new(robot, failures, &config.params)?;
+        let Setup {
+            primitives,
+            gaits,
+            sim,
+        } = setup(robot, gaits, failures, config)?;
         let root = state_of(&sim);
         let problem = CosmoProblem {
             robot: robot.clone(),
             failures: failures.clone(),
             params: config.params.clone(),
-            seconds: s,
-            primitives,
-            gaits: gait_list,
-            area: CoverageGrid::centred(root.position),
+            seconds: config.primitive_seconds,
+            gaits,
+            space: CosmoSpace {
+                area: CoverageGrid::centred(root.position),
+                primitives,
+                state: std::marker::PhantomData,
+            },
             parallel,
             pool: Mutex::new(vec![sim]),
         };
@@ -133,21 +307,29 @@ impl<'a> CosmoProblem<'a> {
 
     /// The primitives the planner tries, in order.
     pub fn primitives(&self) -> &[Primitive] {
-        &self.primitives
+        &self.space.primitives
     }
 
-    /// Simulate `primitive` from `from` for T_prim: restore, restart the CPG clock, run.
+    /// The problem as plain data, for propagators elsewhere.
+    pub fn spec(&self) -> PlanSpec {
+        PlanSpec {
+            robot: self.robot.to_text(),
+            failures: self.failures.to_string(),
+            params: self.params.clone(),
+            primitive_seconds: self.seconds,
+            primitives: self.space.primitives.clone(),
+            gaits: self.gaits.clone(),
+        }
+    }
+
+    /// Simulate primitive number `primitive` from `from` for T_prim.
     fn run(&self, from: &Snapshot, primitive: usize) -> Option<CosmoState> {
         let taken = self.pool.lock().ok().and_then(|mut p| p.pop());
         let mut sim = match taken {
             Some(s) => s,
             None => Simulation::new(&self.robot, &self.failures, &self.params).ok()?,
         };
-        sim.restore(from);
-        sim.restart_clock();
-        let mut cpg = SineCpg::new(self.gaits[primitive].clone());
-        let diverged = sim.run(&mut cpg, self.seconds).is_some();
-        let out = (!diverged).then(|| state_of(&sim));
+        let out = simulate(&mut sim, from, &self.gaits[primitive], self.seconds);
         if let Ok(mut p) = self.pool.lock() {
             p.push(sim);
         }
@@ -172,27 +354,28 @@ fn state_of(sim: &Simulation) -> CosmoState {
     }
 }
 
-impl Problem<2> for CosmoProblem<'_> {
+impl Space<2> for CosmoProblem<'_> {
     type State = CosmoState;
     type Control = Primitive;
 
     fn project(&self, s: &CosmoState) -> [f64; 2] {
-        s.position
+        self.space.project(s)
     }
-
-    // A4 line 3: q_rand uniform over the area.
     fn sample(&self, rng: &mut ChaCha8Rng) -> [f64; 2] {
-        let o = self.area.origin;
-        [
-            o[0] + rng.random::<f64>() * self.area.size,
-            o[1] + rng.random::<f64>() * self.area.size,
-        ]
+        self.space.sample(rng)
     }
-
     fn controls(&self) -> &[Primitive] {
-        &self.primitives
+        self.space.controls()
     }
+    fn is_valid(&self, s: &CosmoState) -> bool {
+        self.space.is_valid(s)
+    }
+    fn deterministic(&self) -> bool {
+        self.space.deterministic()
+    }
+}
 
+impl Problem<2> for CosmoProblem<'_> {
     // A4 lines 6–8: every primitive from q_near, T_prim each, in parallel.
     fn propagate(
         &self,
@@ -202,19 +385,175 @@ impl Problem<2> for CosmoProblem<'_> {
     ) -> Vec<Option<CosmoState>> {
         let index: Vec<usize> = cs
             .iter()
-            .map(|c| self.primitives.iter().position(|p| p == c).unwrap_or(0))
+            .map(|c| {
+                self.space
+                    .primitives
+                    .iter()
+                    .position(|p| p == c)
+                    .unwrap_or(0)
+            })
             .collect();
         (self.parallel)(cs.len(), &|i| self.run(&from.snapshot, index[i]))
     }
+}
 
-    // Collision free: the simulation did not diverge (checked in `run`) and the robot stays
-    // in the planning area.
-    fn is_valid(&self, s: &CosmoState) -> bool {
-        self.area.cell_of(s.position).is_some()
+/// Simulates primitives from snapshot bytes: a browser worker's half of planning in a pool.
+pub struct Propagator {
+    spec: PlanSpec,
+    sim: Simulation,
+}
+
+impl Propagator {
+    /// A propagator for `spec`; a bad robot, failure or gait is an error.
+    pub fn new(spec: &PlanSpec) -> Result<Propagator> {
+        let robot = crate::robot::parse_robot(&spec.robot, "plan")?;
+        let failures = FailureSet::parse(&spec.failures, &robot)?;
+        if spec.gaits.len() != spec.primitives.len() || spec.primitives.is_empty() {
+            return Err(BuildError::InvalidParam {
+                name: "gaits",
+                value: spec.gaits.len() as f64,
+                expected: "one gait per primitive, at least one",
+            }
+            .into());
+        }
+        for g in &spec.gaits {
+            Gait::new(g.params().to_vec(), robot.len())?;
+        }
+        let sim = Simulation::new(&robot, &failures, &spec.params)?;
+        Ok(Propagator {
+            spec: spec.clone(),
+            sim,
+        })
     }
 
-    fn deterministic(&self) -> bool {
-        true
+    /// Simulate primitive number `primitive` (of the spec's list) from the snapshot in
+    /// `snapshot` for T_prim; `None` when it diverged.
+    pub fn propagate(&mut self, snapshot: &[u8], primitive: usize) -> Result<Option<WireState>> {
+        let from = Snapshot::from_bytes(snapshot)?;
+        let gait = self
+            .spec
+            .gaits
+            .get(primitive)
+            .ok_or(BuildError::InvalidParam {
+                name: "primitive",
+                value: primitive as f64,
+                expected: "an index into the plan's primitives",
+            })?;
+        let seconds = self.spec.primitive_seconds;
+        Ok(simulate(&mut self.sim, &from, gait, seconds).map(|s| s.to_wire()))
+    }
+}
+
+/// The CoSMO RRT with its propagations done elsewhere (the browser's worker pool): the
+/// coordinator holds the tree of snapshot bytes and the [`Search`], hands out requests with the
+/// snapshot to start from, and takes the workers' results in order. It grows the same tree as
+/// [`plan_cosmo`], bit for bit.
+pub struct RemotePlan {
+    robot: String,
+    spec: PlanSpec,
+    config: CosmoPlanConfig,
+    space: CosmoSpace<WireState>,
+    search: Search<WireState, Primitive, 2>,
+    cancelled: bool,
+}
+
+impl RemotePlan {
+    /// A plan for `robot` with `gaits` and `failures` under `config`, at its root.
+    pub fn new(
+        robot: &Robot,
+        gaits: &GaitFile,
+        failures: &FailureSet,
+        config: &CosmoPlanConfig,
+    ) -> Result<RemotePlan> {
+        let Setup {
+            primitives,
+            gaits,
+            sim,
+        } = setup(robot, gaits, failures, config)?;
+        let root = state_of(&sim).to_wire();
+        let space = CosmoSpace {
+            area: CoverageGrid::centred(root.position),
+            primitives,
+            state: std::marker::PhantomData,
+        };
+        let search = Search::new(&space, root, &config.rrt);
+        Ok(RemotePlan {
+            robot: robot.name.clone(),
+            spec: PlanSpec {
+                robot: robot.to_text(),
+                failures: failures.to_string(),
+                params: config.params.clone(),
+                primitive_seconds: config.primitive_seconds,
+                primitives: space.primitives.clone(),
+                gaits,
+            },
+            config: config.clone(),
+            space,
+            search,
+            cancelled: false,
+        })
+    }
+
+    /// What the workers need to propagate.
+    pub fn spec(&self) -> &PlanSpec {
+        &self.spec
+    }
+
+    /// The next request ([`Search::ask`]).
+    pub fn ask(&mut self) -> Ask<2> {
+        self.search.ask(&self.space, false, self.cancelled)
+    }
+
+    /// The snapshot bytes of a vertex.
+    pub fn snapshot(&self, vertex: usize) -> Option<&[u8]> {
+        self.search
+            .tree()
+            .vertices
+            .get(vertex)
+            .map(|v| v.state.snapshot.as_slice())
+    }
+
+    /// The results of the last request, in order.
+    pub fn tell(&mut self, results: Vec<Option<WireState>>) {
+        self.search.tell(&self.space, results);
+    }
+
+    /// Iterations finished so far.
+    pub fn completed(&self) -> usize {
+        self.search.completed()
+    }
+
+    /// The iteration budget.
+    pub fn budget(&self) -> usize {
+        self.config.rrt.max_iterations
+    }
+
+    /// Stop at the next iteration (or move) boundary.
+    pub fn cancel(&mut self) {
+        self.cancelled = true;
+    }
+
+    /// The tree so far.
+    pub fn tree(&self) -> &Tree<WireState, Primitive, 2> {
+        self.search.tree()
+    }
+
+    /// The planning area.
+    pub fn area(&self) -> &CoverageGrid {
+        &self.space.area
+    }
+
+    /// The report of the tree so far, with the path to `goal` if given (else the config's).
+    pub fn report(&self, goal: Option<[f64; 2]>) -> PlanReport {
+        let mut config = self.config.clone();
+        config.goal = goal.or(config.goal);
+        report(
+            &self.robot,
+            &self.spec.failures,
+            &self.space,
+            self.search.tree(),
+            &config,
+        )
     }
 }
 
@@ -317,61 +656,53 @@ pub fn plan_cosmo(
     termination: Termination<'_>,
     progress: &mut dyn FnMut(&Tree<CosmoState, Primitive, 2>),
 ) -> Result<CosmoPlan> {
-    if let Some(g) = config.goal {
-        if !(g[0].is_finite() && g[1].is_finite()) {
-            return Err(BuildError::InvalidParam {
-                name: "goal",
-                value: if g[0].is_finite() { g[1] } else { g[0] },
-                expected: "a finite point (units)",
-            }
-            .into());
-        }
-    }
-    if config.rrt.max_iterations > 100_000 || config.rrt.max_expansions == 0 {
-        return Err(BuildError::InvalidParam {
-            name: "iterations / max_expansions",
-            value: config.rrt.max_iterations as f64,
-            expected: "at most 100000 iterations and at least 1 expansion",
-        }
-        .into());
-    }
     let (problem, root) = CosmoProblem::new(robot, gaits, failures, config, parallel)?;
     let tree = plan::plan(&problem, root, &config.rrt, termination, progress);
-    let report = report(&problem, &tree, config);
+    let report = report(
+        &robot.name,
+        &problem.failures.to_string(),
+        &problem.space,
+        &tree,
+        config,
+    );
     Ok(CosmoPlan { tree, report })
 }
 
-fn report(
-    problem: &CosmoProblem<'_>,
-    tree: &Tree<CosmoState, Primitive, 2>,
+/// The path from the root to the vertex nearest `goal`.
+pub fn path_to_goal<S>(tree: &Tree<S, Primitive, 2>, goal: [f64; 2]) -> PlanPath {
+    let vertex = tree.nearest(&goal);
+    let end = tree.vertices[vertex].point;
+    PlanPath {
+        goal,
+        vertex,
+        end,
+        distance: libm::hypot(end[0] - goal[0], end[1] - goal[1]),
+        primitives: tree.controls_to(vertex),
+        vertices: tree.path_to(vertex),
+    }
+}
+
+fn report<S: Placed>(
+    robot: &str,
+    failures: &str,
+    space: &CosmoSpace<S>,
+    tree: &Tree<S, Primitive, 2>,
     config: &CosmoPlanConfig,
 ) -> PlanReport {
     let points = tree.vertices.iter().map(|v| v.point);
-    let path = config.goal.map(|goal| {
-        let vertex = tree.nearest(&goal);
-        let end = tree.vertices[vertex].point;
-        PlanPath {
-            goal,
-            vertex,
-            end,
-            distance: libm::hypot(end[0] - goal[0], end[1] - goal[1]),
-            primitives: tree.controls_to(vertex),
-            vertices: tree.path_to(vertex),
-        }
-    });
     PlanReport {
-        robot: problem.robot.name.clone(),
-        failures: problem.failures.to_string(),
-        primitives: problem.primitives.clone(),
+        robot: robot.to_string(),
+        failures: failures.to_string(),
+        primitives: space.primitives.clone(),
         rrt: config.rrt.clone(),
         primitive_seconds: config.primitive_seconds,
         dt_s: config.params.dt_s,
         solver_iterations: config.params.solver_iterations,
         status: tree.status,
         stats: tree.stats,
-        area: problem.area.clone(),
-        coverage_percent: problem.area.percent(points.clone()),
-        cells: problem.area.visited(points),
+        area: space.area.clone(),
+        coverage_percent: space.area.percent(points.clone()),
+        cells: space.area.visited(points),
         vertices: tree
             .vertices
             .iter()
@@ -381,7 +712,7 @@ fn report(
                 parent: v.parent.map(|(p, _)| p),
                 primitive: v.parent.map(|(_, c)| c),
                 iteration: v.iteration,
-                pose_hash: format!("{:016x}", v.state.pose_hash),
+                pose_hash: format!("{:016x}", v.state.pose_hash()),
             })
             .collect(),
         edges: tree
@@ -392,7 +723,7 @@ fn report(
                 primitive,
             })
             .collect(),
-        path,
+        path: config.goal.map(|goal| path_to_goal(tree, goal)),
     }
 }
 
@@ -437,6 +768,77 @@ pub fn replay(
     })
 }
 
+/// A replayed path with the robot's poses along it, for watching it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReplayFrames {
+    /// Every half's pose ([`Simulation::half_poses`]) at each frame, frame after frame.
+    pub poses: Vec<f32>,
+    /// Floats per frame.
+    pub pose_floats: usize,
+    /// The time of each frame, seconds from the start (0 first).
+    pub times: Vec<f64>,
+    /// Where each primitive starts: its first frame.
+    pub primitive_starts: Vec<usize>,
+    /// Where it ends.
+    pub end: ReplayReport,
+}
+
+/// [`replay`], recording the poses every `every` steps (and at the start and the end of each
+/// primitive). The end is the same state bit for bit: the recording only reads.
+pub fn replay_frames(
+    robot: &Robot,
+    gaits: &GaitFile,
+    failures: &FailureSet,
+    config: &CosmoPlanConfig,
+    primitives: &[Primitive],
+    every: usize,
+) -> Result<ReplayFrames> {
+    let mut sim = Simulation::new(robot, failures, &config.params)?;
+    let pose_floats = 2 * sim.modules() * POSE_FLOATS;
+    let mut frame = vec![0f32; pose_floats];
+    let mut out = ReplayFrames {
+        poses: Vec::new(),
+        pose_floats,
+        times: Vec::new(),
+        primitive_starts: Vec::new(),
+        end: ReplayReport {
+            primitives: primitives.to_vec(),
+            position: [0.0; 2],
+            pose_hash: String::new(),
+            diverged: false,
+        },
+    };
+    let dt = config.params.dt_s;
+    let mut record = |sim: &Simulation, out: &mut ReplayFrames| {
+        sim.half_poses(&mut frame);
+        out.poses.extend_from_slice(&frame);
+        out.times.push(sim.steps() as f64 * dt);
+    };
+    record(&sim, &mut out);
+    let every = every.max(1) as u64;
+    // As `Simulation::run` counts them.
+    let steps = libm::round(config.primitive_seconds / dt) as u64;
+    'path: for &p in primitives {
+        let mut cpg = SineCpg::new(gaits.gait(p, robot.len())?);
+        sim.restart_clock();
+        out.primitive_starts.push(out.times.len() - 1);
+        for k in 1..=steps {
+            if sim.step(&mut cpg).is_err() {
+                out.end.diverged = true;
+                record(&sim, &mut out);
+                break 'path;
+            }
+            if k % every == 0 || k == steps {
+                record(&sim, &mut out);
+            }
+        }
+    }
+    let s = state_of(&sim);
+    out.end.position = s.position;
+    out.end.pose_hash = format!("{:016x}", s.pose_hash);
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -460,5 +862,170 @@ mod tests {
         b.run(&mut SineCpg::new(gait), 1.0);
         assert_eq!(state_of(&a).pose_hash, state_of(&b).pose_hash);
         assert_eq!(a.position(), b.position());
+    }
+
+    #[test]
+    fn snapshot_bytes_continue_bit_for_bit_and_bad_bytes_are_an_error() {
+        let robot = crate::robot::builtin("cross").unwrap().unwrap();
+        let params = SimParams::default();
+        let gait = Gait::travelling_wave(&robot, Primitive::Forward);
+        let mut a = Simulation::new(
+            &robot,
+            &FailureSet::parse("2:free", &robot).unwrap(),
+            &params,
+        )
+        .unwrap();
+        a.run(&mut SineCpg::new(gait.clone()), 1.0);
+        let bytes = a.snapshot().to_bytes();
+        a.run(&mut SineCpg::new(gait.clone()), 1.0);
+        let mut b = Simulation::new(
+            &robot,
+            &FailureSet::parse("2:free", &robot).unwrap(),
+            &params,
+        )
+        .unwrap();
+        b.restore(&Snapshot::from_bytes(&bytes).unwrap());
+        b.run(&mut SineCpg::new(gait), 1.0);
+        assert_eq!(state_of(&a).pose_hash, state_of(&b).pose_hash);
+        assert_eq!(a.hinge_angle(2).to_bits(), b.hinge_angle(2).to_bits());
+        // The bytes again give the same bytes.
+        let again = Snapshot::from_bytes(&bytes).unwrap().to_bytes();
+        assert_eq!(again, bytes);
+        for bad in [&bytes[..bytes.len() / 2], &[][..], &[7, 1, 2][..]] {
+            assert!(Snapshot::from_bytes(bad).is_err());
+        }
+    }
+
+    fn shipped(name: &str) -> (Robot, GaitFile) {
+        let robot = crate::robot::builtin(name).unwrap().unwrap();
+        let gaits = crate::experiment::shipped_gaits(name).unwrap().unwrap();
+        (robot, gaits)
+    }
+
+    #[test]
+    fn a_remote_plan_with_propagators_grows_the_native_tree() {
+        let (robot, gaits) = shipped("cross");
+        let failures = FailureSet::parse("4:free", &robot).unwrap();
+        let config = CosmoPlanConfig {
+            rrt: RrtParams {
+                max_iterations: 4,
+                max_expansions: 3,
+                seed: 5,
+                ..RrtParams::default()
+            },
+            primitive_seconds: 2.0,
+            goal: Some([3.0, -1.0]),
+            ..CosmoPlanConfig::default()
+        };
+        let native = plan_cosmo(
+            &robot,
+            &gaits,
+            &failures,
+            &config,
+            &sequential,
+            Termination::default(),
+            &mut |_| {},
+        )
+        .unwrap();
+        let mut remote = RemotePlan::new(&robot, &gaits, &failures, &config).unwrap();
+        // Each propagation on a fresh "worker", from the snapshot's bytes alone.
+        let spec: PlanSpec =
+            serde_json::from_str(&serde_json::to_string(remote.spec()).unwrap()).unwrap();
+        let (mut iterated, mut requests) = (0, 0);
+        loop {
+            match remote.ask() {
+                Ask::Done => break,
+                Ask::Iterated => iterated += 1,
+                Ask::Propagate(r) => {
+                    requests += 1;
+                    // Asking again without telling gives the same request (a lost answer is
+                    // asked for again).
+                    assert_eq!(remote.ask(), Ask::Propagate(r.clone()));
+                    let from = remote.snapshot(r.vertex).unwrap().to_vec();
+                    let results = r
+                        .controls
+                        .map(|c| Propagator::new(&spec).unwrap().propagate(&from, c).unwrap())
+                        .collect();
+                    remote.tell(results);
+                }
+            }
+        }
+        assert_eq!(iterated, 4);
+        assert!(requests >= 4);
+        let report = remote.report(None);
+        assert_eq!(report.vertices, native.report.vertices);
+        assert_eq!(report.path, native.report.path);
+        assert_eq!(report.stats, native.report.stats);
+        assert_eq!(report.coverage_percent, native.report.coverage_percent);
+    }
+
+    #[test]
+    fn a_propagator_refuses_a_bad_spec_and_bad_bytes() {
+        let (robot, gaits) = shipped("cross");
+        let remote = RemotePlan::new(
+            &robot,
+            &gaits,
+            &FailureSet::healthy(),
+            &CosmoPlanConfig::default(),
+        )
+        .unwrap();
+        let mut spec = remote.spec().clone();
+        let mut p = Propagator::new(&spec).unwrap();
+        let err = p.propagate(&[1, 2, 3], 0).unwrap_err().to_string();
+        assert!(err.contains("not a simulation snapshot"), "{err}");
+        let root = remote.snapshot(0).unwrap();
+        let err = p.propagate(root, 9).unwrap_err().to_string();
+        assert!(err.contains("primitive"), "{err}");
+        spec.gaits.pop();
+        assert!(Propagator::new(&spec).is_err());
+    }
+
+    #[test]
+    fn replayed_frames_end_where_the_plan_put_the_vertex() {
+        let (robot, gaits) = shipped("dog");
+        let config = CosmoPlanConfig {
+            rrt: RrtParams {
+                max_iterations: 2,
+                max_expansions: 2,
+                seed: 3,
+                ..RrtParams::default()
+            },
+            primitive_seconds: 1.5,
+            goal: Some([1.0, 0.0]),
+            ..CosmoPlanConfig::default()
+        };
+        let failures = FailureSet::healthy();
+        let plan = plan_cosmo(
+            &robot,
+            &gaits,
+            &failures,
+            &config,
+            &sequential,
+            Termination::default(),
+            &mut |_| {},
+        )
+        .unwrap();
+        // The path to the last vertex added (the goal given was only to check it is reported).
+        assert!(plan.report.path.is_some());
+        let last = plan.tree.vertices.last().unwrap().point;
+        let path = path_to_goal(&plan.tree, last);
+        assert!(path.primitives.len() >= 2, "{path:?}");
+        let r = replay_frames(&robot, &gaits, &failures, &config, &path.primitives, 4).unwrap();
+        assert_eq!(r.end.pose_hash, plan.report.vertices[path.vertex].pose_hash);
+        assert_eq!(
+            r.end,
+            replay(&robot, &gaits, &failures, &config, &path.primitives).unwrap()
+        );
+        let frames = r.times.len();
+        assert_eq!(r.poses.len(), frames * r.pose_floats);
+        // 90 steps per primitive, a frame every 4 (and the last), plus the start.
+        assert_eq!(frames, 1 + path.primitives.len() * 23);
+        assert_eq!(r.primitive_starts.len(), path.primitives.len());
+        assert!(r.times.windows(2).all(|w| w[0] < w[1]));
+        // The robot moves.
+        assert_ne!(
+            r.poses[..r.pose_floats],
+            r.poses[r.poses.len() - r.pose_floats..]
+        );
     }
 }

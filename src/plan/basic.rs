@@ -2,7 +2,7 @@
 //! obstacles, an optional goal ball. Each expansion steps from q_near toward q_rand by at most
 //! `step` and keeps the new point only if the segment to it stays in free space.
 
-use super::rrt::Problem;
+use super::rrt::{Problem, Space};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -152,7 +152,7 @@ impl<const K: usize> BasicProblem<K> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct Steer;
 
-impl<const K: usize> Problem<K> for BasicProblem<K> {
+impl<const K: usize> Space<K> for BasicProblem<K> {
     type State = [f64; K];
     type Control = Steer;
 
@@ -168,6 +168,21 @@ impl<const K: usize> Problem<K> for BasicProblem<K> {
         &[Steer]
     }
 
+    fn is_valid(&self, s: &[f64; K]) -> bool {
+        self.is_free(s)
+    }
+
+    fn in_goal(&self, p: &[f64; K]) -> bool {
+        self.goal
+            .is_some_and(|g| super::nn::distance_sq(p, &g.centre) <= g.radius * g.radius)
+    }
+
+    fn goal_point(&self) -> Option<[f64; K]> {
+        self.goal.map(|g| g.centre)
+    }
+}
+
+impl<const K: usize> Problem<K> for BasicProblem<K> {
     // A2, "new state": q_near + step · (q_rand − q_near)/|q_rand − q_near|, or q_rand itself
     // when it is nearer than a step.
     fn propagate(&self, from: &[f64; K], target: &[f64; K], c: &[Steer]) -> Vec<Option<[f64; K]>> {
@@ -183,19 +198,6 @@ impl<const K: usize> Problem<K> for BasicProblem<K> {
         };
         let ok = d > 0.0 && self.segment_is_free(from, &to);
         c.iter().map(|_| ok.then_some(to)).collect()
-    }
-
-    fn is_valid(&self, s: &[f64; K]) -> bool {
-        self.is_free(s)
-    }
-
-    fn in_goal(&self, p: &[f64; K]) -> bool {
-        self.goal
-            .is_some_and(|g| super::nn::distance_sq(p, &g.centre) <= g.radius * g.radius)
-    }
-
-    fn goal_point(&self) -> Option<[f64; K]> {
-        self.goal.map(|g| g.centre)
     }
 }
 

@@ -5,7 +5,7 @@
 //! q_rand.
 
 use super::polygon::ObstacleMap;
-use super::rrt::Problem;
+use super::rrt::{Problem, Space};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -114,7 +114,7 @@ impl DiffDriveProblem {
     }
 }
 
-impl Problem<2> for DiffDriveProblem {
+impl Space<2> for DiffDriveProblem {
     type State = [f64; 3];
     type Control = Wheels;
 
@@ -131,6 +131,26 @@ impl Problem<2> for DiffDriveProblem {
         &CONTROLS
     }
 
+    fn is_valid(&self, s: &[f64; 3]) -> bool {
+        self.is_free(s)
+    }
+
+    fn deterministic(&self) -> bool {
+        true
+    }
+
+    /// The goal square: the robot's size, centred on the map's goal.
+    fn in_goal(&self, p: &[f64; 2]) -> bool {
+        let h = self.robot.size / 2.0;
+        (p[0] - self.map.goal[0]).abs() <= h && (p[1] - self.map.goal[1]).abs() <= h
+    }
+
+    fn goal_point(&self) -> Option<[f64; 2]> {
+        Some(self.map.goal)
+    }
+}
+
+impl Problem<2> for DiffDriveProblem {
     // The motion is checked every `check_every_s`; it ends early where it enters the goal
     // square, so a path that crosses the goal between two full steps still reaches it. The
     // result depends only on the start pose and the control (the tree memoises it).
@@ -153,24 +173,6 @@ impl Problem<2> for DiffDriveProblem {
                 Some(self.pose_after(from, u, self.robot.duration_s))
             })
             .collect()
-    }
-
-    fn is_valid(&self, s: &[f64; 3]) -> bool {
-        self.is_free(s)
-    }
-
-    fn deterministic(&self) -> bool {
-        true
-    }
-
-    /// The goal square: the robot's size, centred on the map's goal.
-    fn in_goal(&self, p: &[f64; 2]) -> bool {
-        let h = self.robot.size / 2.0;
-        (p[0] - self.map.goal[0]).abs() <= h && (p[1] - self.map.goal[1]).abs() <= h
-    }
-
-    fn goal_point(&self) -> Option<[f64; 2]> {
-        Some(self.map.goal)
     }
 }
 

@@ -18,4 +18,7 @@ pub mod polygon;
 pub mod rrt;
 
 pub use coverage::CoverageGrid;
-pub use rrt::{plan, PlanStats, Problem, RrtParams, Status, Termination, Tree, Vertex};
+pub use rrt::{
+    plan, Ask, PlanStats, Problem, Request, RrtParams, Search, Space, Status, Termination, Tree,
+    Vertex,
+};

@@ -21,9 +21,10 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// What an RRT plans in, the problem side of OMPL's split. `K` is the dimension of the space
-/// the tree grows in (2 for robots on a floor).
-pub trait Problem<const K: usize> {
+/// What an RRT plans in, the space side of OMPL's split: everything but the propagator. `K`
+/// is the dimension of the space the tree grows in (2 for robots on a floor). The ask/tell
+/// [`Search`] needs only this; whoever answers its requests propagates.
+pub trait Space<const K: usize> {
     /// A state: a point, a pose, a full simulation snapshot.
     type State;
     /// A control (a wheel-speed pair, a motion primitive).
@@ -38,16 +39,6 @@ pub trait Problem<const K: usize> {
 
     /// The controls tried at each expansion, in a fixed order (ties go to the first).
     fn controls(&self) -> &[Self::Control];
-
-    /// The propagator: apply each of `controls` from `from` (toward `target`, for problems that
-    /// steer), one result per control in order; `None` where the motion itself failed (hit an
-    /// obstacle on the way, diverged). May evaluate the controls in parallel.
-    fn propagate(
-        &self,
-        from: &Self::State,
-        target: &[f64; K],
-        controls: &[Self::Control],
-    ) -> Vec<Option<Self::State>>;
 
     /// The validity check of a resulting state (inside the space, collision free).
     fn is_valid(&self, state: &Self::State) -> bool;
@@ -67,6 +58,19 @@ pub trait Problem<const K: usize> {
     fn goal_point(&self) -> Option<[f64; K]> {
         None
     }
+}
+
+/// A space with its propagator: what [`plan`] needs.
+pub trait Problem<const K: usize>: Space<K> {
+    /// The propagator: apply each of `controls` from `from` (toward `target`, for problems that
+    /// steer), one result per control in order; `None` where the motion itself failed (hit an
+    /// obstacle on the way, diverged). May evaluate the controls in parallel.
+    fn propagate(
+        &self,
+        from: &Self::State,
+        target: &[f64; K],
+        controls: &[Self::Control],
+    ) -> Vec<Option<Self::State>>;
 }
 
 /// The RRT's tunables.
@@ -221,7 +225,8 @@ impl<S, C: Copy, const K: usize> Tree<S, C, K> {
 }
 
 /// Grow a tree from `root` (A2 with `max_expansions` = 1, A4 with 10), reporting each finished
-/// iteration to `progress` with the tree so far.
+/// iteration to `progress` with the tree so far: a [`Search`] whose requests are answered by
+/// `problem`'s propagator.
 pub fn plan<P: Problem<K>, const K: usize>(
     problem: &P,
     root: P::State,
@@ -229,111 +234,344 @@ pub fn plan<P: Problem<K>, const K: usize>(
     termination: Termination<'_>,
     progress: &mut Progress<'_, P::State, P::Control, K>,
 ) -> Tree<P::State, P::Control, K> {
-    let mut rng = ChaCha8Rng::seed_from_u64(params.seed);
-    let root_point = problem.project(&root);
-    let mut tree = Tree {
-        vertices: Vec::new(),
-        stats: PlanStats::default(),
-        status: Status::Exhausted,
-        nn: Neighbours::new(),
-        memo: Vec::new(),
-    };
-    tree.add(root, root_point, None, 0);
-    let cancelled = || {
-        termination
+    let mut search = Search::new(problem, root, params);
+    loop {
+        let cancelled = termination
             .cancel
-            .is_some_and(|c| c.load(Ordering::Relaxed))
-    };
-    let controls = problem.controls();
-    let memoise = problem.deterministic();
-    'iterations: for it in 1..=params.max_iterations {
-        if cancelled() {
-            tree.status = Status::Cancelled;
-            break;
+            .is_some_and(|c| c.load(Ordering::Relaxed));
+        match search.ask(problem, termination.stop_at_goal, cancelled) {
+            Ask::Done => break,
+            Ask::Iterated => progress(search.tree()),
+            Ask::Propagate(r) => {
+                let results = problem.propagate(
+                    &search.tree().vertices[r.vertex].state,
+                    &r.target,
+                    &problem.controls()[r.controls.clone()],
+                );
+                search.tell(problem, results);
+            }
         }
-        let goal = problem.goal_point();
-        // A2 line 3 / A4 line 3: q_rand. The bias draw is made only when there is a bias, so a
-        // zero bias leaves the sequence of samples as plain uniform sampling.
-        let q_rand = match goal {
-            Some(g) if params.goal_bias > 0.0 && rng.random::<f64>() < params.goal_bias => g,
-            _ => problem.sample(&mut rng),
+    }
+    search.into_tree()
+}
+
+/// What a [`Search`] wants next.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ask<const K: usize> {
+    /// Propagations: answer with [`Search::tell`].
+    Propagate(Request<K>),
+    /// An iteration has just finished (report progress, check for cancelling); ask again.
+    Iterated,
+    /// The loop has ended.
+    Done,
+}
+
+/// A propagation a [`Search`] waits for: the controls `controls` (indices into the space's
+/// controls, in order) from vertex `vertex`, toward `target`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request<const K: usize> {
+    /// The vertex to propagate from.
+    pub vertex: usize,
+    /// Which controls: all of them, or the one whose memoised state must be computed again.
+    pub controls: std::ops::Range<usize>,
+    /// q_rand, for problems that steer.
+    pub target: [f64; K],
+}
+
+/// Where a search is in its loop.
+#[derive(Debug, Clone, Copy)]
+enum Phase<const K: usize> {
+    /// Before the next iteration's q_rand.
+    Sample,
+    /// About to expand `current` (in the iteration's state).
+    Expand,
+    /// Waiting for every control from `current`.
+    AwaitAll,
+    /// Waiting for one control's state again: control `c`, its memoised projection `point`.
+    AwaitOne { c: usize, point: [f64; K] },
+    /// The loop has ended.
+    Done,
+}
+
+/// The RRT as an ask/tell state machine, for propagators that answer asynchronously (the
+/// primitives of an expansion simulated in Web Workers). [`plan`] drives it synchronously, so
+/// both grow the same tree, bit for bit. `ask` runs the loop until it needs propagations and
+/// returns what it needs; `tell` hands it their results.
+#[derive(Debug, Clone)]
+pub struct Search<S, C, const K: usize> {
+    tree: Tree<S, C, K>,
+    rng: ChaCha8Rng,
+    params: RrtParams,
+    phase: Phase<K>,
+    /// The iteration under way (from 1).
+    iteration: usize,
+    q_rand: [f64; K],
+    current: usize,
+    /// Expansions that added a vertex in this iteration, and moves made (adding or revisiting).
+    added: usize,
+    moves: usize,
+    /// The current vertex's distance² to q_rand before the move being decided.
+    here: f64,
+    /// Iterations finished (each one that ends, and the one that reaches the goal), and how
+    /// many of them `ask` has reported.
+    completed: usize,
+    reported: usize,
+    /// The flag the last `ask` saw.
+    stop_at_goal: bool,
+    /// States from the last `tell` of every control, taken as they are added.
+    fresh: Vec<Option<S>>,
+}
+
+impl<S, C: Copy, const K: usize> Search<S, C, K> {
+    /// A search from `root`.
+    pub fn new<P: Space<K, State = S, Control = C>>(
+        space: &P,
+        root: S,
+        params: &RrtParams,
+    ) -> Search<S, C, K> {
+        let root_point = space.project(&root);
+        let mut tree = Tree {
+            vertices: Vec::new(),
+            stats: PlanStats::default(),
+            status: Status::Exhausted,
+            nn: Neighbours::new(),
+            memo: Vec::new(),
         };
-        let mut current = tree.nearest(&q_rand);
-        tree.stats.iterations = it;
-        // Expansions that added a vertex, and moves made (adding or revisiting).
-        let (mut added, mut moves) = (0, 0);
-        while added < params.max_expansions {
-            if moves > 0 && cancelled() {
-                tree.status = Status::Cancelled;
-                break 'iterations;
+        tree.add(root, root_point, None, 0);
+        Search {
+            tree,
+            rng: ChaCha8Rng::seed_from_u64(params.seed),
+            params: params.clone(),
+            phase: Phase::Sample,
+            iteration: 0,
+            q_rand: [0.0; K],
+            current: 0,
+            added: 0,
+            moves: 0,
+            here: 0.0,
+            completed: 0,
+            reported: 0,
+            stop_at_goal: false,
+            fresh: Vec::new(),
+        }
+    }
+
+    /// The tree so far.
+    pub fn tree(&self) -> &Tree<S, C, K> {
+        &self.tree
+    }
+
+    /// The tree, once done (or to stop early).
+    pub fn into_tree(self) -> Tree<S, C, K> {
+        self.tree
+    }
+
+    /// Iterations finished so far.
+    pub fn completed(&self) -> usize {
+        self.completed
+    }
+
+    /// The iteration under way (or the last one, once done).
+    pub fn iteration(&self) -> usize {
+        self.iteration
+    }
+
+    /// Whether the loop has ended.
+    pub fn is_done(&self) -> bool {
+        matches!(self.phase, Phase::Done)
+    }
+
+    /// What the search needs next: propagations, or to report a finished iteration, or nothing
+    /// (it has ended: budget spent, the goal reached with `stop_at_goal`, or `cancelled`;
+    /// cancelling takes effect between iterations and between the moves of one). Asking again
+    /// before telling returns the same request.
+    pub fn ask<P: Space<K, State = S, Control = C>>(
+        &mut self,
+        space: &P,
+        stop_at_goal: bool,
+        cancelled: bool,
+    ) -> Ask<K> {
+        let n = space.controls().len();
+        self.stop_at_goal = stop_at_goal;
+        loop {
+            if self.completed > self.reported {
+                self.reported = self.completed;
+                return Ask::Iterated;
             }
-            let here = distance_sq(&tree.vertices[current].point, &q_rand);
-            // The best valid control by the distance of its result to q_rand.
-            let (choice, mut fresh) = if memoise && tree.memo[current].is_some() {
-                (best_of_memo(&tree.memo[current], &q_rand), Vec::new())
-            } else {
-                let results = problem.propagate(&tree.vertices[current].state, &q_rand, controls);
-                tree.stats.propagations += results.len();
-                let results: Vec<Option<P::State>> = results
-                    .into_iter()
-                    .map(|r| r.filter(|s| problem.is_valid(s)))
-                    .collect();
-                tree.stats.invalid += results.iter().filter(|r| r.is_none()).count();
-                let outcomes: Vec<Outcome<K>> = results
-                    .iter()
-                    .map(|r| (r.as_ref().map(|s| problem.project(s)), None))
-                    .collect();
-                let memo = Some(outcomes);
-                let choice = best_of_memo(&memo, &q_rand);
-                if memoise {
-                    tree.memo[current] = memo;
+            match self.phase {
+                Phase::Done => return Ask::Done,
+                Phase::AwaitAll => {
+                    return Ask::Propagate(Request {
+                        vertex: self.current,
+                        controls: 0..n,
+                        target: self.q_rand,
+                    })
                 }
-                (choice, results)
-            };
-            let Some((c, point)) = choice else { break };
-            if moves > 0 && distance_sq(&point, &q_rand) >= here {
-                break;
-            }
-            moves += 1;
-            // A memoised control that already led to a vertex: move there, free of the
-            // expansion budget (tree edges lead away from the root, so this ends).
-            if let Some(Some(outcomes)) = tree.memo.get(current) {
-                if let Some(next) = outcomes[c].1 {
-                    tree.stats.revisits += 1;
-                    current = next;
-                    continue;
+                Phase::AwaitOne { c, .. } => {
+                    return Ask::Propagate(Request {
+                        vertex: self.current,
+                        controls: c..c + 1,
+                        target: self.q_rand,
+                    })
                 }
-            }
-            let state = match fresh.get_mut(c).and_then(Option::take) {
-                Some(s) => s,
-                None => {
-                    // Memoised outcome without its state (it was not kept): propagate that one
-                    // control again, which gives the same state (deterministic problem).
-                    tree.stats.propagations += 1;
-                    let again =
-                        problem.propagate(&tree.vertices[current].state, &q_rand, &controls[c..=c]);
-                    match again.into_iter().next().flatten() {
-                        Some(s) => s,
-                        None => break,
+                Phase::Sample => {
+                    if self.iteration >= self.params.max_iterations {
+                        self.phase = Phase::Done;
+                        continue;
+                    }
+                    if cancelled {
+                        self.tree.status = Status::Cancelled;
+                        self.phase = Phase::Done;
+                        continue;
+                    }
+                    self.iteration += 1;
+                    let goal = space.goal_point();
+                    // A2 line 3 / A4 line 3: q_rand. The bias draw is made only when there is a
+                    // bias, so a zero bias leaves the sequence of samples as plain uniform
+                    // sampling.
+                    self.q_rand = match goal {
+                        Some(g)
+                            if self.params.goal_bias > 0.0
+                                && self.rng.random::<f64>() < self.params.goal_bias =>
+                        {
+                            g
+                        }
+                        _ => space.sample(&mut self.rng),
+                    };
+                    self.current = self.tree.nearest(&self.q_rand);
+                    self.tree.stats.iterations = self.iteration;
+                    self.added = 0;
+                    self.moves = 0;
+                    self.phase = Phase::Expand;
+                }
+                Phase::Expand => {
+                    if self.added >= self.params.max_expansions {
+                        self.end_iteration();
+                        continue;
+                    }
+                    if self.moves > 0 && cancelled {
+                        self.tree.status = Status::Cancelled;
+                        self.phase = Phase::Done;
+                        continue;
+                    }
+                    self.here = distance_sq(&self.tree.vertices[self.current].point, &self.q_rand);
+                    if space.deterministic() && self.tree.memo[self.current].is_some() {
+                        // The best valid control by the distance of its result to q_rand.
+                        self.fresh.clear();
+                        let choice = best_of_memo(&self.tree.memo[self.current], &self.q_rand);
+                        self.choose(space, choice, stop_at_goal);
+                    } else {
+                        self.phase = Phase::AwaitAll;
                     }
                 }
-            };
-            let v = tree.add(state, point, Some((current, controls[c])), it);
-            if let Some(Some(outcomes)) = tree.memo.get_mut(current) {
-                outcomes[c].1 = Some(v);
             }
-            tree.stats.expansions += 1;
-            added += 1;
-            if termination.stop_at_goal && problem.in_goal(&point) {
-                tree.status = Status::Reached { vertex: v };
-                progress(&tree);
-                break 'iterations;
-            }
-            current = v;
         }
-        progress(&tree);
     }
-    tree
+
+    /// The results of the last request, one per control asked for, in order (`None` where the
+    /// motion failed). Ignored when nothing was asked.
+    pub fn tell<P: Space<K, State = S, Control = C>>(
+        &mut self,
+        space: &P,
+        results: Vec<Option<S>>,
+    ) {
+        // The goal test of an added vertex uses the flag the last ask saw.
+        let stop_at_goal = self.stop_at_goal;
+        match self.phase {
+            Phase::AwaitAll => {
+                self.tree.stats.propagations += results.len();
+                let results: Vec<Option<S>> = results
+                    .into_iter()
+                    .map(|r| r.filter(|s| space.is_valid(s)))
+                    .collect();
+                self.tree.stats.invalid += results.iter().filter(|r| r.is_none()).count();
+                let outcomes: Vec<Outcome<K>> = results
+                    .iter()
+                    .map(|r| (r.as_ref().map(|s| space.project(s)), None))
+                    .collect();
+                let memo = Some(outcomes);
+                let choice = best_of_memo(&memo, &self.q_rand);
+                if space.deterministic() {
+                    self.tree.memo[self.current] = memo;
+                }
+                self.fresh = results;
+                self.choose(space, choice, stop_at_goal);
+            }
+            Phase::AwaitOne { c, point } => {
+                // A memoised outcome without its state: propagated again, which gives the same
+                // state (deterministic problem).
+                self.tree.stats.propagations += 1;
+                match results.into_iter().next().flatten() {
+                    Some(state) => self.add(space, c, point, state, stop_at_goal),
+                    None => self.end_iteration(),
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Act on the chosen control (`None`: no valid one) from `current`.
+    fn choose<P: Space<K, State = S, Control = C>>(
+        &mut self,
+        space: &P,
+        choice: Option<(usize, [f64; K])>,
+        stop_at_goal: bool,
+    ) {
+        let Some((c, point)) = choice else {
+            return self.end_iteration();
+        };
+        if self.moves > 0 && distance_sq(&point, &self.q_rand) >= self.here {
+            return self.end_iteration();
+        }
+        self.moves += 1;
+        // A memoised control that already led to a vertex: move there, free of the expansion
+        // budget (tree edges lead away from the root, so this ends).
+        if let Some(Some(outcomes)) = self.tree.memo.get(self.current) {
+            if let Some(next) = outcomes[c].1 {
+                self.tree.stats.revisits += 1;
+                self.current = next;
+                self.phase = Phase::Expand;
+                return;
+            }
+        }
+        match self.fresh.get_mut(c).and_then(Option::take) {
+            Some(state) => self.add(space, c, point, state, stop_at_goal),
+            None => self.phase = Phase::AwaitOne { c, point },
+        }
+    }
+
+    fn add<P: Space<K, State = S, Control = C>>(
+        &mut self,
+        space: &P,
+        c: usize,
+        point: [f64; K],
+        state: S,
+        stop_at_goal: bool,
+    ) {
+        let control = space.controls()[c];
+        let v = self
+            .tree
+            .add(state, point, Some((self.current, control)), self.iteration);
+        if let Some(Some(outcomes)) = self.tree.memo.get_mut(self.current) {
+            outcomes[c].1 = Some(v);
+        }
+        self.tree.stats.expansions += 1;
+        self.added += 1;
+        if stop_at_goal && space.in_goal(&point) {
+            self.tree.status = Status::Reached { vertex: v };
+            self.completed += 1;
+            self.phase = Phase::Done;
+            return;
+        }
+        self.current = v;
+        self.phase = Phase::Expand;
+    }
+
+    fn end_iteration(&mut self) {
+        self.fresh.clear();
+        self.completed += 1;
+        self.phase = Phase::Sample;
+    }
 }
 
 /// The control whose valid outcome is nearest `target` (first of equals) and that outcome.
@@ -356,7 +594,7 @@ mod tests {
     /// A point on a 1-unit grid that moves one cell per control: deterministic.
     struct Grid;
 
-    impl Problem<2> for Grid {
+    impl Space<2> for Grid {
         type State = [i32; 2];
         type Control = u8;
         fn project(&self, s: &[i32; 2]) -> [f64; 2] {
@@ -368,14 +606,6 @@ mod tests {
         fn controls(&self) -> &[u8] {
             &[0, 1, 2, 3]
         }
-        fn propagate(&self, from: &[i32; 2], _: &[f64; 2], cs: &[u8]) -> Vec<Option<[i32; 2]>> {
-            cs.iter()
-                .map(|c| {
-                    let d = [[1, 0], [-1, 0], [0, 1], [0, -1]][*c as usize];
-                    Some([from[0] + d[0], from[1] + d[1]])
-                })
-                .collect()
-        }
         fn is_valid(&self, s: &[i32; 2]) -> bool {
             s[0].abs() <= 10 && s[1].abs() <= 10 && *s != [1, 1]
         }
@@ -384,6 +614,17 @@ mod tests {
         }
         fn in_goal(&self, p: &[f64; 2]) -> bool {
             *p == [5.0, 5.0]
+        }
+    }
+
+    impl Problem<2> for Grid {
+        fn propagate(&self, from: &[i32; 2], _: &[f64; 2], cs: &[u8]) -> Vec<Option<[i32; 2]>> {
+            cs.iter()
+                .map(|c| {
+                    let d = [[1, 0], [-1, 0], [0, 1], [0, -1]][*c as usize];
+                    Some([from[0] + d[0], from[1] + d[1]])
+                })
+                .collect()
         }
     }
 

@@ -565,3 +565,4 @@ impl Evaluator {
 }
 
 mod demos;
+mod plan;

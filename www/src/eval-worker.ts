@@ -1,10 +1,31 @@
-// A pool worker: one wasm instance scoring gait vectors (A3) for the learner on the page.
-import init, { Evaluator } from "../pkg/cosmo.js";
-import { isCurrent, PROTOCOL_VERSION, type FromEval, type ToEval } from "./protocol";
+// A pool worker: one wasm instance scoring gait vectors (A3) for the learner on the page, and
+// simulating plan primitives from snapshot bytes (A4) for the planner on the page.
+import init, { Evaluator, PlanWorker } from "../pkg/cosmo.js";
+import { isCurrent, PROTOCOL_VERSION, type FromEval, type ToEval, type WireState } from "./protocol";
 
-const post = (m: FromEval) => (self as unknown as Worker).postMessage(m);
-/** Evaluators by problem text; a run has one problem per primitive. */
-const evaluators = new Map<string, Evaluator>();
+const post = (m: FromEval, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(m, transfer);
+
+/** Built objects by problem text (a run has one problem per primitive, a plan one), the most
+ * recent few kept. */
+class Cache<T extends { free(): void }> {
+  private map = new Map<string, T>();
+  constructor(private readonly make: (problem: string) => T) {}
+  get(problem: string): T {
+    let v = this.map.get(problem);
+    if (!v) {
+      if (this.map.size >= 8) {
+        for (const old of this.map.values()) old.free();
+        this.map.clear();
+      }
+      v = this.make(problem);
+      this.map.set(problem, v);
+    }
+    return v;
+  }
+}
+
+const evaluators = new Cache((p) => new Evaluator(p));
+const planners = new Cache((p) => new PlanWorker(p));
 const ready = init();
 
 self.onmessage = async (e: MessageEvent<ToEval>) => {
@@ -15,17 +36,14 @@ self.onmessage = async (e: MessageEvent<ToEval>) => {
   }
   try {
     await ready;
-    let ev = evaluators.get(m.problem);
-    if (!ev) {
-      if (evaluators.size >= 8) {
-        for (const old of evaluators.values()) old.free();
-        evaluators.clear();
-      }
-      ev = new Evaluator(m.problem);
-      evaluators.set(m.problem, ev);
+    const job = m.job;
+    if (job.kind === "evaluate") {
+      const s = evaluators.get(job.problem).evaluate(job.candidate);
+      post({ v: PROTOCOL_VERSION, type: "done", task: m.task, result: [s[0], s[1], s[2]] });
+    } else {
+      const state = planners.get(job.problem).propagate(job.snapshot, job.primitive) as WireState | null;
+      post({ v: PROTOCOL_VERSION, type: "done", task: m.task, result: state }, state ? [state.snapshot.buffer as ArrayBuffer] : []);
     }
-    const s = ev.evaluate(m.candidate);
-    post({ v: PROTOCOL_VERSION, type: "evaluated", task: m.task, score: [s[0], s[1], s[2]] });
   } catch (err) {
     post({ v: PROTOCOL_VERSION, type: "error", task: m.task, message: err instanceof Error ? err.message : String(err) });
   }

@@ -8,6 +8,9 @@ import { learnInPool, type LearnOptions } from "./learn";
 import { ConvergencePlot, HingePlot } from "./plots";
 import { drawGrid } from "./grid-editor";
 import { get as idbGet, set as idbSet, del as idbDel } from "idb-keyval";
+import { planInPool, type Planner, type PlanOptions } from "./plan";
+import { PRIMITIVE_COLOURS, TopView } from "./topview";
+import type { ReplayData } from "./protocol";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const params = new URLSearchParams(location.search);
@@ -95,6 +98,7 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
         pending = null;
       }
       robot = m.robot;
+      clearPlan();
       showError(null);
       view.setRobot(m.robot);
       $<HTMLTextAreaElement>("editor").value = m.robot.text;
@@ -110,7 +114,7 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
         robot.hingeStates = m.states;
         view.setStates(m.states);
       }
-      view.setPoses(m.poses);
+      if (!replay) view.setPoses(m.poses);
       const h = Number($<HTMLSelectElement>("hinge-module").value) || 0;
       hingePlot.push(m.time, m.hinges[2 * h], m.hinges[2 * h + 1]);
       break;
@@ -132,7 +136,14 @@ worker.onmessage = (e: MessageEvent<FromSim>) => {
         `${BigInt(m.oneKind).toLocaleString("en")} states with one kind, ` +
         `${BigInt(m.twoKinds).toLocaleString("en")} with fix and free.`;
       break;
+    case "replayed":
+      if (m.id === replayId) startReplay(m.replay);
+      break;
     case "error":
+      if (m.replay !== undefined) {
+        $("plan-path").textContent = `replay failed: ${m.message}`;
+        break;
+      }
       // A robot or gait that failed to load leaves the one shown running.
       if (gaitBefore !== undefined) gait = gaitBefore;
       gaitBefore = undefined;
@@ -159,7 +170,13 @@ view.renderer.domElement.addEventListener("pointerdown", (e) => (down = [e.clien
 view.renderer.domElement.addEventListener("pointerup", (e) => {
   if (!down || Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4) return; // a drag orbits
   const m = view.pick(e.clientX, e.clientY);
-  if (m === null) return;
+  if (m === null) {
+    // The ground: a goal for the plan shown.
+    const g = view.groundPoint(e.clientX, e.clientY);
+    if (g && planner && !planning) setGoal(g);
+    return;
+  }
+  if (planning) return; // the plan is of this robot as it is
   const now = state.failures.get(m);
   if (now === undefined) state.failures.set(m, "fix");
   else if (now === "fix") state.failures.set(m, "free");
@@ -390,13 +407,228 @@ $("gait-shipped").addEventListener("click", async () => {
   }
   load();
 });
-function download(name: string, text: string) {
+function download(name: string, text: string, type = "application/json") {
+  downloadBlob(name, new Blob([text], { type }));
+}
+function downloadBlob(name: string, blob: Blob) {
   const a = document.createElement("a");
-  a.href = URL.createObjectURL(new Blob([text], { type: "application/json" }));
+  a.href = URL.createObjectURL(blob);
   a.download = name;
   a.click();
   setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
+
+// Planning: the RRT here, every expansion's primitives in the pool; the tree grows in 3D and in
+// the top view; a goal (click) lights the path to its nearest vertex and the robot replays it.
+const topView = new TopView($("topview"), (p) => {
+  if (planner && !planning) setGoal(p);
+});
+let planner: Planner | null = null;
+let planning: AbortController | null = null;
+let planPrims: string[] = [];
+let planSettings: PlanOptions | null = null;
+let planGoal: { goal: [number, number]; vertex: number; vertices: number[]; primitives: string[]; distance: number } | null = null;
+let lastPlan: { done: number; total: number; vertices: number; coverage: number; seconds: number } | null = null;
+let planDrawn = 0;
+$<HTMLInputElement>("plan-seed").value = String(state.seed);
+
+function planOptions(): PlanOptions {
+  const num = (id: string) => Number($<HTMLInputElement>(id).value);
+  return { iterations: num("plan-iterations"), expansions: num("plan-expansions"), seconds: num("plan-seconds"), seed: num("plan-seed"), failures: failureText() };
+}
+
+function hexColour(c: string): [number, number, number] {
+  const n = parseInt(c.slice(1), 16);
+  return [((n >> 16) & 255) / 255, ((n >> 8) & 255) / 255, (n & 255) / 255];
+}
+
+/** Redraw the tree (3D and top view) and the path. */
+function drawPlan() {
+  if (!planner) return;
+  const v = planner.vertices(0);
+  const n = v.length / 5;
+  const edges = new Float64Array(4 * Math.max(0, n - 1));
+  const colours = new Float32Array(3 * Math.max(0, n - 1));
+  for (let i = 1; i < n; i++) {
+    const p = v[5 * i + 2];
+    edges.set([v[5 * p], v[5 * p + 1], v[5 * i], v[5 * i + 1]], 4 * (i - 1));
+    colours.set(hexColour(PRIMITIVE_COLOURS[planPrims[v[5 * i + 3]]] ?? "#333333"), 3 * (i - 1));
+  }
+  view.setTree(edges, colours);
+  if (planGoal) {
+    const path = planGoal.vertices;
+    const pe = new Float64Array(4 * Math.max(0, path.length - 1));
+    for (let k = 1; k < path.length; k++) pe.set([v[5 * path[k - 1]], v[5 * path[k - 1] + 1], v[5 * path[k]], v[5 * path[k] + 1]], 4 * (k - 1));
+    view.setPath(pe);
+    view.setGoal(planGoal.goal);
+  } else {
+    view.setPath(null);
+    view.setGoal(null);
+  }
+  topView.draw({ area: [...planner.area()], vertices: v, primitives: planPrims, path: planGoal?.vertices ?? null, goal: planGoal?.goal ?? null });
+  planDrawn = performance.now();
+}
+
+function clearPlan() {
+  planning?.abort();
+  planner?.free();
+  planner = null;
+  planGoal = null;
+  lastPlan = null;
+  stopReplay();
+  view.setTree(new Float64Array(0), new Float32Array(0));
+  view.setPath(null);
+  view.setGoal(null);
+  $("plan-status").textContent = "";
+  $("plan-path").textContent = "";
+  $<HTMLProgressElement>("plan-progress").value = 0;
+  for (const id of ["plan-svg", "plan-png", "plan-json"]) ($(id) as HTMLButtonElement).disabled = true;
+  const ctx = topView.canvas.getContext("2d");
+  ctx?.clearRect(0, 0, topView.canvas.width, topView.canvas.height);
+  topView.data = null;
+}
+
+$("plan-run").addEventListener("click", async () => {
+  if (!robot || planning || learning) return;
+  if (!robot.gait) return showError("this robot has no gaits to plan with: learn them first (Learn gaits)");
+  const options = planOptions();
+  clearPlan();
+  planning = new AbortController();
+  planSettings = options;
+  ($("plan-run") as HTMLButtonElement).disabled = true;
+  ($("plan-cancel") as HTMLButtonElement).disabled = false;
+  const status = $("plan-status");
+  const bar = $<HTMLProgressElement>("plan-progress");
+  status.textContent = "starting…";
+  const started = performance.now();
+  const restartsBefore = pool.restarts;
+  try {
+    const result = await planInPool(robot.text, robot.name, robot.gait, options, pool, (pl, p) => {
+      if (!planner) {
+        planner = pl;
+        planPrims = pl.primitives();
+      }
+      const secs = (performance.now() - started) / 1000;
+      lastPlan = { ...p, seconds: secs };
+      bar.value = p.done / p.total;
+      const left = p.done > 0 ? (secs / p.done) * (p.total - p.done) : 0;
+      status.textContent = `iteration ${p.done}/${p.total} · ${p.vertices} vertices · coverage ${p.coverage.toFixed(2)} % · ${(p.propagations / Math.max(secs, 1e-3)).toFixed(1)} primitives/s · ${left.toFixed(0)} s left`;
+      if (performance.now() - planDrawn > 250) drawPlan();
+    }, planning.signal);
+    planner = result;
+    planPrims = result.primitives();
+    const secs = (performance.now() - started) / 1000;
+    const [done, total] = result.iterations();
+    lastPlan = { done, total, vertices: result.vertexCount(), coverage: result.coverage(), seconds: secs };
+    const restarts = pool.restarts - restartsBefore;
+    status.textContent = `${done < total ? "cancelled at" : "done:"} ${done}/${total} iterations in ${secs.toFixed(1)} s · ${result.vertexCount()} vertices · coverage ${result.coverage().toFixed(2)} %${restarts ? ` (${restarts} worker restart${restarts > 1 ? "s" : ""})` : ""}`;
+    bar.value = done / total;
+    drawPlan();
+    for (const id of ["plan-svg", "plan-png", "plan-json"]) ($(id) as HTMLButtonElement).disabled = false;
+  } catch (e) {
+    status.textContent = "";
+    showError(e instanceof Error ? e.message : String(e));
+  } finally {
+    planning = null;
+    ($("plan-run") as HTMLButtonElement).disabled = false;
+    ($("plan-cancel") as HTMLButtonElement).disabled = true;
+  }
+});
+$("plan-cancel").addEventListener("click", () => planning?.abort());
+
+let replayId = 0;
+function setGoal(p: [number, number]) {
+  if (!planner || !robot) return;
+  const path = planner.path(p[0], p[1]) as { goal: [number, number]; vertex: number; vertices: number[]; primitives: string[]; distance: number; end: [number, number] };
+  planGoal = path;
+  drawPlan();
+  $("plan-path").textContent = path.primitives.length
+    ? `path: ${path.primitives.length} primitives (${path.primitives.join(", ")}) to vertex ${path.vertex}, ${path.distance.toFixed(2)} units from the goal · replaying…`
+    : `the root is the vertex nearest the goal (${path.distance.toFixed(2)} units away): nothing to replay`;
+  stopReplay();
+  if (!path.primitives.length || !planSettings) return;
+  send({
+    v: PROTOCOL_VERSION,
+    type: "replay",
+    id: ++replayId,
+    robotText: robot.text,
+    file: robot.name,
+    gait: robot.gait,
+    options: { seconds: planSettings.seconds, failures: planSettings.failures },
+    primitives: path.primitives,
+    every: 2,
+  });
+}
+
+/** The replay shown: its frames, where it is (frame index, fractional) and whether it plays. */
+let replay: { data: ReplayData; at: number; playing: boolean; last: number; matches: boolean } | null = null;
+const slider = $<HTMLInputElement>("replay-time");
+function startReplay(data: ReplayData) {
+  if (!planGoal || !planner) return;
+  const matches = data.end.pose_hash === planner.vertexHash(planGoal.vertex);
+  replay = { data, at: 0, playing: true, last: performance.now(), matches };
+  send({ v: PROTOCOL_VERSION, type: "pause", paused: true });
+  slider.max = String(data.times.length - 1);
+  slider.value = "0";
+  $("replay-bar").hidden = false;
+  $("replay-play").textContent = "pause";
+  $("plan-path").textContent = $("plan-path").textContent!.replace(" · replaying…", "") +
+    (matches ? " · the replay ends on the vertex's state, bit for bit" : ` · the replay ends elsewhere (hash ${data.end.pose_hash})`);
+  showReplayFrame();
+}
+function stopReplay() {
+  if (!replay) return;
+  replay = null;
+  $("replay-bar").hidden = true;
+  send({ v: PROTOCOL_VERSION, type: "pause", paused });
+}
+function showReplayFrame() {
+  if (!replay) return;
+  const d = replay.data;
+  const i = Math.min(d.times.length - 1, Math.floor(replay.at));
+  view.setPoses(d.poses.subarray(i * d.poseFloats, (i + 1) * d.poseFloats));
+  slider.value = String(i);
+  let prim = 0;
+  while (prim + 1 < d.primitiveStarts.length && d.primitiveStarts[prim + 1] <= i) prim++;
+  $("replay-label").textContent = `${d.times[i].toFixed(1)} / ${d.times[d.times.length - 1].toFixed(1)} s · ${prim + 1}/${d.end.primitives.length} ${d.end.primitives[prim]}`;
+}
+function stepReplay(now: number) {
+  if (!replay || !replay.playing) return;
+  const d = replay.data;
+  const dt = (now - replay.last) / 1000;
+  replay.last = now;
+  const speed = Number($<HTMLSelectElement>("replay-speed").value) || 1;
+  const frameSeconds = d.times.length > 1 ? d.times[1] - d.times[0] : 1;
+  replay.at = Math.min(d.times.length - 1, replay.at + (dt * speed) / frameSeconds);
+  if (replay.at >= d.times.length - 1) {
+    replay.playing = false;
+    $("replay-play").textContent = "play";
+  }
+  showReplayFrame();
+}
+$("replay-play").addEventListener("click", () => {
+  if (!replay) return;
+  if (!replay.playing && replay.at >= replay.data.times.length - 1) replay.at = 0;
+  replay.playing = !replay.playing;
+  replay.last = performance.now();
+  $("replay-play").textContent = replay.playing ? "pause" : "play";
+});
+slider.addEventListener("input", () => {
+  if (!replay) return;
+  replay.playing = false;
+  $("replay-play").textContent = "play";
+  replay.at = Number(slider.value);
+  showReplayFrame();
+});
+$("replay-live").addEventListener("click", stopReplay);
+$("plan-svg").addEventListener("click", () => download(`${robot?.name ?? "plan"}-plan.svg`, topView.svg(), "image/svg+xml"));
+$("plan-png").addEventListener("click", async () => {
+  const b = await topView.png();
+  if (b) downloadBlob(`${robot?.name ?? "plan"}-plan.png`, b);
+});
+$("plan-json").addEventListener("click", () => {
+  if (planner) download(`${robot?.name ?? "plan"}-plan.json`, planner.report(planGoal?.goal[0], planGoal?.goal[1]) + "\n");
+});
 
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
 /** `?quality=full` keeps full quality however slow the frames (screenshots, comparisons). */
@@ -406,6 +638,7 @@ let fpsFrames = 0;
 let fpsStart = performance.now();
 let fps = 0;
 function frame() {
+  stepReplay(performance.now());
   view.render();
   fpsFrames++;
   const now = performance.now();
@@ -443,4 +676,17 @@ requestAnimationFrame(frame);
   /** Kill the worker that gets the n-th task from now, mid-task (a crash, for tests). */
   crashWorkerAtTask: (n: number) => (pool.crashAtDispatch = pool.dispatched + n),
   colour: (m: number) => view.colour(m),
+  plan: () => lastPlan && { ...lastPlan, running: planning !== null },
+  planReport: () => planner?.report(planGoal?.goal[0], planGoal?.goal[1]) ?? null,
+  topViewPoint: (x: number, y: number) => topView.toClient(x, y),
+  groundPoint: (x: number, y: number) => view.groundScreenPoint(x, y),
+  planPath: () => planGoal && { vertex: planGoal.vertex, primitives: [...planGoal.primitives], vertices: [...planGoal.vertices] },
+  replay: () => replay && { frames: replay.data.times.length, at: replay.at, playing: replay.playing, matches: replay.matches, end: replay.data.end },
+  seekReplay: (i: number) => {
+    if (!replay) return;
+    replay.playing = false;
+    replay.at = i;
+    showReplayFrame();
+  },
+  drawnCentre: () => view.centreUnits(),
 };

@@ -1,12 +1,15 @@
 // A pool of evaluation workers, one wasm instance each. Tasks are independent; results come
 // back in task order whatever worker ran them, so a run's numbers do not depend on the pool's
 // size or timing. A worker that crashes is replaced and its task sent again.
-import { isCurrent, PROTOCOL_VERSION, type FromEval, type ToEval } from "./protocol";
+import { isCurrent, PROTOCOL_VERSION, type FromEval, type PoolTask, type ToEval, type WireState } from "./protocol";
 
+/** A gait vector to score. */
 export interface Task {
   problem: string;
   candidate: Float64Array;
 }
+
+type Result = [number, number, number] | WireState | null;
 
 interface Slot {
   worker: Worker;
@@ -23,10 +26,10 @@ export class PoolCancelled extends Error {
 export class WorkerPool {
   private slots: Slot[] = [];
   private queue: number[] = [];
-  private batch: Task[] = [];
-  private results: ([number, number, number] | undefined)[] = [];
+  private batch: PoolTask[] = [];
+  private results: (Result | undefined)[] = [];
   private pending = 0;
-  private settle: { resolve: (r: [number, number, number][]) => void; reject: (e: Error) => void } | null = null;
+  private settle: { resolve: (r: Result[]) => void; reject: (e: Error) => void } | null = null;
   private taskBase = 0;
   /** Workers replaced after a crash, for the record. */
   restarts = 0;
@@ -63,12 +66,12 @@ export class WorkerPool {
       case "ready":
         this.feed();
         break;
-      case "evaluated": {
+      case "done": {
         const t = m.task - this.taskBase;
         if (slot.busy === null || t !== slot.busy) return; // from a cancelled batch
         slot.busy = null;
         if (this.results[t] === undefined) {
-          this.results[t] = m.score;
+          this.results[t] = m.result;
           this.pending--;
         }
         if (this.pending === 0) this.finish();
@@ -96,8 +99,7 @@ export class WorkerPool {
       if (slot.busy !== null || this.queue.length === 0) continue;
       const t = this.queue.shift()!;
       slot.busy = t;
-      const task = this.batch[t];
-      const m: ToEval = { v: PROTOCOL_VERSION, type: "evaluate", task: this.taskBase + t, problem: task.problem, candidate: task.candidate };
+      const m: ToEval = { v: PROTOCOL_VERSION, type: "task", task: this.taskBase + t, job: this.batch[t] };
       slot.worker.postMessage(m);
       if (++this.dispatched === this.crashAtDispatch) {
         this.crashAtDispatch = null;
@@ -110,7 +112,7 @@ export class WorkerPool {
   private finish() {
     const s = this.settle;
     this.settle = null;
-    s?.resolve(this.results as [number, number, number][]);
+    s?.resolve(this.results as Result[]);
   }
 
   private fail(e: Error) {
@@ -121,8 +123,18 @@ export class WorkerPool {
     s?.reject(e);
   }
 
-  /** Score a batch; results in task order. One batch at a time. */
+  /** Score a batch of gait vectors; results in task order. One batch at a time. */
   run(tasks: Task[]): Promise<[number, number, number][]> {
+    return this.runTasks(tasks.map((t) => ({ kind: "evaluate" as const, ...t }))) as Promise<[number, number, number][]>;
+  }
+
+  /** Simulate primitives of a plan from one snapshot; states (null: diverged) in task order. */
+  propagate(problem: string, snapshot: Uint8Array, primitives: number[]): Promise<(WireState | null)[]> {
+    return this.runTasks(primitives.map((primitive) => ({ kind: "propagate" as const, problem, primitive, snapshot }))) as Promise<(WireState | null)[]>;
+  }
+
+  /** Run a batch of tasks; results in task order. One batch at a time. */
+  runTasks(tasks: PoolTask[]): Promise<Result[]> {
     if (this.settle) return Promise.reject(new Error("the pool is already running a batch"));
     this.taskBase += this.batch.length + 1;
     this.batch = tasks;

@@ -30,7 +30,30 @@ export type ToSim =
   | { v: 1; type: "check"; text: string; file: string }
   /** The size of the failure space (E2.2) of a robot of `modules` modules. */
   | { v: 1; type: "space"; modules: number; maxBroken: number }
-  | { v: 1; type: "pause"; paused: boolean };
+  | { v: 1; type: "pause"; paused: boolean }
+  /** Replay a planned path from the start (the plan's robot, gaits, failures and T_prim),
+   * recording every half's pose every `every` steps. */
+  | {
+      v: 1;
+      type: "replay";
+      id: number;
+      robotText: string;
+      file: string;
+      gait: string;
+      options: { seconds: number; failures: string };
+      primitives: string[];
+      every: number;
+    };
+
+/** A recorded replay: poses frame after frame, each frame's time, each primitive's first frame,
+ * and where it ended (with the pose hash, to check against the planned vertex). */
+export interface ReplayData {
+  poses: Float32Array;
+  poseFloats: number;
+  times: Float64Array;
+  primitiveStarts: number[];
+  end: { primitives: string[]; position: [number, number]; pose_hash: string; diverged: boolean };
+}
 
 /** What the page needs to draw a robot. */
 export interface RobotInfo {
@@ -73,19 +96,35 @@ export type FromSim =
   | { v: 1; type: "checked"; error: { line: number; message: string; text: string } | null }
   /** Failure-space sizes for one kind (fix) and two kinds (fix, free), decimal strings. */
   | { v: 1; type: "space"; modules: number; maxBroken: number; oneKind: string; twoKinds: string }
-  | { v: 1; type: "error"; message: string };
+  | { v: 1; type: "replayed"; id: number; replay: ReplayData }
+  | { v: 1; type: "error"; message: string; replay?: number };
 
 export function isCurrent(m: { v?: unknown }): boolean {
   return m.v === PROTOCOL_VERSION;
 }
 
-/** Page → evaluation worker (the pool): score one gait vector for a fitness problem. */
-export type ToEval = { v: 1; type: "evaluate"; task: number; problem: string; candidate: Float64Array };
+/** A pool task: score one gait vector for a fitness problem (learning), or simulate one
+ * primitive of a plan from a vertex's snapshot bytes (planning). */
+export type PoolTask =
+  | { kind: "evaluate"; problem: string; candidate: Float64Array }
+  | { kind: "propagate"; problem: string; primitive: number; snapshot: Uint8Array };
 
-/** Evaluation worker → page. `score` is [value, diverged 1/0, inaccurate 1/0]. */
+/** A propagated state: the snapshot's bytes, the robot's position and its pose hash (hex). */
+export interface WireState {
+  snapshot: Uint8Array;
+  x: number;
+  y: number;
+  hash: string;
+}
+
+/** Page → pool worker: one task. */
+export type ToEval = { v: 1; type: "task"; task: number; job: PoolTask };
+
+/** Pool worker → page. An evaluation's result is [value, diverged 1/0, inaccurate 1/0]; a
+ * propagation's is the state, or null where the simulation diverged. */
 export type FromEval =
   | { v: 1; type: "ready" }
-  | { v: 1; type: "evaluated"; task: number; score: [number, number, number] }
+  | { v: 1; type: "done"; task: number; result: [number, number, number] | WireState | null }
   | { v: 1; type: "error"; task: number | null; message: string };
 
 /** Page → demo worker: call one of the core's demo functions with its arguments. */

@@ -6,11 +6,12 @@ import init, {
   halfGeometry,
   robotError,
   moduleSize,
+  replayFrames,
   shippedGaitText,
   shippedRobotText,
   shippedRobots,
 } from "../pkg/cosmo.js";
-import { isCurrent, PROTOCOL_VERSION, type FromSim, type ToSim } from "./protocol";
+import { isCurrent, PROTOCOL_VERSION, type FromSim, type ReplayData, type ToSim } from "./protocol";
 
 const post = (m: FromSim, transfer: Transferable[] = []) =>
   (self as unknown as Worker).postMessage(m, transfer);
@@ -148,6 +149,16 @@ self.onmessage = (e: MessageEvent<ToSim>) => {
           oneKind: failureSpaceSize(m.modules, m.maxBroken, false),
           twoKinds: failureSpaceSize(m.modules, m.maxBroken, true),
         });
+        break;
+      case "replay":
+        try {
+          const r = replayFrames(m.robotText, m.file, m.gait, m.options, m.primitives, m.every) as ReplayData;
+          post({ v: PROTOCOL_VERSION, type: "replayed", id: m.id, replay: r }, [r.poses.buffer as ArrayBuffer, r.times.buffer as ArrayBuffer]);
+        } catch (e) {
+          post({ v: PROTOCOL_VERSION, type: "error", message: e instanceof Error ? e.message : String(e), replay: m.id });
+        }
+        // The live robot goes on from where it was, not from where the replay took the time.
+        if (sim) clock = { wall: performance.now() / 1000, sim: sim.time() };
         break;
       case "pause":
         paused = m.paused;

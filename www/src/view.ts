@@ -127,6 +127,9 @@ export class View {
     }
     this.setStates(info.hingeStates);
     this.world.add(this.robot);
+    this.setTree(new Float64Array(0), new Float32Array(0));
+    this.setPath(null);
+    this.setGoal(null);
     this.follow = true;
   }
 
@@ -144,6 +147,77 @@ export class View {
       c.add(h.position);
     });
     if (this.halves.length) this.lastCentre.copy(c.divideScalar(this.halves.length));
+  }
+
+  /** The planning tree on the ground: edges as (x0, y0, x1, y1) in units, coloured per edge
+   * (r, g, b each 0–1). Long edges are cut into pieces of at most a unit (see `gridLines`). */
+  private tree: THREE.LineSegments | null = null;
+  private path: THREE.LineSegments | null = null;
+  private goal: THREE.Mesh | null = null;
+  setTree(edges: Float64Array, colours: Float32Array) {
+    this.tree = this.replaceLines(this.tree, edges, colours, 0.002);
+  }
+  /** The path to the goal, drawn over the tree. */
+  setPath(edges: Float64Array | null) {
+    const n = edges ? edges.length / 4 : 0;
+    const c = new Float32Array(3 * n).fill(0);
+    for (let i = 0; i < n; i++) c.set([1, 0.1, 0.55], 3 * i);
+    this.path = this.replaceLines(this.path, edges ?? new Float64Array(0), c, 0.004);
+  }
+  /** A marker at the goal (units), or none. */
+  setGoal(p: [number, number] | null) {
+    if (this.goal) this.world.remove(this.goal);
+    this.goal = null;
+    if (!p) return;
+    const u = this.unit;
+    this.goal = new THREE.Mesh(new THREE.RingGeometry(0.35 * u, 0.55 * u, 32), new THREE.MeshBasicMaterial({ color: 0xd91a8c, side: THREE.DoubleSide }));
+    this.goal.position.set(p[0] * u, p[1] * u, 0.003);
+    this.world.add(this.goal);
+  }
+  private replaceLines(old: THREE.LineSegments | null, edges: Float64Array, colours: Float32Array, z: number) {
+    if (old) {
+      this.world.remove(old);
+      old.geometry.dispose();
+    }
+    const u = this.unit;
+    const pos: number[] = [];
+    const col: number[] = [];
+    for (let i = 0; i < edges.length / 4; i++) {
+      const [x0, y0, x1, y1] = edges.subarray(4 * i, 4 * i + 4);
+      const pieces = Math.max(1, Math.ceil(Math.hypot(x1 - x0, y1 - y0)));
+      for (let k = 0; k < pieces; k++) {
+        const a = k / pieces, b = (k + 1) / pieces;
+        pos.push((x0 + (x1 - x0) * a) * u, (y0 + (y1 - y0) * a) * u, z, (x0 + (x1 - x0) * b) * u, (y0 + (y1 - y0) * b) * u, z);
+        col.push(colours[3 * i], colours[3 * i + 1], colours[3 * i + 2], colours[3 * i], colours[3 * i + 1], colours[3 * i + 2]);
+      }
+    }
+    const geo = new THREE.BufferGeometry();
+    geo.setAttribute("position", new THREE.Float32BufferAttribute(pos, 3));
+    geo.setAttribute("color", new THREE.Float32BufferAttribute(col, 3));
+    const lines = new THREE.LineSegments(geo, new THREE.LineBasicMaterial({ vertexColors: true, toneMapped: false }));
+    this.world.add(lines);
+    return lines;
+  }
+
+  /** The point of the ground (units) under a point of the canvas (client coordinates). */
+  groundPoint(clientX: number, clientY: number): [number, number] | null {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    // The ground is z = 0 in the world group, y = 0 in three's frame.
+    const hit = ray.ray.intersectPlane(new THREE.Plane(new THREE.Vector3(0, 1, 0), 0), new THREE.Vector3());
+    if (!hit) return null;
+    const local = this.world.worldToLocal(hit.clone());
+    return [local.x / this.unit, local.y / this.unit];
+  }
+
+  /** Where a ground point (units) shows on the canvas (client coordinates). */
+  groundScreenPoint(x: number, y: number): [number, number] {
+    this.scene.updateMatrixWorld();
+    const p = new THREE.Vector3(x * this.unit, y * this.unit, 0).applyMatrix4(this.world.matrixWorld).project(this.camera);
+    const r = this.renderer.domElement.getBoundingClientRect();
+    return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
   }
 
   /** The module under a point of the canvas (client coordinates), if any. */
@@ -171,6 +245,11 @@ export class View {
   /** Module `m`'s colour (hex), as drawn. */
   colour(m: number): number | null {
     return this.materials[m]?.color.getHex() ?? null;
+  }
+
+  /** The drawn robot's centre (mean of its halves) in units, on the floor. */
+  centreUnits(): [number, number] {
+    return [this.lastCentre.x / this.unit, this.lastCentre.y / this.unit];
   }
 
   /** The robot's centre in three's frame. */

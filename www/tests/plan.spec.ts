@@ -1,0 +1,106 @@
+// Planning in the browser: the RRT on the page, the primitives of each expansion in the worker
+// pool. A small plan draws its tree and coverage and is the tree `cosmo plan` grows, bit for
+// bit; a goal lights a path and the robot replays it to the vertex's exact state; a worker killed
+// mid-plan changes nothing.
+import { expect, test, type Page } from "@playwright/test";
+import { execFileSync } from "node:child_process";
+import { resolve } from "node:path";
+import { readFileSync } from "node:fs";
+
+const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
+
+const hook = <T>(page: Page, f: string, ...args: number[]) =>
+  page.evaluate(([f, args]) => (window as unknown as Record<string, Record<string, (...a: number[]) => unknown>>).cosmo[f as string](...(args as number[])), [f, args] as const) as Promise<T>;
+
+/** The plan `cosmo plan` makes with these options, as JSON. */
+function native(out: string, args: string[]): Record<string, unknown> {
+  execFileSync(COSMO, ["plan", "cross", ...args, "--json", "--out", out], { stdio: ["ignore", "pipe", "pipe"] });
+  return JSON.parse(readFileSync(out, "utf8"));
+}
+
+async function plan(page: Page, iterations: number, expansions: number, seconds: number, seed: number) {
+  await page.goto("./?robot=cross");
+  await expect.poll(() => hook(page, "robot")).not.toBeNull();
+  await page.fill("#plan-iterations", String(iterations));
+  await page.fill("#plan-expansions", String(expansions));
+  await page.fill("#plan-seconds", String(seconds));
+  await page.fill("#plan-seed", String(seed));
+}
+
+const ARGS = ["--iterations", "6", "--max-expansions", "2", "--seconds", "2", "--seed", "3"];
+
+function sameTree(browser: Record<string, unknown>, cli: Record<string, unknown>) {
+  for (const k of ["vertices", "edges", "stats", "status", "coverage_percent", "cells", "area", "primitives", "rrt", "primitive_seconds"])
+    expect(browser[k], k).toEqual(cli[k]);
+}
+
+test("a plan draws its tree and coverage, the tree cosmo plan grows", async ({ page }, info) => {
+  const errors: string[] = [];
+  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  await plan(page, 6, 2, 2, 3);
+  await page.locator("#plan-run").click();
+  await expect(page.locator("#plan-status")).toContainText("done: 6/6 iterations", { timeout: 90_000 });
+  await expect(page.locator("#plan-status")).toContainText(/coverage \d+\.\d\d %/);
+  const p = await hook<{ vertices: number; coverage: number }>(page, "plan");
+  expect(p.vertices).toBeGreaterThan(6);
+  expect(p.coverage).toBeGreaterThan(0);
+  const browser = JSON.parse((await hook<string>(page, "planReport"))!);
+  sameTree(browser, native(info.outputPath("native.json"), ARGS));
+  // The top view drew cells and edges: some of its pixels are neither white nor the grid.
+  const coloured = await page.evaluate(() => {
+    const c = document.querySelector<HTMLCanvasElement>("#topview canvas")!;
+    const d = c.getContext("2d")!.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && Math.abs(d[i] - d[i + 2]) > 40) n++;
+    return n;
+  });
+  expect(coloured).toBeGreaterThan(50);
+  await page.screenshot({ path: info.outputPath("plan.png") });
+  expect(errors).toEqual([]);
+});
+
+test("a goal lights the path and the robot replays it to the vertex's state", async ({ page }, info) => {
+  await plan(page, 5, 3, 2, 8);
+  await page.locator("#plan-run").click();
+  await expect(page.locator("#plan-status")).toContainText("done:", { timeout: 90_000 });
+  const report = JSON.parse((await hook<string>(page, "planReport"))!);
+  // The vertex farthest from the root, as the goal, clicked in the top view.
+  const vs = report.vertices as { x: number; y: number }[];
+  const far = vs.reduce((b, v) => (Math.hypot(v.x - vs[0].x, v.y - vs[0].y) > Math.hypot(b.x - vs[0].x, b.y - vs[0].y) ? v : b));
+  const at = (await hook<[number, number]>(page, "topViewPoint", far.x, far.y))!;
+  await page.mouse.click(at[0], at[1]);
+  await expect(page.locator("#plan-path")).toContainText("path:");
+  const path = (await hook<{ primitives: string[]; vertices: number[] }>(page, "planPath"))!;
+  expect(path.primitives.length).toBeGreaterThan(0);
+  expect(path.vertices.length).toBe(path.primitives.length + 1);
+  await expect(page.locator("#plan-path")).toContainText("bit for bit", { timeout: 30_000 });
+  const replay = (await hook<{ frames: number; matches: boolean }>(page, "replay"))!;
+  expect(replay.matches).toBe(true);
+  expect(replay.frames).toBe(1 + path.primitives.length * 60);
+  await expect(page.locator("#replay-bar")).toBeVisible();
+  // Scrubbing the timeline moves the robot drawn: from the root to the far vertex.
+  await hook(page, "seekReplay", 0);
+  const start = await hook<[number, number]>(page, "drawnCentre");
+  await hook(page, "seekReplay", replay.frames - 1);
+  const end = await hook<[number, number]>(page, "drawnCentre");
+  expect(Math.hypot(end[0] - start[0], end[1] - start[1])).toBeGreaterThan(0.3);
+  // The drawn centre (halves' mean) ends near the vertex (centre of mass).
+  expect(Math.hypot(end[0] - far.x, end[1] - far.y)).toBeLessThan(1.5);
+  await page.screenshot({ path: info.outputPath("replay.png") });
+  // A click on the ground in 3D sets a goal too: the root's position gives the empty path.
+  await page.locator("#replay-live").click();
+  await expect(page.locator("#replay-bar")).toBeHidden();
+  const g = await hook<[number, number]>(page, "groundPoint", vs[0].x + 0.1, vs[0].y + 0.1);
+  await page.mouse.click(g[0], g[1]);
+  await expect(page.locator("#plan-path")).toContainText(/path:|the root is the vertex nearest/);
+});
+
+test("a worker killed mid-plan is replaced and the tree does not change", async ({ page }, info) => {
+  await plan(page, 6, 2, 2, 3);
+  await page.evaluate(() => (window as unknown as { cosmo: { crashWorkerAtTask(n: number): void } }).cosmo.crashWorkerAtTask(7));
+  await page.locator("#plan-run").click();
+  await expect(page.locator("#plan-status")).toContainText("done: 6/6 iterations", { timeout: 90_000 });
+  await expect(page.locator("#plan-status")).toContainText("1 worker restart");
+  const browser = JSON.parse((await hook<string>(page, "planReport"))!);
+  sameTree(browser, native(info.outputPath("native.json"), ARGS));
+});

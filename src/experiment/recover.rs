@@ -8,7 +8,9 @@ use crate::cpg::GaitFile;
 use crate::failure::FailureSet;
 use crate::optimize::PsoParams;
 use crate::plan::Termination;
-use crate::recovery::{recover, threshold_from_healthy, RecoveryParams, RecoveryReport};
+use crate::recovery::{
+    threshold_from_healthy, Need, Recovery, RecoveryParams, RecoveryReport, RecoveryStep, Round,
+};
 use crate::robot::Robot;
 use crate::sim::BuildError;
 use crate::Result;
@@ -144,10 +146,235 @@ impl Memo {
     }
 }
 
+/// What a [`RecoverRun`] needs next.
+#[derive(Debug)]
+pub enum RecoverNeed<'a> {
+    /// The coverage of a plan of `robot` with `failures` and `gaits` under `config`: answer
+    /// with [`RecoverRun::tell_plan`].
+    Plan {
+        /// What the plan is for.
+        phase: RecoverPhase,
+        /// The robot.
+        robot: &'a Robot,
+        /// Its failures.
+        failures: &'a FailureSet,
+        /// Its gaits.
+        gaits: &'a GaitFile,
+        /// The plan's budget and seed.
+        config: CosmoPlanConfig,
+    },
+    /// Gaits learned for `robot` with `failures` under `config` (warm-started): answer with
+    /// [`RecoverRun::tell_learned`].
+    Learn {
+        /// The robot.
+        robot: &'a Robot,
+        /// Its failures.
+        failures: &'a FailureSet,
+        /// The learning run, its warm start and seed included.
+        config: LearnConfig,
+        /// Which round of which phase.
+        round: Round,
+    },
+    /// Finished: [`RecoverRun::finish`] gives the report.
+    Done,
+}
+
+/// A recovery with the real planner's and learner's settings (the threshold from healthy plans
+/// when not given, each round's learning seed), as a state machine: the browser answers its
+/// needs from the worker pool, [`recover_robot`] natively.
+#[derive(Debug, Clone)]
+pub struct RecoverRun {
+    config: RecoverConfig,
+    robot: Robot,
+    gaits: GaitFile,
+    failures: FailureSet,
+    healthy: Vec<f64>,
+    recovery: Option<Recovery>,
+}
+
+impl RecoverRun {
+    /// A recovery of `robot` broken as `failures`, from `gaits` (the healthy robot's).
+    pub fn new(
+        robot: &Robot,
+        gaits: &GaitFile,
+        failures: &FailureSet,
+        config: &RecoverConfig,
+    ) -> Result<RecoverRun> {
+        if config.learn_iterations == 0 || config.particles == 0 || config.healthy_runs == 0 {
+            return Err(BuildError::InvalidParam {
+                name: "learn_iterations / particles / healthy_runs",
+                value: 0.0,
+                expected: "at least 1 each",
+            }
+            .into());
+        }
+        let mut run = RecoverRun {
+            config: config.clone(),
+            robot: robot.clone(),
+            gaits: gaits.clone(),
+            failures: failures.clone(),
+            healthy: Vec::new(),
+            recovery: None,
+        };
+        if let Some(t) = config.threshold_percent {
+            run.start(t);
+        }
+        Ok(run)
+    }
+
+    fn start(&mut self, threshold: f64) {
+        let params = RecoveryParams {
+            threshold_percent: threshold,
+            max_rounds: self.config.max_rounds,
+            always_detach: self.config.always_detach,
+        };
+        self.recovery = Some(Recovery::new(
+            &self.robot,
+            &self.failures,
+            &self.gaits,
+            &params,
+        ));
+    }
+
+    /// The threshold, once known.
+    pub fn threshold(&self) -> Option<f64> {
+        self.config.threshold_percent.or_else(|| {
+            (self.healthy.len() >= self.config.healthy_runs)
+                .then(|| threshold_from_healthy(&self.healthy, self.config.margin_percent))
+                .flatten()
+        })
+    }
+
+    /// Coverages of the healthy plans so far.
+    pub fn healthy(&self) -> &[f64] {
+        &self.healthy
+    }
+
+    /// The recovery's steps so far.
+    pub fn steps(&self) -> &[RecoveryStep] {
+        self.recovery.as_ref().map_or(&[], |r| r.steps())
+    }
+
+    /// The robot and failures being worked on (the detached robot after detaching).
+    pub fn current(&self) -> (&Robot, &FailureSet) {
+        self.recovery
+            .as_ref()
+            .map_or((&self.robot, &self.failures), |r| r.current())
+    }
+
+    /// What the run needs next.
+    pub fn need(&self) -> RecoverNeed<'_> {
+        let Some(rec) = &self.recovery else {
+            let mut c = self.config.plan.clone();
+            c.rrt.seed = self.config.plan.rrt.seed + self.healthy.len() as u64;
+            return RecoverNeed::Plan {
+                phase: RecoverPhase::HealthyPlan,
+                robot: &self.robot,
+                failures: FailureSet::healthy_ref(),
+                gaits: &self.gaits,
+                config: c,
+            };
+        };
+        match rec.need() {
+            Need::Plan {
+                robot,
+                failures,
+                gaits,
+            } => RecoverNeed::Plan {
+                phase: RecoverPhase::Plan,
+                robot,
+                failures,
+                gaits,
+                config: self.config.plan.clone(),
+            },
+            Need::Relearn {
+                robot,
+                failures,
+                gaits,
+                round,
+            } => {
+                let config = &self.config;
+                let mut lc = LearnConfig::new(robot);
+                lc.optimizer = OptimizerChoice::Pso(PsoParams {
+                    particles: config.particles,
+                    ..PsoParams::default()
+                });
+                lc.iterations = config.learn_iterations;
+                lc.seed =
+                    config.seed + 1000 * round.round as u64 + if round.detached { 500 } else { 0 };
+                lc.seconds = config.plan.primitive_seconds;
+                lc.params = config.plan.params.clone();
+                lc.warm_start = Some(gaits.clone());
+                RecoverNeed::Learn {
+                    robot,
+                    failures,
+                    config: lc,
+                    round,
+                }
+            }
+            Need::Done => RecoverNeed::Done,
+        }
+    }
+
+    /// The coverage of the plan asked for (percent).
+    pub fn tell_plan(&mut self, coverage: f64) -> Result<()> {
+        match &mut self.recovery {
+            Some(r) => r.tell_plan(coverage),
+            None => {
+                self.healthy.push(coverage);
+                if let Some(t) = self.threshold() {
+                    self.start(t);
+                } else if self.healthy.len() >= self.config.healthy_runs {
+                    self.start(0.0);
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The gaits of the learning run asked for.
+    pub fn tell_learned(&mut self, gaits: GaitFile) {
+        if let Some(r) = &mut self.recovery {
+            r.tell_relearn(gaits);
+        }
+    }
+
+    /// The report, once done.
+    pub fn finish(self) -> Result<RecoverReport> {
+        let recovery = self
+            .recovery
+            .ok_or(BuildError::InvalidParam {
+                name: "recovery",
+                value: self.healthy.len() as f64,
+                expected: "a finished recovery",
+            })?
+            .finish()?;
+        Ok(RecoverReport {
+            healthy_coverage_percent: if self.config.threshold_percent.is_some() {
+                Vec::new()
+            } else {
+                self.healthy
+            },
+            recovery,
+        })
+    }
+}
+
+/// The memo key of a plan's inputs.
+fn plan_key(
+    r: &Robot,
+    f: &FailureSet,
+    g: &GaitFile,
+    c: &CosmoPlanConfig,
+    base: &CosmoPlanConfig,
+) -> String {
+    Memo::key(r, f, g, c.rrt.seed, &format!("plan {base:?}"))
+}
+
 /// Recover `robot` broken as `failures` from `gaits` (the healthy robot's, as A5 starts).
 /// Plans run their primitives through `parallel`, learning its batches through
 /// `evaluate_batch`; `memo` serves plans and learning runs already done with the same inputs
-/// (one memo per `config`); `progress` hears each phase as it starts.
+/// (one memo per `config`); `progress` hears each phase as it starts. Drives a [`RecoverRun`].
 #[allow(clippy::too_many_arguments)]
 pub fn recover_robot(
     robot: &Robot,
@@ -159,90 +386,50 @@ pub fn recover_robot(
     memo: &Memo,
     progress: &mut dyn FnMut(RecoverPhase),
 ) -> Result<RecoverReport> {
-    if config.learn_iterations == 0 || config.particles == 0 || config.healthy_runs == 0 {
-        return Err(BuildError::InvalidParam {
-            name: "learn_iterations / particles / healthy_runs",
-            value: 0.0,
-            expected: "at least 1 each",
-        }
-        .into());
-    }
-    let coverage = |r: &Robot, f: &FailureSet, g: &GaitFile, seed: u64| -> Result<f64> {
-        let mut c = config.plan.clone();
-        c.rrt.seed = seed;
-        memo.get_or(
-            &memo.plans,
-            Memo::key(r, f, g, seed, &format!("plan {:?}", config.plan)),
-            || {
-                let p = plan_cosmo(r, g, f, &c, parallel, Termination::default(), &mut |_| {})?;
-                Ok(p.report.coverage_percent)
-            },
-        )
-    };
-    let mut healthy = Vec::new();
-    let threshold = match config.threshold_percent {
-        Some(t) => t,
-        None => {
-            for k in 0..config.healthy_runs as u64 {
-                progress(RecoverPhase::HealthyPlan);
-                healthy.push(coverage(
-                    robot,
-                    &FailureSet::healthy(),
-                    gaits,
-                    config.plan.rrt.seed + k,
-                )?);
+    let mut run = RecoverRun::new(robot, gaits, failures, config)?;
+    loop {
+        match run.need() {
+            RecoverNeed::Plan {
+                phase,
+                robot: r,
+                failures: f,
+                gaits: g,
+                config: c,
+            } => {
+                progress(phase);
+                let key = plan_key(r, f, g, &c, &config.plan);
+                let coverage = memo.get_or(&memo.plans, key, || {
+                    let p = plan_cosmo(r, g, f, &c, parallel, Termination::default(), &mut |_| {})?;
+                    Ok(p.report.coverage_percent)
+                })?;
+                run.tell_plan(coverage)?;
             }
-            threshold_from_healthy(&healthy, config.margin_percent).unwrap_or(0.0)
+            RecoverNeed::Learn {
+                robot: r,
+                failures: f,
+                config: lc,
+                ..
+            } => {
+                progress(RecoverPhase::Relearn);
+                let warm = lc.warm_start.as_ref().unwrap_or(gaits);
+                let key = Memo::key(
+                    r,
+                    f,
+                    warm,
+                    lc.seed,
+                    &format!(
+                        "learn {} x {} for {:?}",
+                        config.particles, config.learn_iterations, config.plan
+                    ),
+                );
+                let learned = memo.get_or(&memo.learned, key, || {
+                    learn(r, f, &lc, evaluate_batch, &mut |_| {})
+                })?;
+                run.tell_learned(learned);
+            }
+            RecoverNeed::Done => return run.finish(),
         }
-    };
-    let params = RecoveryParams {
-        threshold_percent: threshold,
-        max_rounds: config.max_rounds,
-        always_detach: config.always_detach,
-    };
-    // Both capabilities report progress.
-    let progress = std::cell::RefCell::new(progress);
-    let recovery = recover(
-        robot,
-        failures,
-        gaits,
-        &params,
-        &mut |r, f, g| {
-            (progress.borrow_mut())(RecoverPhase::Plan);
-            coverage(r, f, g, config.plan.rrt.seed)
-        },
-        &mut |r, f, g, round| {
-            (progress.borrow_mut())(RecoverPhase::Relearn);
-            let mut lc = LearnConfig::new(r);
-            lc.optimizer = OptimizerChoice::Pso(PsoParams {
-                particles: config.particles,
-                ..PsoParams::default()
-            });
-            lc.iterations = config.learn_iterations;
-            lc.seed =
-                config.seed + 1000 * round.round as u64 + if round.detached { 500 } else { 0 };
-            lc.seconds = config.plan.primitive_seconds;
-            lc.params = config.plan.params.clone();
-            lc.warm_start = Some(g.clone());
-            let key = Memo::key(
-                r,
-                f,
-                g,
-                lc.seed,
-                &format!(
-                    "learn {} x {} for {:?}",
-                    config.particles, config.learn_iterations, config.plan
-                ),
-            );
-            memo.get_or(&memo.learned, key, || {
-                learn(r, f, &lc, evaluate_batch, &mut |_| {})
-            })
-        },
-    )?;
-    Ok(RecoverReport {
-        healthy_coverage_percent: healthy,
-        recovery,
-    })
+    }
 }
 
 #[cfg(test)]

@@ -75,6 +75,12 @@ impl FailureSet {
         FailureSet(Vec::new())
     }
 
+    /// The healthy set, borrowed for as long as needed.
+    pub fn healthy_ref() -> &'static FailureSet {
+        static HEALTHY: FailureSet = FailureSet(Vec::new());
+        &HEALTHY
+    }
+
     /// A failure set for `robot`, checked: every module exists, none twice.
     pub fn new(mut failures: Vec<Failure>, robot: &Robot) -> Result<FailureSet, FailureError> {
         failures.sort();

@@ -6,7 +6,7 @@ pub mod procedure;
 pub mod reconfigure;
 
 pub use procedure::{
-    map_gaits, recover, threshold_from_healthy, RecoveryOutcome, RecoveryParams, RecoveryReport,
-    RecoveryStep, Round,
+    map_gaits, recover, threshold_from_healthy, Need, Recovery, RecoveryOutcome, RecoveryParams,
+    RecoveryReport, RecoveryStep, Round,
 };
 pub use reconfigure::{detach, ModuleFate, Reconfiguration};

@@ -190,7 +190,7 @@ pub fn map_gaits(gaits: &GaitFile, r: &Reconfiguration) -> GaitFile {
 /// Run A5 for `robot` broken as `failures`, starting from `gaits`. `plan` returns a coverage
 /// (percent); `relearn` returns gaits learned warm-started from the ones it is given. Both get
 /// the robot, its failures and the current gaits; `relearn` also hears which round of which
-/// phase it is (so each round can draw its own seed).
+/// phase it is (so each round can draw its own seed). Drives a [`Recovery`].
 pub fn recover(
     robot: &Robot,
     failures: &FailureSet,
@@ -199,130 +199,365 @@ pub fn recover(
     plan: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<f64>,
     relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile, Round) -> Result<GaitFile>,
 ) -> Result<RecoveryReport> {
-    let t = params.threshold_percent;
-    let mut steps = Vec::new();
-    // Step 1.
-    let initial = plan(robot, failures, gaits)?;
-    steps.push(RecoveryStep::Plan {
-        detached: false,
-        round: 0,
-        coverage_percent: initial,
-    });
-    let done = |outcome, steps, before, after, robot: &Robot, failures: &FailureSet, gaits| {
-        Ok(RecoveryReport {
-            outcome,
-            threshold_percent: t,
+    let mut r = Recovery::new(robot, failures, gaits, params);
+    loop {
+        match r.need() {
+            Need::Plan {
+                robot,
+                failures,
+                gaits,
+            } => {
+                let c = plan(robot, failures, gaits)?;
+                r.tell_plan(c)?;
+            }
+            Need::Relearn {
+                robot,
+                failures,
+                gaits,
+                round,
+            } => {
+                let g = relearn(robot, failures, gaits, round)?;
+                r.tell_relearn(g);
+            }
+            Need::Done => return r.finish(),
+        }
+    }
+}
+
+/// What a [`Recovery`] needs next.
+#[derive(Debug)]
+pub enum Need<'a> {
+    /// The coverage of this robot with these failures and gaits: answer with
+    /// [`Recovery::tell_plan`].
+    Plan {
+        /// The robot (the detached one after step 3).
+        robot: &'a Robot,
+        /// Its failures.
+        failures: &'a FailureSet,
+        /// The gaits to plan with.
+        gaits: &'a GaitFile,
+    },
+    /// Gaits re-learned warm-started from `gaits`: answer with [`Recovery::tell_relearn`].
+    Relearn {
+        /// The robot.
+        robot: &'a Robot,
+        /// Its failures.
+        failures: &'a FailureSet,
+        /// The gaits to start from.
+        gaits: &'a GaitFile,
+        /// Which round of which phase.
+        round: Round,
+    },
+    /// Finished: [`Recovery::finish`] gives the report.
+    Done,
+}
+
+/// Where a recovery is.
+#[derive(Debug, Clone)]
+enum Stage {
+    /// Step 1: the broken robot's plan.
+    Initial,
+    /// A re-learning round (steps 2 and 3): waiting for the gaits (`learned` None) or for the
+    /// plan with them.
+    Round {
+        detached: bool,
+        round: usize,
+        best: f64,
+        best_gaits: GaitFile,
+        learned: Option<GaitFile>,
+    },
+    /// Step 3: the detached robot's first plan with the carried-over gaits.
+    Detached {
+        mapped: GaitFile,
+    },
+    Done,
+}
+
+/// A5 as a state machine, for planners and learners that answer asynchronously (the browser's
+/// worker pool); [`recover`] drives it synchronously.
+#[derive(Debug, Clone)]
+pub struct Recovery {
+    params: RecoveryParams,
+    robot: Robot,
+    failures: FailureSet,
+    gaits: GaitFile,
+    stage: Stage,
+    steps: Vec<RecoveryStep>,
+    initial: f64,
+    /// The phase before detaching, once over: best coverage, its gaits, its outcome if it
+    /// reached one.
+    before: Option<(f64, GaitFile, Option<RecoveryOutcome>)>,
+    /// The detached robot and its failures, after step 3.
+    detached: Option<(Robot, FailureSet)>,
+    /// The phase after detaching, once over: best coverage, its gaits, whether it reached the
+    /// threshold.
+    after: Option<(f64, GaitFile, bool)>,
+}
+
+impl Recovery {
+    /// A recovery of `robot` broken as `failures`, starting from `gaits`.
+    pub fn new(
+        robot: &Robot,
+        failures: &FailureSet,
+        gaits: &GaitFile,
+        params: &RecoveryParams,
+    ) -> Recovery {
+        Recovery {
+            params: params.clone(),
+            robot: robot.clone(),
+            failures: failures.clone(),
+            gaits: gaits.clone(),
+            stage: Stage::Initial,
+            steps: Vec::new(),
+            initial: 0.0,
+            before: None,
+            detached: None,
+            after: None,
+        }
+    }
+
+    /// The steps so far.
+    pub fn steps(&self) -> &[RecoveryStep] {
+        &self.steps
+    }
+
+    /// The robot and failures being worked on now (the detached robot after step 3).
+    pub fn current(&self) -> (&Robot, &FailureSet) {
+        match &self.detached {
+            Some((r, f)) => (r, f),
+            None => (&self.robot, &self.failures),
+        }
+    }
+
+    /// What the recovery needs next.
+    pub fn need(&self) -> Need<'_> {
+        let (robot, failures) = self.current();
+        match &self.stage {
+            Stage::Initial => Need::Plan {
+                robot,
+                failures,
+                gaits: &self.gaits,
+            },
+            Stage::Round {
+                detached,
+                round,
+                best_gaits,
+                learned,
+                ..
+            } => match learned {
+                None => Need::Relearn {
+                    robot,
+                    failures,
+                    gaits: best_gaits,
+                    round: Round {
+                        detached: *detached,
+                        round: *round,
+                    },
+                },
+                Some(g) => Need::Plan {
+                    robot,
+                    failures,
+                    gaits: g,
+                },
+            },
+            Stage::Detached { mapped } => Need::Plan {
+                robot,
+                failures,
+                gaits: mapped,
+            },
+            Stage::Done => Need::Done,
+        }
+    }
+
+    /// The gaits a [`Need::Relearn`] asked for. Ignored at any other time.
+    pub fn tell_relearn(&mut self, gaits: GaitFile) {
+        if let Stage::Round {
+            detached,
+            round,
+            learned: learned @ None,
+            ..
+        } = &mut self.stage
+        {
+            self.steps.push(RecoveryStep::Relearn {
+                detached: *detached,
+                round: *round,
+            });
+            *learned = Some(gaits);
+        }
+    }
+
+    /// The coverage a [`Need::Plan`] asked for (percent). Detaching happens here, and its error
+    /// (a robot that cannot be reconfigured) comes back. Ignored when no plan was asked for.
+    pub fn tell_plan(&mut self, coverage: f64) -> Result<()> {
+        let t = self.params.threshold_percent;
+        match std::mem::replace(&mut self.stage, Stage::Done) {
+            Stage::Initial => {
+                self.initial = coverage;
+                self.steps.push(RecoveryStep::Plan {
+                    detached: false,
+                    round: 0,
+                    coverage_percent: coverage,
+                });
+                if coverage >= t {
+                    let g = self.gaits.clone();
+                    self.end_phase(false, coverage, g, Some(RecoveryOutcome::HealthyEnough))?;
+                } else {
+                    self.start_round(false, coverage, self.gaits.clone())?;
+                }
+            }
+            Stage::Round {
+                detached,
+                round,
+                best,
+                best_gaits,
+                learned: Some(learned),
+            } => {
+                self.steps.push(RecoveryStep::Plan {
+                    detached,
+                    round,
+                    coverage_percent: coverage,
+                });
+                let reached = |ok: bool| match (detached, ok) {
+                    (false, true) => Some(RecoveryOutcome::RecoveredByRelearning),
+                    _ => None,
+                };
+                if coverage <= best {
+                    // Coverage stopped rising: keep the better gaits.
+                    self.end_phase(detached, best, best_gaits, reached(false))?;
+                } else if coverage >= t {
+                    if detached {
+                        self.after = Some((coverage, learned, true));
+                    } else {
+                        self.end_phase(false, coverage, learned, reached(true))?;
+                    }
+                } else if round >= self.params.max_rounds {
+                    self.end_phase(detached, coverage, learned, None)?;
+                } else {
+                    self.stage = Stage::Round {
+                        detached,
+                        round: round + 1,
+                        best: coverage,
+                        best_gaits: learned,
+                        learned: None,
+                    };
+                }
+            }
+            Stage::Detached { mapped } => {
+                self.steps.push(RecoveryStep::Plan {
+                    detached: true,
+                    round: 0,
+                    coverage_percent: coverage,
+                });
+                if coverage >= t {
+                    self.after = Some((coverage, mapped, true));
+                } else {
+                    self.start_round(true, coverage, mapped)?;
+                }
+            }
+            other => self.stage = other,
+        }
+        Ok(())
+    }
+
+    fn start_round(&mut self, detached: bool, best: f64, gaits: GaitFile) -> Result<()> {
+        if self.params.max_rounds == 0 {
+            // No rounds: the phase ends where it started.
+            return self.end_phase(detached, best, gaits, None);
+        }
+        self.stage = Stage::Round {
+            detached,
+            round: 1,
+            best,
+            best_gaits: gaits,
+            learned: None,
+        };
+        Ok(())
+    }
+
+    /// A phase is over with `best` coverage and its gaits.
+    fn end_phase(
+        &mut self,
+        detached: bool,
+        best: f64,
+        gaits: GaitFile,
+        outcome: Option<RecoveryOutcome>,
+    ) -> Result<()> {
+        if detached {
+            self.after = Some((best, gaits, false));
+            self.stage = Stage::Done;
+            return Ok(());
+        }
+        self.before = Some((best, gaits, outcome));
+        if outcome.is_some() && !self.params.always_detach {
+            self.stage = Stage::Done;
+            return Ok(());
+        }
+        self.detach()
+    }
+
+    /// Step 3: detach, carry the best gaits over, and ask for the detached robot's plan.
+    fn detach(&mut self) -> Result<()> {
+        let r = detach(&self.robot, &self.failures)?;
+        self.steps.push(RecoveryStep::Detach {
+            modules_before: self.robot.len(),
+            modules_after: r.robot.len(),
+            fates: r.fates.clone(),
+        });
+        let gaits = self.before.as_ref().map_or(&self.gaits, |b| &b.1);
+        let mapped = map_gaits(gaits, &r);
+        self.detached = Some((r.robot, r.failures));
+        self.stage = Stage::Detached { mapped };
+        Ok(())
+    }
+
+    /// The report, once [`Need::Done`]; before that, an error.
+    pub fn finish(self) -> Result<RecoveryReport> {
+        let Recovery {
+            params,
+            robot,
+            failures,
+            stage,
+            steps,
+            initial,
+            before,
+            detached,
+            after,
+            ..
+        } = self;
+        let (Stage::Done, Some((before, before_gaits, before_outcome))) = (stage, before) else {
+            return Err(crate::sim::BuildError::InvalidParam {
+                name: "recovery",
+                value: steps.len() as f64,
+                expected: "a finished recovery (its steps so far are given)",
+            }
+            .into());
+        };
+        let mut report = RecoveryReport {
+            outcome: RecoveryOutcome::NotRecovered,
+            threshold_percent: params.threshold_percent,
             steps,
             initial_coverage_percent: initial,
             best_before_detaching_percent: before,
-            best_after_detaching_percent: after,
-            robot: robot.clone(),
+            best_after_detaching_percent: after.as_ref().map(|a| a.0),
+            robot,
             failures: failures.to_string(),
-            gaits,
-        })
-    };
-    // Step 2 (unless healthy enough): re-learn while coverage rises.
-    let (before, before_gaits, before_outcome) = if initial >= t {
-        (initial, gaits.clone(), Some(RecoveryOutcome::HealthyEnough))
-    } else {
-        let (best, g, reached) = relearn_phase(
-            robot, failures, gaits, initial, false, params, plan, relearn, &mut steps,
-        )?;
-        (
-            best,
-            g,
-            reached.then_some(RecoveryOutcome::RecoveredByRelearning),
-        )
-    };
-    if let Some(o) = before_outcome {
-        if !params.always_detach {
-            return done(o, steps, before, None, robot, failures, before_gaits);
+            gaits: before_gaits,
+        };
+        if let Some(o) = before_outcome {
+            // Recovered without detaching; a detached branch ran for the record only.
+            report.outcome = o;
+        } else if let (Some((_, after_gaits, reached)), Some((r, f))) = (after, detached) {
+            report.outcome = if reached {
+                RecoveryOutcome::RecoveredByDetaching
+            } else {
+                RecoveryOutcome::NotRecovered
+            };
+            report.robot = r;
+            report.failures = f.to_string();
+            report.gaits = after_gaits;
         }
+        Ok(report)
     }
-    // Step 3: detach, carry the best gaits over, plan, re-learn while coverage rises.
-    let r = detach(robot, failures)?;
-    steps.push(RecoveryStep::Detach {
-        modules_before: robot.len(),
-        modules_after: r.robot.len(),
-        fates: r.fates.clone(),
-    });
-    let mapped = map_gaits(&before_gaits, &r);
-    let first = plan(&r.robot, &r.failures, &mapped)?;
-    steps.push(RecoveryStep::Plan {
-        detached: true,
-        round: 0,
-        coverage_percent: first,
-    });
-    let (after, after_gaits, reached) = if first >= t {
-        (first, mapped, true)
-    } else {
-        relearn_phase(
-            &r.robot,
-            &r.failures,
-            &mapped,
-            first,
-            true,
-            params,
-            plan,
-            relearn,
-            &mut steps,
-        )?
-    };
-    if let Some(o) = before_outcome {
-        // Recovered without detaching; the detached branch ran for the record only.
-        return done(o, steps, before, Some(after), robot, failures, before_gaits);
-    }
-    let outcome = if reached {
-        RecoveryOutcome::RecoveredByDetaching
-    } else {
-        RecoveryOutcome::NotRecovered
-    };
-    done(
-        outcome,
-        steps,
-        before,
-        Some(after),
-        &r.robot,
-        &r.failures,
-        after_gaits,
-    )
-}
-
-/// Re-learn and plan while coverage rises, under the threshold, for at most `max_rounds`.
-/// Returns the best coverage, its gaits and whether the threshold was reached.
-#[allow(clippy::too_many_arguments)]
-fn relearn_phase(
-    robot: &Robot,
-    failures: &FailureSet,
-    gaits: &GaitFile,
-    start: f64,
-    detached: bool,
-    params: &RecoveryParams,
-    plan: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<f64>,
-    relearn: &mut dyn FnMut(&Robot, &FailureSet, &GaitFile, Round) -> Result<GaitFile>,
-    steps: &mut Vec<RecoveryStep>,
-) -> Result<(f64, GaitFile, bool)> {
-    let (mut best, mut best_gaits) = (start, gaits.clone());
-    for round in 1..=params.max_rounds {
-        let learned = relearn(robot, failures, &best_gaits, Round { detached, round })?;
-        steps.push(RecoveryStep::Relearn { detached, round });
-        let c = plan(robot, failures, &learned)?;
-        steps.push(RecoveryStep::Plan {
-            detached,
-            round,
-            coverage_percent: c,
-        });
-        if c <= best {
-            // Coverage stopped rising: keep the better gaits.
-            return Ok((best, best_gaits, false));
-        }
-        best = c;
-        best_gaits = learned;
-        if best >= params.threshold_percent {
-            return Ok((best, best_gaits, true));
-        }
-    }
-    Ok((best, best_gaits, false))
 }
 
 #[cfg(test)]

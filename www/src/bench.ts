@@ -2,6 +2,7 @@
 // scripts/bench-browser.mjs opens this page in Chromium and prints the same lines.
 import { WorkerPool } from "./pool";
 import { learnInPool } from "./learn";
+import { planInPool } from "./plan";
 
 const out = document.getElementById("out")!;
 const lines: string[] = [];
@@ -75,4 +76,29 @@ async function main() {
   print("done");
 }
 
-main().catch((e) => print(`error: ${e instanceof Error ? e.message : String(e)}`));
+/** `?plan=N`: one cross plan of N iterations (seed `seed`, shipped gaits) on a pool of `workers`
+ * (default: one per core); its report is left in `window.planReport` for comparing with the CLI. */
+async function plan() {
+  const core = await import("../pkg/cosmo.js");
+  await core.default();
+  const robot = core.shippedRobotText("cross")!;
+  const gaits = core.shippedGaitText("cross")!;
+  const pool = new WorkerPool(Number(q.get("workers") ?? WorkerPool.defaultSize()), spawn);
+  const options = { iterations: Number(q.get("plan")), expansions: 10, seed: Number(q.get("seed") ?? 0), seconds: 15, failures: "" };
+  const t = performance.now();
+  let last = t;
+  const planner = await planInPool(robot, "robots/cross.robot", gaits, options, pool, (_, p) => {
+    if (performance.now() - last > 10_000) {
+      last = performance.now();
+      print(`plan: iteration ${p.done}/${p.total}, ${p.vertices} vertices, ${((last - t) / 1000).toFixed(1)} s`);
+    }
+  });
+  const s = (performance.now() - t) / 1000;
+  print(`plan (cross, ${options.iterations} iterations, ${pool.size} workers): ${s.toFixed(2)} s, ${planner.vertexCount()} vertices, coverage ${planner.coverage().toFixed(2)} %`);
+  (window as unknown as { planReport: string }).planReport = planner.report();
+  planner.free();
+  pool.terminate();
+  print("done");
+}
+
+(q.has("plan") ? plan() : main()).catch((e) => print(`error: ${e instanceof Error ? e.message : String(e)}`));

@@ -147,6 +147,8 @@ impl Memo {
 }
 
 /// What a [`RecoverRun`] needs next.
+// One at a time, never stored in bulk: the size difference costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 pub enum RecoverNeed<'a> {
     /// The coverage of a plan of `robot` with `failures` and `gaits` under `config`: answer

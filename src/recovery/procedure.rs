@@ -253,6 +253,8 @@ pub enum Need<'a> {
 }
 
 /// Where a recovery is.
+// One per recovery: the size difference costs nothing.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Stage {
     /// Step 1: the broken robot's plan.

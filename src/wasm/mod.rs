@@ -566,3 +566,4 @@ impl Evaluator {
 
 mod demos;
 mod plan;
+mod recover;

@@ -11,6 +11,9 @@ import { get as idbGet, set as idbSet, del as idbDel } from "idb-keyval";
 import { planInPool, type Planner, type PlanOptions } from "./plan";
 import { PRIMITIVE_COLOURS, TopView } from "./topview";
 import type { ReplayData } from "./protocol";
+import { recoverInPool, type RecoverOptions, type RecoveryStep } from "./recover";
+import { timeline } from "./timeline";
+import { downloadPng, downloadSvg } from "./boxplot";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const params = new URLSearchParams(location.search);
@@ -630,6 +633,119 @@ $("plan-json").addEventListener("click", () => {
   if (planner) download(`${robot?.name ?? "plan"}-plan.json`, planner.report(planGoal?.goal[0], planGoal?.goal[1]) + "\n");
 });
 
+// Recovery (A5): the core's state machine here, its plans and learning runs in the pool; a
+// timeline of the steps against the threshold; detached modules leave the robot in 3D and the
+// detached robot takes over.
+let recovering: AbortController | null = null;
+let recoverReport: string | null = null;
+let recSteps: RecoveryStep[] = [];
+let recThreshold: number | null = null;
+let recHealthy: number[] = [];
+let recSvg: SVGSVGElement | null = null;
+
+function drawTimeline(running: string | null) {
+  recSvg = timeline({ steps: recSteps, threshold: recThreshold, healthy: recHealthy, running });
+  $("rec-timeline").replaceChildren(recSvg);
+}
+
+function recoverOptions(): RecoverOptions {
+  const num = (id: string) => Number($<HTMLInputElement>(id).value);
+  const t = $<HTMLInputElement>("rec-threshold").value.trim();
+  return {
+    failures: failureText(),
+    seed: num("rec-seed"),
+    planIterations: num("rec-iterations"),
+    expansions: num("rec-expansions"),
+    seconds: num("rec-seconds"),
+    learnIterations: num("rec-learn"),
+    particles: num("rec-particles"),
+    rounds: num("rec-rounds"),
+    ...(t === "" ? {} : { threshold: Number(t) }),
+  };
+}
+
+$("rec-run").addEventListener("click", async () => {
+  if (!robot || recovering || planning || learning) return;
+  if (!robot.gait) return showError("this robot has no gaits to recover with: learn them first (Learn gaits)");
+  const options = recoverOptions();
+  if (!options.failures) return showError("break at least one module first: click modules to cycle healthy → fix-joint → free-joint");
+  recovering = new AbortController();
+  recoverReport = null;
+  recSteps = [];
+  recHealthy = [];
+  recThreshold = options.threshold ?? null;
+  ($("rec-run") as HTMLButtonElement).disabled = true;
+  ($("rec-cancel") as HTMLButtonElement).disabled = false;
+  for (const id of ["rec-svg", "rec-png", "rec-json"]) ($(id) as HTMLButtonElement).disabled = true;
+  $("rec-outcome").textContent = "";
+  const status = $("rec-status");
+  const started = performance.now();
+  const original = { text: robot.text, name: robot.name, gait: robot.gait };
+  let detachedShown = false;
+  let phase = "";
+  drawTimeline("starting");
+  try {
+    recoverReport = await recoverInPool(original.text, original.name, original.gait, options, pool, {
+      onRequest: (r) => {
+        phase = r.type === "learn" ? `re-learning (round ${r.round}${r.detached ? ", detached" : ""})` : r.phase === "healthy" ? "healthy plan" : "planning";
+        drawTimeline(r.type === "learn" ? "learning" : r.phase === "healthy" ? "healthy" : "planning");
+        status.textContent = `${phase}…`;
+        // The detached robot takes over in 3D when its first plan starts.
+        if (r.type === "plan" && !detachedShown && recSteps.some((s) => s.step === "detach")) {
+          detachedShown = true;
+          window.setTimeout(() => {
+            send({ v: PROTOCOL_VERSION, type: "load", robot: { kind: "text", text: r.robot, file: "detached.robot" }, gait: r.gaits, primitive: state.primitive, failures: r.options.failures, failAtS: 0 });
+          }, 1600);
+        }
+      },
+      onResult: (r, result, steps) => {
+        const before = recSteps.some((s) => s.step === "detach");
+        recSteps = steps;
+        if (r.type === "plan" && r.phase === "healthy") {
+          recHealthy.push(result as number);
+        }
+        const detach = steps.find((s) => s.step === "detach");
+        if (detach && !before && detach.step === "detach") {
+          // Modules that leave their place: detached ones, and healthy ones moving to substitute.
+          const leaving = (detach.fates as { fate: string }[]).flatMap((f, m) => (f.fate === "stays" || f.fate === "substituted" ? [] : [m]));
+          view.leave(leaving);
+        }
+      },
+      onPlanProgress: (p) => (status.textContent = `${phase}: iteration ${p.done}/${p.total} · coverage ${p.coverage.toFixed(2)} % · ${((performance.now() - started) / 1000).toFixed(0)} s`),
+      onLearnProgress: (p) => (status.textContent = `${phase}: ${p.primitive} ${p.iteration}/${p.iterations} · ${p.done}/${p.total} iterations · ${((performance.now() - started) / 1000).toFixed(0)} s`),
+    }, recovering.signal);
+    const rep = JSON.parse(recoverReport) as { outcome: string; threshold_percent: number; healthy_coverage_percent: number[]; best_before_detaching_percent: number; best_after_detaching_percent: number | null };
+    recThreshold = rep.threshold_percent;
+    recHealthy = rep.healthy_coverage_percent;
+    drawTimeline(null);
+    const words: Record<string, string> = {
+      healthy_enough: "healthy enough: the broken robot already reaches the threshold",
+      recovered_by_relearning: "recovered by re-learning its gaits",
+      recovered_by_detaching: "recovered by detaching the broken modules",
+      not_recovered: "not recovered",
+    };
+    $("rec-outcome").textContent = `Outcome: ${words[rep.outcome] ?? rep.outcome} · best ${rep.best_before_detaching_percent.toFixed(2)} % keeping the broken modules${rep.best_after_detaching_percent !== null ? `, ${rep.best_after_detaching_percent.toFixed(2)} % after detaching` : ""} · threshold ${rep.threshold_percent.toFixed(2)} %`;
+    status.textContent = `done in ${((performance.now() - started) / 1000).toFixed(1)} s`;
+    for (const id of ["rec-svg", "rec-png", "rec-json"]) ($(id) as HTMLButtonElement).disabled = false;
+  } catch (e) {
+    const aborted = recovering?.signal.aborted === true;
+    status.textContent = aborted ? "cancelled" : "";
+    drawTimeline(null);
+    if (!aborted) showError(e instanceof Error ? e.message : String(e));
+  } finally {
+    recovering = null;
+    ($("rec-run") as HTMLButtonElement).disabled = false;
+    ($("rec-cancel") as HTMLButtonElement).disabled = true;
+  }
+});
+$("rec-cancel").addEventListener("click", () => {
+  recovering?.abort();
+  pool.cancel();
+});
+$("rec-svg").addEventListener("click", () => recSvg && downloadSvg(recSvg, "recovery.svg"));
+$("rec-png").addEventListener("click", () => recSvg && void downloadPng(recSvg, "recovery.png"));
+$("rec-json").addEventListener("click", () => recoverReport && download("recovery.json", recoverReport + "\n"));
+
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
 /** `?quality=full` keeps full quality however slow the frames (screenshots, comparisons). */
 const fixedQuality = params.get("quality") === "full";
@@ -689,4 +805,5 @@ requestAnimationFrame(frame);
     showReplayFrame();
   },
   drawnCentre: () => view.centreUnits(),
+  recovery: () => ({ running: recovering !== null, steps: recSteps, threshold: recThreshold, healthy: [...recHealthy], report: recoverReport }),
 };

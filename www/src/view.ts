@@ -127,6 +127,8 @@ export class View {
     }
     this.setStates(info.hingeStates);
     this.world.add(this.robot);
+    this.leaving = null;
+    this.lastPoses = null;
     this.setTree(new Float64Array(0), new Float32Array(0));
     this.setPath(null);
     this.setGoal(null);
@@ -140,13 +142,35 @@ export class View {
   /** Place every half (7 floats each: position, then quaternion x, y, z, w). */
   setPoses(p: Float32Array) {
     const c = new THREE.Vector3();
+    this.lastPoses = p;
+    const lift = this.leaving ? Math.min(1, (performance.now() - this.leaving.start) / 1500) : 0;
+    let n = 0;
     this.halves.forEach((h, i) => {
       const o = 7 * i;
       h.position.set(p[o], p[o + 1], p[o + 2]);
       h.quaternion.set(p[o + 3], p[o + 4], p[o + 5], p[o + 6]);
+      if (this.leaving?.modules.has(i >> 1)) {
+        h.position.z += lift * 4 * this.unit;
+        return;
+      }
       c.add(h.position);
+      n++;
     });
-    if (this.halves.length) this.lastCentre.copy(c.divideScalar(this.halves.length));
+    if (n) this.lastCentre.copy(c.divideScalar(n));
+    if (this.leaving) for (const m of this.leaving.modules) if (this.materials[m]) this.materials[m].opacity = 1 - 0.8 * lift;
+  }
+  private lastPoses: Float32Array | null = null;
+  /** Modules leaving the robot (detached, or moving to substitute): they rise and fade. */
+  private leaving: { modules: Set<number>; start: number } | null = null;
+  leave(modules: number[]) {
+    this.leaving = { modules: new Set(modules), start: performance.now() };
+    for (const m of modules) {
+      const mat = this.materials[m];
+      if (!mat) continue;
+      mat.transparent = true;
+      mat.color.setHex(0x9aa3ad);
+      mat.needsUpdate = true;
+    }
   }
 
   /** The planning tree on the ground: edges as (x0, y0, x1, y1) in units, coloured per edge
@@ -258,6 +282,7 @@ export class View {
   }
 
   render() {
+    if (this.leaving && this.lastPoses) this.setPoses(this.lastPoses);
     const target = this.centre();
     if (this.follow) {
       // Follow: keep the camera's offset from the robot, move both with it.

@@ -1,0 +1,96 @@
+// Recovery (A5) in the browser: the core's `Recoverer` (the state machine `cosmo recover` runs)
+// says what it needs next, a plan or a learning run, with their exact options; plans run in the
+// pool through `planInPool`, learning through `learnInPool`. Same options, same steps.
+import type { WorkerPool } from "./pool";
+import { loadCore, planInPool, type PlanOptions, type PlanProgress } from "./plan";
+import { learnInPool, type LearnOptions, type LearnProgress } from "./learn";
+
+export interface RecoverOptions {
+  failures: string;
+  threshold?: number;
+  seed: number;
+  planIterations: number;
+  expansions: number;
+  seconds: number;
+  learnIterations: number;
+  particles: number;
+  rounds: number;
+  healthyRuns?: number;
+  marginPercent?: number;
+  alwaysDetach?: boolean;
+}
+
+export type RecoverRequest =
+  | { type: "plan"; phase: "healthy" | "plan"; robot: string; file: string; gaits: string; options: PlanOptions }
+  | { type: "learn"; robot: string; file: string; round: number; detached: boolean; options: LearnOptions };
+
+export interface RecoverEvents {
+  /** A request starts. */
+  onRequest?: (r: RecoverRequest) => void;
+  /** A request's result came back (coverage of a plan; gait text of a learning run). */
+  onResult?: (r: RecoverRequest, result: number | string, steps: RecoveryStep[], current: CurrentRobot) => void;
+  onPlanProgress?: (p: PlanProgress) => void;
+  onLearnProgress?: (p: LearnProgress) => void;
+}
+
+export type RecoveryStep =
+  | { step: "plan"; detached: boolean; round: number; coverage_percent: number }
+  | { step: "relearn"; detached: boolean; round: number }
+  | { step: "detach"; modules_before: number; modules_after: number; fates: unknown[] };
+
+export interface CurrentRobot {
+  robot: string;
+  name: string;
+  modules: number;
+  failures: string;
+}
+
+/** Results of plans and learning runs by their exact request: both are deterministic, so a
+ * request seen before gets its result without simulating (as the CLI's memo). */
+export type RecoverMemo = Map<string, number | string>;
+
+/** Run A5 for a robot file's robot from its healthy gaits; resolves with the report's JSON
+ * text (as `cosmo recover --json` writes it). `signal` cancels (an AbortError). */
+export async function recoverInPool(
+  robotText: string,
+  file: string,
+  gaitText: string,
+  options: RecoverOptions,
+  pool: WorkerPool,
+  events: RecoverEvents = {},
+  signal?: AbortSignal,
+  memo: RecoverMemo = new Map(),
+): Promise<string> {
+  const { Recoverer } = await loadCore();
+  const rec = new Recoverer(robotText, file, gaitText, options);
+  try {
+    for (;;) {
+      if (signal?.aborted) throw new DOMException("recovery cancelled", "AbortError");
+      const req = rec.ask() as RecoverRequest | null;
+      if (req === null) break;
+      events.onRequest?.(req);
+      const key = JSON.stringify(req);
+      let result = memo.get(key);
+      if (result === undefined) {
+        if (req.type === "plan") {
+          const planner = await planInPool(req.robot, req.file, req.gaits, req.options, pool, (_, p) => events.onPlanProgress?.(p), signal);
+          if (signal?.aborted) {
+            planner.free();
+            throw new DOMException("recovery cancelled", "AbortError");
+          }
+          result = planner.coverage();
+          planner.free();
+        } else {
+          result = await learnInPool(req.robot, req.file, req.options, pool, (p) => events.onLearnProgress?.(p), signal);
+        }
+        memo.set(key, result);
+      }
+      if (req.type === "plan") rec.tellPlan(result as number);
+      else rec.tellLearned(result as string);
+      events.onResult?.(req, result, rec.steps() as RecoveryStep[], rec.current() as CurrentRobot);
+    }
+    return rec.finish();
+  } finally {
+    rec.free();
+  }
+}

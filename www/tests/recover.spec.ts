@@ -1,0 +1,40 @@
+// Recovery in the browser: the A5 state machine on the page, its plans and learning runs in the
+// worker pool. A tiny recovery with an unreachable threshold runs every phase, draws its
+// timeline, detaches the broken module in 3D, and reports what `cosmo recover` reports.
+import { expect, test, type Page } from "@playwright/test";
+import { execFileSync } from "node:child_process";
+import { resolve } from "node:path";
+
+const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
+
+const hook = <T>(page: Page, f: string) =>
+  page.evaluate((f) => (window as unknown as Record<string, Record<string, () => unknown>>).cosmo[f](), f) as Promise<T>;
+
+test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async ({ page }, info) => {
+  const errors: string[] = [];
+  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  await page.goto("./?robot=cross&fail=4:free");
+  await expect.poll(() => hook(page, "robot")).not.toBeNull();
+  const set = { "#rec-iterations": 2, "#rec-expansions": 10, "#rec-seconds": 1.5, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": 99, "#rec-seed": 4 };
+  for (const [id, v] of Object.entries(set)) await page.fill(id, String(v));
+  await page.locator("#rec-run").click();
+  // The timeline shows the step under way while it runs.
+  await expect(page.locator("#rec-timeline svg")).toBeVisible();
+  await expect(page.locator("#rec-outcome")).toContainText("Outcome: not recovered", { timeout: 120_000 });
+  const r = await hook<{ steps: { step: string; modules_before?: number; modules_after?: number }[]; report: string }>(page, "recovery");
+  expect(r.steps.map((s) => s.step)).toEqual(["plan", "relearn", "plan", "detach", "plan", "relearn", "plan"]);
+  // One bar per plan, the threshold line.
+  await expect(page.locator("#rec-timeline svg rect[fill='#3d7bd9']")).toHaveCount(2);
+  await expect(page.locator("#rec-timeline svg rect[fill='#1a9850']")).toHaveCount(2);
+  await expect(page.locator("#rec-timeline svg")).toContainText("threshold 99.00 %");
+  // The detached robot took over in 3D: one module fewer.
+  const detach = r.steps.find((s) => s.step === "detach")!;
+  expect(detach.modules_after).toBe(detach.modules_before! - 1);
+  await expect.poll(async () => (await hook<{ modules: number }>(page, "robot")).modules, { timeout: 10_000 }).toBe(detach.modules_after);
+  const browser = JSON.parse(r.report);
+  const cli = JSON.parse(execFileSync(COSMO, ["recover", "cross", "--fail", "4:free", "--threshold", "99", "--iterations", "2", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--seconds", "1.5", "--seed", "4", "--json"], { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] }));
+  for (const k of ["outcome", "steps", "initial_coverage_percent", "best_before_detaching_percent", "best_after_detaching_percent", "failures", "gaits", "threshold_percent"])
+    expect(browser[k], k).toEqual(cli[k]);
+  await page.screenshot({ path: info.outputPath("recovery.png") });
+  expect(errors).toEqual([]);
+});

@@ -24,12 +24,13 @@
 
 use super::learn::{Fitness, FitnessProblem};
 use super::plan::{plan_cosmo, CosmoPlanConfig, Parallel};
-use super::recover::{recover_robot, Memo, RecoverConfig, RecoverPhase};
+use super::recover::{recover_robot, Memo, RecoverConfig, RecoverPhase, RecoverRun};
 use crate::cpg::GaitFile;
 use crate::failure::FailureSet;
 use crate::plan::{RrtParams, Termination};
-use crate::recovery::{threshold_from_healthy, RecoveryOutcome, RecoveryStep};
+use crate::recovery::{threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep};
 use crate::robot::Robot;
+use crate::sim::BuildError;
 use crate::sim::SimParams;
 use crate::Result;
 use serde::{Deserialize, Serialize};
@@ -401,23 +402,8 @@ pub fn run_experiment(
     progress: &(dyn Fn(ExperimentProgress) + Sync),
 ) -> Result<ExperimentResults> {
     let cases = exp.check_cases(robot, &exp.name)?;
-    let mut params = SimParams::default();
-    if let Some(l) = &gaits.learning {
-        params.dt_s = l.dt_s;
-        params.solver_iterations = l.solver_iterations;
-    }
-    let b = &exp.budget;
-    let plan_config = |seed: u64| CosmoPlanConfig {
-        rrt: RrtParams {
-            max_iterations: b.plan_iterations,
-            max_expansions: b.max_expansions,
-            goal_bias: 0.0,
-            seed,
-        },
-        primitive_seconds: b.primitive_seconds,
-        params: params.clone(),
-        goal: None,
-    };
+    let params = physics_of(gaits);
+    let plan_config = |seed: u64| plan_config(exp, &params, seed);
     let mine: Vec<usize> = (0..cases.len() * exp.runs)
         .filter(|&u| shard.owns(u))
         .collect();
@@ -456,28 +442,12 @@ pub fn run_experiment(
             healthy.push(h);
         }
     }
-    let threshold = match exp.threshold_percent {
-        Some(t) => t,
-        None => {
-            let c: Vec<f64> = healthy.iter().map(|h| h.coverage_percent).collect();
-            threshold_from_healthy(&c, exp.margin_percent).unwrap_or(0.0)
-        }
-    };
+    let threshold = threshold_of(exp, &healthy);
     let recovery_job = |i: usize| -> Result<UnitResult> {
         let u = mine[i];
         let (c, run) = (u / exp.runs, u % exp.runs);
         let seed = exp.seed + run as u64;
-        let config = RecoverConfig {
-            plan: plan_config(seed),
-            learn_iterations: b.learn_iterations,
-            particles: b.particles,
-            seed,
-            max_rounds: b.rounds,
-            threshold_percent: Some(threshold),
-            healthy_runs: 1,
-            margin_percent: exp.margin_percent,
-            always_detach: true,
-        };
+        let config = recover_config(exp, &params, threshold, seed);
         let mut eval = |p: &FitnessProblem, batch: &[Vec<f64>]| evaluate(p, batch);
         let r = recover_robot(
             robot,
@@ -491,22 +461,9 @@ pub fn run_experiment(
         )?
         .recovery;
         done.fetch_add(1, Ordering::Relaxed);
-        let modules_after = r.steps.iter().find_map(|s| match s {
-            RecoveryStep::Detach { modules_after, .. } => Some(*modules_after),
-            _ => None,
-        });
         Ok(UnitResult::Recovery {
             case: c,
-            run: RunResult {
-                run,
-                seed,
-                initial_percent: r.initial_coverage_percent,
-                before_detaching_percent: r.best_before_detaching_percent,
-                after_detaching_percent: r.best_after_detaching_percent,
-                outcome: r.outcome,
-                modules_after_detaching: modules_after,
-                step_coverages: r.plan_coverages(),
-            },
+            run: run_result(&r, run, seed),
         })
     };
     let mut results: Vec<CaseResult> = exp
@@ -532,6 +489,253 @@ pub fn run_experiment(
         cases: results,
         shard: (shard.count > 1).then_some(shard),
     })
+}
+
+/// The physics the experiment's gaits were learned with (their learning record), else the
+/// defaults.
+fn physics_of(gaits: &GaitFile) -> SimParams {
+    let mut params = SimParams::default();
+    if let Some(l) = &gaits.learning {
+        params.dt_s = l.dt_s;
+        params.solver_iterations = l.solver_iterations;
+    }
+    params
+}
+
+/// The plan of a run with seed `seed`.
+fn plan_config(exp: &Experiment, params: &SimParams, seed: u64) -> CosmoPlanConfig {
+    let b = &exp.budget;
+    CosmoPlanConfig {
+        rrt: RrtParams {
+            max_iterations: b.plan_iterations,
+            max_expansions: b.max_expansions,
+            goal_bias: 0.0,
+            seed,
+        },
+        primitive_seconds: b.primitive_seconds,
+        params: params.clone(),
+        goal: None,
+    }
+}
+
+/// The threshold: the file's, else under the healthy runs' lowest coverage.
+fn threshold_of(exp: &Experiment, healthy: &[HealthyRun]) -> f64 {
+    match exp.threshold_percent {
+        Some(t) => t,
+        None => {
+            let c: Vec<f64> = healthy.iter().map(|h| h.coverage_percent).collect();
+            threshold_from_healthy(&c, exp.margin_percent).unwrap_or(0.0)
+        }
+    }
+}
+
+/// How a recovery run with seed `seed` recovers.
+fn recover_config(
+    exp: &Experiment,
+    params: &SimParams,
+    threshold: f64,
+    seed: u64,
+) -> RecoverConfig {
+    let b = &exp.budget;
+    RecoverConfig {
+        plan: plan_config(exp, params, seed),
+        learn_iterations: b.learn_iterations,
+        particles: b.particles,
+        seed,
+        max_rounds: b.rounds,
+        threshold_percent: Some(threshold),
+        healthy_runs: 1,
+        margin_percent: exp.margin_percent,
+        always_detach: true,
+    }
+}
+
+/// What a recovery run records.
+fn run_result(r: &RecoveryReport, run: usize, seed: u64) -> RunResult {
+    let modules_after = r.steps.iter().find_map(|s| match s {
+        RecoveryStep::Detach { modules_after, .. } => Some(*modules_after),
+        _ => None,
+    });
+    RunResult {
+        run,
+        seed,
+        initial_percent: r.initial_coverage_percent,
+        before_detaching_percent: r.best_before_detaching_percent,
+        after_detaching_percent: r.best_after_detaching_percent,
+        outcome: r.outcome,
+        modules_after_detaching: modules_after,
+        step_coverages: r.plan_coverages(),
+    }
+}
+
+/// An experiment whose work units run elsewhere (the browser's worker pool), one at a time or
+/// resumed from stored results: it says what each unit is (a healthy plan, or a recovery as a
+/// [`RecoverRun`]) and gathers their results into the [`ExperimentResults`] that
+/// [`run_experiment`] gives for the same file. Units: the healthy runs first (0..runs), then
+/// case c's run r as runs + c·runs + r.
+#[derive(Debug, Clone)]
+pub struct ExperimentRun {
+    exp: Experiment,
+    robot: Robot,
+    gaits: GaitFile,
+    cases: Vec<FailureSet>,
+    params: SimParams,
+    healthy: Vec<Option<HealthyRun>>,
+    runs: Vec<Option<RunResult>>,
+}
+
+impl ExperimentRun {
+    /// The experiment `exp` for `robot` with healthy gaits `gaits`; a case that does not fit the
+    /// robot is an error naming its line.
+    pub fn new(exp: &Experiment, robot: &Robot, gaits: &GaitFile) -> Result<ExperimentRun> {
+        let cases = exp.check_cases(robot, &exp.name)?;
+        Ok(ExperimentRun {
+            exp: exp.clone(),
+            robot: robot.clone(),
+            gaits: gaits.clone(),
+            params: physics_of(gaits),
+            healthy: vec![None; exp.runs],
+            runs: vec![None; cases.len() * exp.runs],
+            cases,
+        })
+    }
+
+    /// The experiment.
+    pub fn experiment(&self) -> &Experiment {
+        &self.exp
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The healthy gaits.
+    pub fn gaits(&self) -> &GaitFile {
+        &self.gaits
+    }
+
+    /// Work units in all.
+    pub fn units(&self) -> usize {
+        self.healthy.len() + self.runs.len()
+    }
+
+    /// Work units done.
+    pub fn done(&self) -> usize {
+        self.healthy.iter().filter(|h| h.is_some()).count()
+            + self.runs.iter().filter(|r| r.is_some()).count()
+    }
+
+    /// Whether unit `u` is done.
+    pub fn is_done(&self, u: usize) -> bool {
+        match u.checked_sub(self.exp.runs) {
+            None => self.healthy.get(u).is_some_and(Option::is_some),
+            Some(i) => self.runs.get(i).is_some_and(Option::is_some),
+        }
+    }
+
+    /// The plan of healthy run `run` (its coverage goes to [`Self::tell_healthy`]).
+    pub fn healthy_plan(&self, run: usize) -> CosmoPlanConfig {
+        plan_config(&self.exp, &self.params, self.exp.seed + run as u64)
+    }
+
+    /// Healthy run `run`'s coverage.
+    pub fn tell_healthy(&mut self, run: usize, coverage_percent: f64) {
+        if let Some(h) = self.healthy.get_mut(run) {
+            *h = Some(HealthyRun {
+                run,
+                seed: self.exp.seed + run as u64,
+                coverage_percent,
+            });
+        }
+    }
+
+    /// The threshold, once every healthy run is done.
+    pub fn threshold(&self) -> Option<f64> {
+        let healthy: Option<Vec<HealthyRun>> = self.healthy.iter().cloned().collect();
+        healthy.map(|h| threshold_of(&self.exp, &h))
+    }
+
+    /// The case and run of recovery unit `u` (from `runs` on).
+    pub fn case_run(&self, u: usize) -> Option<(usize, usize)> {
+        let i = u.checked_sub(self.exp.runs)?;
+        (i < self.runs.len()).then(|| (i / self.exp.runs, i % self.exp.runs))
+    }
+
+    /// The recovery of unit `u`, once the threshold is known.
+    pub fn recovery(&self, u: usize) -> Result<RecoverRun> {
+        let bad = |expected| BuildError::InvalidParam {
+            name: "unit",
+            value: u as f64,
+            expected,
+        };
+        let (c, run) = self
+            .case_run(u)
+            .ok_or(bad("a recovery unit (after the healthy runs)"))?;
+        let threshold = self
+            .threshold()
+            .ok_or(bad("the healthy runs done first (they set the threshold)"))?;
+        let seed = self.exp.seed + run as u64;
+        RecoverRun::new(
+            &self.robot,
+            &self.gaits,
+            &self.cases[c],
+            &recover_config(&self.exp, &self.params, threshold, seed),
+        )
+    }
+
+    /// Unit `u`'s recovery report; returns what the results record of it.
+    pub fn tell_recovery(&mut self, u: usize, report: &RecoveryReport) -> Option<RunResult> {
+        let (c, run) = self.case_run(u)?;
+        let r = run_result(report, run, self.exp.seed + run as u64);
+        self.runs[c * self.exp.runs + run] = Some(r.clone());
+        Some(r)
+    }
+
+    /// A recorded run result for unit `u` (resuming from stored results).
+    pub fn restore_recovery(&mut self, u: usize, result: RunResult) -> Result<()> {
+        let ok = self
+            .case_run(u)
+            .filter(|&(_, run)| run == result.run && result.seed == self.exp.seed + run as u64);
+        let Some((c, run)) = ok else {
+            return Err(BuildError::InvalidParam {
+                name: "stored run",
+                value: u as f64,
+                expected: "the result of this unit's run and seed",
+            }
+            .into());
+        };
+        self.runs[c * self.exp.runs + run] = Some(result);
+        Ok(())
+    }
+
+    /// The results so far: every healthy run done and every recovery run done (by case, in run
+    /// order); complete, they equal [`run_experiment`]'s.
+    pub fn results(&self) -> ExperimentResults {
+        ExperimentResults {
+            experiment: self.exp.clone(),
+            robot: self.robot.name.clone(),
+            modules: self.robot.len(),
+            threshold_percent: self.threshold().unwrap_or(0.0),
+            healthy: self.healthy.iter().flatten().cloned().collect(),
+            cases: self
+                .exp
+                .cases
+                .iter()
+                .enumerate()
+                .map(|(c, case)| CaseResult {
+                    name: case.name.clone(),
+                    failures: case.failures.clone(),
+                    runs: self.runs[c * self.exp.runs..(c + 1) * self.exp.runs]
+                        .iter()
+                        .flatten()
+                        .cloned()
+                        .collect(),
+                })
+                .collect(),
+            shard: None,
+        }
+    }
 }
 
 /// Join shard results into the result of the unsharded run: the same experiment, every shard
@@ -674,5 +878,109 @@ mod tests {
         for u in 0..20 {
             assert_eq!(shards.iter().filter(|s| s.owns(u)).count(), 1);
         }
+    }
+
+    #[test]
+    fn units_run_one_by_one_and_resumed_give_run_experiments_results() {
+        use crate::experiment::recover::RecoverNeed;
+        let text = include_str!("../../robots/experiments/tiny.experiment");
+        let mut exp = parse_experiment(text, "tiny.experiment").unwrap();
+        // No threshold: it comes from the healthy runs.
+        exp.threshold_percent = None;
+        let robot = crate::experiment::shipped_robot(&exp.robot)
+            .unwrap()
+            .unwrap();
+        let gaits = crate::experiment::shipped_gaits(&exp.robot)
+            .unwrap()
+            .unwrap();
+        let whole = run_experiment(
+            &exp,
+            &robot,
+            &gaits,
+            Shard::ALL,
+            &crate::experiment::plan::sequential,
+            &|p, b| p.evaluate_all(b),
+            &units_in_order,
+            &Memo::default(),
+            &|_| {},
+        )
+        .unwrap();
+        let plan = |r: &Robot, f: &FailureSet, g: &GaitFile, c: &CosmoPlanConfig| {
+            plan_cosmo(
+                r,
+                g,
+                f,
+                c,
+                &crate::experiment::plan::sequential,
+                Termination::default(),
+                &mut |_| {},
+            )
+            .unwrap()
+            .report
+            .coverage_percent
+        };
+        let mut run = ExperimentRun::new(&exp, &robot, &gaits).unwrap();
+        assert_eq!(run.units(), 2 + 2 * 2);
+        assert!(
+            run.recovery(2).is_err(),
+            "no threshold before the healthy runs"
+        );
+        for h in 0..2 {
+            let c = plan(&robot, &FailureSet::healthy(), &gaits, &run.healthy_plan(h));
+            run.tell_healthy(h, c);
+        }
+        assert_eq!(run.threshold(), Some(whole.threshold_percent));
+        // Units in another order, and one of them "stored" and restored in a fresh run.
+        let mut stored = None;
+        for u in [5, 2, 4, 3] {
+            let mut rec = run.recovery(u).unwrap();
+            loop {
+                match rec.need() {
+                    RecoverNeed::Plan {
+                        robot: r,
+                        failures: f,
+                        gaits: g,
+                        config: c,
+                        ..
+                    } => {
+                        let c = plan(r, f, g, &c);
+                        rec.tell_plan(c).unwrap();
+                    }
+                    RecoverNeed::Learn {
+                        robot: r,
+                        failures: f,
+                        config: lc,
+                        ..
+                    } => {
+                        let g = crate::experiment::learn::learn(
+                            r,
+                            f,
+                            &lc,
+                            &mut |p, b| p.evaluate_all(b),
+                            &mut |_| {},
+                        )
+                        .unwrap();
+                        rec.tell_learned(g);
+                    }
+                    RecoverNeed::Done => break,
+                }
+            }
+            let r = run
+                .tell_recovery(u, &rec.finish().unwrap().recovery)
+                .unwrap();
+            if u == 4 {
+                stored = Some(serde_json::to_string(&r).unwrap());
+            }
+        }
+        assert_eq!(run.done(), 6);
+        assert_eq!(run.results(), whole);
+        let mut resumed = ExperimentRun::new(&exp, &robot, &gaits).unwrap();
+        let back: RunResult = serde_json::from_str(&stored.unwrap()).unwrap();
+        assert!(
+            resumed.restore_recovery(5, back.clone()).is_err(),
+            "another unit's result"
+        );
+        resumed.restore_recovery(4, back).unwrap();
+        assert!(resumed.is_done(4) && !resumed.is_done(5));
     }
 }

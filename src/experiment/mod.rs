@@ -24,6 +24,27 @@ pub fn shipped_robot(name: &str) -> Option<Result<Robot>> {
     builtin(name).map(|r| r.map_err(Into::into))
 }
 
+/// (name, text) of the shipped experiment files (robots/experiments), compiled in for the
+/// browser.
+pub const SHIPPED_EXPERIMENTS: [(&str, &str); 4] = [
+    (
+        "cross",
+        include_str!("../../robots/experiments/cross.experiment"),
+    ),
+    (
+        "dog",
+        include_str!("../../robots/experiments/dog.experiment"),
+    ),
+    (
+        "s-shape",
+        include_str!("../../robots/experiments/s-shape.experiment"),
+    ),
+    (
+        "tiny",
+        include_str!("../../robots/experiments/tiny.experiment"),
+    ),
+];
+
 /// (robot name, gait file text) of the shipped gaits (robots/gaits), compiled in so the CLI
 /// and the browser can use them by the robot's name.
 pub const SHIPPED_GAITS: [(&str, &str); 6] = [

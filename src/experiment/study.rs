@@ -585,10 +585,15 @@ pub struct ExperimentRun {
 }
 
 impl ExperimentRun {
-    /// The experiment `exp` for `robot` with healthy gaits `gaits`; a case that does not fit the
-    /// robot is an error naming its line.
-    pub fn new(exp: &Experiment, robot: &Robot, gaits: &GaitFile) -> Result<ExperimentRun> {
-        let cases = exp.check_cases(robot, &exp.name)?;
+    /// The experiment `exp` (read from `file`) for `robot` with healthy gaits `gaits`; a case
+    /// that does not fit the robot is an error naming the file and its line.
+    pub fn new(
+        exp: &Experiment,
+        robot: &Robot,
+        gaits: &GaitFile,
+        file: &str,
+    ) -> Result<ExperimentRun> {
+        let cases = exp.check_cases(robot, file)?;
         Ok(ExperimentRun {
             exp: exp.clone(),
             robot: robot.clone(),
@@ -919,7 +924,7 @@ mod tests {
             .report
             .coverage_percent
         };
-        let mut run = ExperimentRun::new(&exp, &robot, &gaits).unwrap();
+        let mut run = ExperimentRun::new(&exp, &robot, &gaits, "tiny.experiment").unwrap();
         assert_eq!(run.units(), 2 + 2 * 2);
         assert!(
             run.recovery(2).is_err(),
@@ -974,7 +979,7 @@ mod tests {
         }
         assert_eq!(run.done(), 6);
         assert_eq!(run.results(), whole);
-        let mut resumed = ExperimentRun::new(&exp, &robot, &gaits).unwrap();
+        let mut resumed = ExperimentRun::new(&exp, &robot, &gaits, "tiny.experiment").unwrap();
         let back: RunResult = serde_json::from_str(&stored.unwrap()).unwrap();
         assert!(
             resumed.restore_recovery(5, back.clone()).is_err(),

@@ -281,3 +281,273 @@ impl Recoverer {
         serde_json::to_string_pretty(&report).map_err(js_err)
     }
 }
+
+/// Budget overrides of an [`ExperimentRunner`] (as the CLI's flags); every field may be left
+/// out.
+#[derive(Debug, Default, serde::Deserialize)]
+#[serde(default, rename_all = "camelCase")]
+struct ExperimentOverrides {
+    runs: Option<usize>,
+    seed: Option<u64>,
+    plan_iterations: Option<usize>,
+    max_expansions: Option<usize>,
+    primitive_seconds: Option<f64>,
+    learn_iterations: Option<usize>,
+    particles: Option<usize>,
+    rounds: Option<usize>,
+}
+
+/// Names of the shipped experiments.
+#[wasm_bindgen(js_name = shippedExperiments)]
+pub fn shipped_experiments() -> Vec<String> {
+    experiment::SHIPPED_EXPERIMENTS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect()
+}
+
+/// A shipped experiment file's text.
+#[wasm_bindgen(js_name = shippedExperimentText)]
+pub fn shipped_experiment_text(name: &str) -> Option<String> {
+    experiment::SHIPPED_EXPERIMENTS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| t.to_string())
+}
+
+/// An experiment (SPEC §9) run unit by unit from JavaScript: the healthy plans first
+/// (`healthyRequest`, `tellHealthy`), then each recovery run (`recoverer(u)`, driven like any
+/// [`Recoverer`], then `tellRecovery(u, it)`); stored unit results come back with
+/// `tellHealthy`/`restoreRecovery`. `results()` is the file `cosmo experiment --out` writes.
+#[wasm_bindgen]
+pub struct ExperimentRunner {
+    run: crate::experiment::study::ExperimentRun,
+    file: String,
+}
+
+#[wasm_bindgen]
+impl ExperimentRunner {
+    /// Read an experiment file (errors name its line), apply the overrides, and take its robot:
+    /// `robotText` if given, else the shipped robot it names, with that robot's shipped gaits.
+    #[wasm_bindgen(constructor)]
+    pub fn new(
+        text: &str,
+        file: &str,
+        overrides: JsValue,
+        robot_text: &str,
+    ) -> Result<ExperimentRunner, JsError> {
+        use crate::experiment::study::{parse_experiment, ExperimentRun};
+        let mut exp = parse_experiment(text, file).map_err(js_err)?;
+        let o: ExperimentOverrides = if overrides.is_undefined() || overrides.is_null() {
+            ExperimentOverrides::default()
+        } else {
+            strict(
+                overrides,
+                &[
+                    "runs",
+                    "seed",
+                    "planIterations",
+                    "maxExpansions",
+                    "primitiveSeconds",
+                    "learnIterations",
+                    "particles",
+                    "rounds",
+                ],
+                "experiment overrides",
+            )?
+        };
+        let at_least_one = |v: Option<usize>, name: &str| -> Result<Option<usize>, JsError> {
+            match v {
+                Some(0) => Err(JsError::new(&format!("{name} must be at least 1"))),
+                v => Ok(v),
+            }
+        };
+        if let Some(r) = at_least_one(o.runs, "runs")? {
+            exp.runs = r;
+        }
+        if let Some(s) = o.seed {
+            exp.seed = s;
+        }
+        let b = &mut exp.budget;
+        if let Some(v) = at_least_one(o.plan_iterations, "plan iterations")? {
+            b.plan_iterations = v;
+        }
+        if let Some(v) = at_least_one(o.max_expansions, "max expansions")? {
+            b.max_expansions = v;
+        }
+        if let Some(v) = at_least_one(o.learn_iterations, "learn iterations")? {
+            b.learn_iterations = v;
+        }
+        if let Some(v) = at_least_one(o.particles, "particles")? {
+            b.particles = v;
+        }
+        if let Some(r) = o.rounds {
+            b.rounds = r;
+        }
+        if let Some(t) = o.primitive_seconds {
+            if !(0.1..=600.0).contains(&t) {
+                return Err(JsError::new(&format!(
+                    "primitive seconds must be from 0.1 to 600, not {t}"
+                )));
+            }
+            b.primitive_seconds = t;
+        }
+        let robot = if robot_text.trim().is_empty() {
+            match experiment::shipped_robot(&exp.robot) {
+                Some(r) => r.map_err(js_err)?,
+                None => {
+                    return Err(JsError::new(&format!(
+                        "{file}: robot '{}' is not a shipped robot: load its robot file with the experiment",
+                        exp.robot
+                    )))
+                }
+            }
+        } else {
+            experiment::load_robot(robot_text, &exp.robot).map_err(js_err)?
+        };
+        let gaits = match experiment::shipped_gaits(&robot.name) {
+            Some(g) => g.map_err(js_err)?,
+            None => {
+                return Err(JsError::new(&format!(
+                    "{file}: robot '{}' has no shipped gaits to start from",
+                    robot.name
+                )))
+            }
+        };
+        let run = ExperimentRun::new(&exp, &robot, &gaits, file).map_err(js_err)?;
+        Ok(ExperimentRunner {
+            run,
+            file: file.to_string(),
+        })
+    }
+
+    /// {name, robot, modules, runs, seed, budget, threshold (the file's, or null), margin,
+    /// cases: [{name, failures}], units}.
+    pub fn info(&self) -> Result<JsValue, JsError> {
+        let e = self.run.experiment();
+        to_js(&serde_json::json!({
+            "name": e.name,
+            "robot": self.run.robot().name,
+            "modules": self.run.robot().len(),
+            "runs": e.runs,
+            "seed": e.seed,
+            "budget": e.budget,
+            "threshold": e.threshold_percent,
+            "margin": e.margin_percent,
+            "cases": e.cases.iter().map(|c| serde_json::json!({"name": c.name, "failures": c.failures})).collect::<Vec<_>>(),
+            "units": self.run.units(),
+        }))
+    }
+
+    /// A key for the experiment as it runs (file, overrides, robot): stored results belong to
+    /// it (16 hex digits of an FNV-1a hash).
+    pub fn key(&self) -> Result<String, JsError> {
+        let text = serde_json::to_string(&(self.run.experiment(), self.run.robot().to_text()))
+            .map_err(js_err)?;
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for b in text.bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+        Ok(format!("{h:016x}"))
+    }
+
+    /// Work units in all (healthy runs, then case c's run r as runs + c·runs + r).
+    pub fn units(&self) -> usize {
+        self.run.units()
+    }
+
+    /// Work units done.
+    pub fn done(&self) -> usize {
+        self.run.done()
+    }
+
+    /// Whether unit `u` is done.
+    #[wasm_bindgen(js_name = isDone)]
+    pub fn is_done(&self, u: usize) -> bool {
+        self.run.is_done(u)
+    }
+
+    /// [case, run] of recovery unit `u`, or null for a healthy unit.
+    #[wasm_bindgen(js_name = caseRun)]
+    pub fn case_run(&self, u: usize) -> Option<Vec<usize>> {
+        self.run.case_run(u).map(|(c, r)| vec![c, r])
+    }
+
+    /// The plan of healthy run `run`: {robot, file, gaits, options} for a Planner.
+    #[wasm_bindgen(js_name = healthyRequest)]
+    pub fn healthy_request(&self, run: usize) -> Result<JsValue, JsError> {
+        if run >= self.run.experiment().runs {
+            return Err(JsError::new(&format!("healthy run {run} does not exist")));
+        }
+        let c = self.run.healthy_plan(run);
+        let out = js_sys::Object::new();
+        set(&out, "robot", &self.run.robot().to_text().into())?;
+        set(&out, "file", &self.file.as_str().into())?;
+        let g = serde_json::to_string(self.run.gaits()).map_err(js_err)?;
+        set(&out, "gaits", &g.into())?;
+        let options = serde_json::json!({
+            "iterations": c.rrt.max_iterations,
+            "expansions": c.rrt.max_expansions,
+            "seed": c.rrt.seed,
+            "seconds": c.primitive_seconds,
+            "failures": "",
+        });
+        set(&out, "options", &to_js(&options)?)?;
+        Ok(out.into())
+    }
+
+    /// Healthy run `run`'s coverage (percent), computed or stored.
+    #[wasm_bindgen(js_name = tellHealthy)]
+    pub fn tell_healthy(&mut self, run: usize, coverage: f64) -> Result<(), JsError> {
+        if !coverage.is_finite() || run >= self.run.experiment().runs {
+            return Err(JsError::new(&format!(
+                "tellHealthy: run {run}, coverage {coverage}"
+            )));
+        }
+        self.run.tell_healthy(run, coverage);
+        Ok(())
+    }
+
+    /// The threshold once the healthy runs are done, else null.
+    pub fn threshold(&self) -> Option<f64> {
+        self.run.threshold()
+    }
+
+    /// The recovery of unit `u`, to drive like any [`Recoverer`].
+    pub fn recoverer(&self, u: usize) -> Result<Recoverer, JsError> {
+        Ok(Recoverer {
+            run: Some(self.run.recovery(u).map_err(js_err)?),
+            file: self.file.clone(),
+        })
+    }
+
+    /// Unit `u`'s finished recovery; returns the run's result as JSON text (to store).
+    #[wasm_bindgen(js_name = tellRecovery)]
+    pub fn tell_recovery(&mut self, u: usize, rec: &mut Recoverer) -> Result<String, JsError> {
+        let run = rec
+            .run
+            .take()
+            .ok_or_else(|| JsError::new("tellRecovery: that recovery was already finished"))?;
+        let report = run.finish().map_err(js_err)?;
+        let r = self
+            .run
+            .tell_recovery(u, &report.recovery)
+            .ok_or_else(|| JsError::new(&format!("tellRecovery: unit {u} is not a recovery")))?;
+        serde_json::to_string(&r).map_err(js_err)
+    }
+
+    /// A stored run result of unit `u` (as `tellRecovery` returned it).
+    #[wasm_bindgen(js_name = restoreRecovery)]
+    pub fn restore_recovery(&mut self, u: usize, json: &str) -> Result<(), JsError> {
+        let r: crate::experiment::study::RunResult = serde_json::from_str(json)
+            .map_err(|e| JsError::new(&format!("stored run {u}: {e}")))?;
+        self.run.restore_recovery(u, r).map_err(js_err)
+    }
+
+    /// The results so far, as the JSON `cosmo experiment --out` writes (complete: the same
+    /// file).
+    pub fn results(&self) -> Result<String, JsError> {
+        Ok(serde_json::to_string_pretty(&self.run.results()).map_err(js_err)? + "\n")
+    }
+}

@@ -49,6 +49,8 @@ export interface CurrentRobot {
  * request seen before gets its result without simulating (as the CLI's memo). */
 export type RecoverMemo = Map<string, number | string>;
 
+type Recoverer = InstanceType<Awaited<ReturnType<typeof loadCore>>["Recoverer"]>;
+
 /** Run A5 for a robot file's robot from its healthy gaits; resolves with the report's JSON
  * text (as `cosmo recover --json` writes it). `signal` cancels (an AbortError). */
 export async function recoverInPool(
@@ -64,33 +66,43 @@ export async function recoverInPool(
   const { Recoverer } = await loadCore();
   const rec = new Recoverer(robotText, file, gaitText, options);
   try {
-    for (;;) {
-      if (signal?.aborted) throw new DOMException("recovery cancelled", "AbortError");
-      const req = rec.ask() as RecoverRequest | null;
-      if (req === null) break;
-      events.onRequest?.(req);
-      const key = JSON.stringify(req);
-      let result = memo.get(key);
-      if (result === undefined) {
-        if (req.type === "plan") {
-          const planner = await planInPool(req.robot, req.file, req.gaits, req.options, pool, (_, p) => events.onPlanProgress?.(p), signal);
-          if (signal?.aborted) {
-            planner.free();
-            throw new DOMException("recovery cancelled", "AbortError");
-          }
-          result = planner.coverage();
-          planner.free();
-        } else {
-          result = await learnInPool(req.robot, req.file, req.options, pool, (p) => events.onLearnProgress?.(p), signal);
-        }
-        memo.set(key, result);
-      }
-      if (req.type === "plan") rec.tellPlan(result as number);
-      else rec.tellLearned(result as string);
-      events.onResult?.(req, result, rec.steps() as RecoveryStep[], rec.current() as CurrentRobot);
-    }
+    await driveRecoverer(rec, pool, events, signal, memo);
     return rec.finish();
   } finally {
     rec.free();
+  }
+}
+
+/** Answer a recoverer's requests until it is done (then `finish` it, or hand it on). */
+export async function driveRecoverer(
+  rec: Recoverer,
+  pool: WorkerPool,
+  events: RecoverEvents = {},
+  signal?: AbortSignal,
+  memo: RecoverMemo = new Map(),
+): Promise<void> {
+  for (;;) {
+    if (signal?.aborted) throw new DOMException("recovery cancelled", "AbortError");
+    const req = rec.ask() as RecoverRequest | null;
+    if (req === null) return;
+    events.onRequest?.(req);
+    const key = JSON.stringify(req);
+    let result = memo.get(key);
+    if (result === undefined) {
+      if (req.type === "plan") {
+        const planner = await planInPool(req.robot, req.file, req.gaits, req.options, pool, (_, p) => events.onPlanProgress?.(p), signal);
+        const [done, total] = planner.iterations();
+        const coverage = planner.coverage();
+        planner.free();
+        if (signal?.aborted || done < total) throw new DOMException("recovery cancelled", "AbortError");
+        result = coverage;
+      } else {
+        result = await learnInPool(req.robot, req.file, req.options, pool, (p) => events.onLearnProgress?.(p), signal);
+      }
+      memo.set(key, result);
+    }
+    if (req.type === "plan") rec.tellPlan(result as number);
+    else rec.tellLearned(result as string);
+    events.onResult?.(req, result, rec.steps() as RecoveryStep[], rec.current() as CurrentRobot);
   }
 }

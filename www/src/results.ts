@@ -1,8 +1,12 @@
 // The results viewer: a results file made by the CLI (`cosmo experiment --out`, or merged
 // shards from a cluster) loads here and plots as SPEC §9 box plots, with its table; the plot
 // exports as SVG and PNG and the results as the CLI's CSV. The core checks the file.
-import init, { resultsCsv } from "../pkg/cosmo.js";
+// Experiments also run here (shipped or uploaded files), in a pool of workers, plotted as their
+// runs finish, kept in IndexedDB as they go and resumed after a reload.
+import init, { resultsCsv, shippedExperiments, shippedExperimentText, ExperimentRunner } from "../pkg/cosmo.js";
 import { boxPlot, downloadPng, downloadSvg, save, type BoxGroup } from "./boxplot";
+import { WorkerPool } from "./pool";
+import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 interface Run { run: number; seed: number; initial_percent: number; before_detaching_percent: number; after_detaching_percent: number | null; outcome: string; modules_after_detaching: number | null }
@@ -77,3 +81,137 @@ window.addEventListener("drop", async (e) => {
 $("svg").addEventListener("click", () => svg && downloadSvg(svg, `${name}.svg`));
 $("png").addEventListener("click", () => svg && void downloadPng(svg, `${name}.png`));
 $("csv").addEventListener("click", () => save(new Blob([csv], { type: "text/csv" }), `${name}.csv`));
+
+// Running experiments.
+const pool = new WorkerPool(WorkerPool.defaultSize(), () => new Worker(new URL("./eval-worker.ts", import.meta.url), { type: "module" }));
+let expText = "";
+let expFile = "";
+let expRobot = "";
+let running: AbortController | null = null;
+let lastResults: string | null = null;
+let progress = { done: 0, units: 0, restored: 0, finished: false };
+const BUDGET: [string, string][] = [
+  ["exp-runs", "runs"],
+  ["exp-plan", "planIterations"],
+  ["exp-expansions", "maxExpansions"],
+  ["exp-seconds", "primitiveSeconds"],
+  ["exp-learn", "learnIterations"],
+  ["exp-particles", "particles"],
+  ["exp-rounds", "rounds"],
+];
+
+/** Read an experiment file into the form (its budget as the starting values); errors say where. */
+function useExperiment(text: string, file: string) {
+  $("error").textContent = "";
+  try {
+    const r = new ExperimentRunner(text, file, {}, expRobot);
+    const info = r.info() as { runs: number; budget: Record<string, number>; units: number; cases: unknown[]; robot: string };
+    r.free();
+    const b = info.budget;
+    const values: Record<string, number> = { runs: info.runs, planIterations: b.plan_iterations, maxExpansions: b.max_expansions, primitiveSeconds: b.primitive_seconds, learnIterations: b.learn_iterations, particles: b.particles, rounds: b.rounds };
+    for (const [id, k] of BUDGET) $<HTMLInputElement>(id).value = String(values[k]);
+    expText = text;
+    expFile = file;
+    $("exp-status").textContent = `${file}: ${info.robot}, ${info.cases.length} cases, ${info.units} work units at the file's budget`;
+    ($("exp-run") as HTMLButtonElement).disabled = false;
+  } catch (e) {
+    $("error").textContent = e instanceof Error ? e.message : String(e);
+    ($("exp-run") as HTMLButtonElement).disabled = expText === "";
+  }
+}
+
+function overrides(): ExperimentOverrides {
+  const o: Record<string, number> = {};
+  for (const [id, k] of BUDGET) {
+    const v = $<HTMLInputElement>(id).value.trim();
+    if (v !== "") o[k] = Number(v);
+  }
+  return o as ExperimentOverrides;
+}
+
+async function run(text: string, file: string, o: ExperimentOverrides, robotText: string) {
+  if (running) return;
+  running = new AbortController();
+  ($("exp-run") as HTMLButtonElement).disabled = true;
+  ($("exp-stop") as HTMLButtonElement).disabled = false;
+  const started = performance.now();
+  const status = $("exp-status");
+  const bar = $<HTMLProgressElement>("exp-progress");
+  progress = { done: 0, units: 0, restored: 0, finished: false };
+  try {
+    const results = await runExperiment(text, file, o, robotText, pool, (p) => {
+      progress = { done: p.done, units: p.units, restored: p.restored, finished: false };
+      bar.value = p.done / p.units;
+      const secs = (performance.now() - started) / 1000;
+      status.textContent = `${p.done}/${p.units} units${p.restored ? ` (${p.restored} resumed from this browser)` : ""} · ${p.label}: ${p.phase} · ${secs.toFixed(0)} s`;
+      if (p.phase === "done" || p.restored === p.done) void show(p.results, file.replace(/\.experiment$/, "") + "-results.json");
+    }, running.signal);
+    lastResults = results;
+    progress.finished = true;
+    bar.value = 1;
+    await show(results, file.replace(/\.experiment$/, "") + "-results.json");
+    status.textContent = `done: ${progress.units} units in ${((performance.now() - started) / 1000).toFixed(1)} s${progress.restored ? ` (${progress.restored} resumed)` : ""}${pool.restarts ? ` · ${pool.restarts} worker restarts` : ""}`;
+    ($("exp-json") as HTMLButtonElement).disabled = false;
+  } catch (e) {
+    if (running.signal.aborted) status.textContent = `stopped at ${progress.done}/${progress.units} units; run again to go on from there`;
+    else $("error").textContent = e instanceof Error ? e.message : String(e);
+  } finally {
+    running = null;
+    ($("exp-run") as HTMLButtonElement).disabled = false;
+    ($("exp-stop") as HTMLButtonElement).disabled = true;
+  }
+}
+
+void ready.then(async () => {
+  const sel = $<HTMLSelectElement>("exp-name");
+  sel.replaceChildren(
+    ...shippedExperiments().map((n) => {
+      const opt = document.createElement("option");
+      opt.value = opt.textContent = n;
+      return opt;
+    }),
+  );
+  sel.value = "tiny";
+  sel.addEventListener("change", () => {
+    expRobot = "";
+    useExperiment(shippedExperimentText(sel.value)!, `${sel.value}.experiment`);
+  });
+  const q = new URLSearchParams(location.search);
+  const name = q.get("experiment");
+  if (name && shippedExperiments().includes(name)) sel.value = name;
+  useExperiment(shippedExperimentText(sel.value)!, `${sel.value}.experiment`);
+  // An experiment that was running when the page went away goes on.
+  const active = await activeExperiment();
+  if (active) {
+    expText = active.text;
+    expFile = active.file;
+    expRobot = active.robotText;
+    $("exp-status").textContent = `resuming ${active.file}…`;
+    void run(active.text, active.file, active.overrides, active.robotText);
+  }
+});
+$<HTMLInputElement>("exp-upload").addEventListener("change", async (e) => {
+  const f = (e.target as HTMLInputElement).files?.[0];
+  if (f) useExperiment(await f.text(), f.name);
+});
+$<HTMLInputElement>("exp-robot").addEventListener("change", async (e) => {
+  const f = (e.target as HTMLInputElement).files?.[0];
+  if (!f) return;
+  expRobot = await f.text();
+  if (expText) useExperiment(expText, expFile);
+});
+$("exp-run").addEventListener("click", () => void run(expText, expFile, overrides(), expRobot));
+$("exp-stop").addEventListener("click", () => {
+  running?.abort();
+  pool.cancel();
+  void forgetActive();
+});
+$("exp-json").addEventListener("click", () => lastResults && save(new Blob([lastResults], { type: "application/json" }), `${name}.json`));
+
+// For tests: where a run is, its results, the pool (to kill a worker mid-task).
+(window as unknown as { cosmoResults: unknown }).cosmoResults = {
+  progress: () => ({ ...progress, running: running !== null }),
+  results: () => lastResults,
+  poolRestarts: () => pool.restarts,
+  crashWorkerAtTask: (n: number) => (pool.crashAtDispatch = pool.dispatched + n),
+};

@@ -1,0 +1,67 @@
+// Experiments in the browser: a tiny experiment file runs in the worker pool, plots its box
+// plots and gives the results file `cosmo experiment` writes, byte for byte, also with a worker
+// killed mid-run; reloading mid-experiment resumes from IndexedDB and ends with the results of
+// an uninterrupted run; a malformed experiment file says where.
+import { expect, test, type Page } from "@playwright/test";
+import { execFileSync } from "node:child_process";
+import { readFileSync } from "node:fs";
+import { resolve } from "node:path";
+
+const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
+const TINY = resolve(__dirname, "../../robots/experiments/tiny.experiment");
+
+function cli(out: string, args: string[] = []): string {
+  execFileSync(COSMO, ["experiment", TINY, ...args, "--out", out], { stdio: "ignore" });
+  return readFileSync(out, "utf8");
+}
+
+const hook = <T>(page: Page, f: string, ...a: number[]) =>
+  page.evaluate(([f, a]) => (window as unknown as Record<string, Record<string, (...x: number[]) => unknown>>).cosmoResults[f as string](...(a as number[])), [f, a] as const) as Promise<T>;
+
+test("a tiny experiment plots its box plots and writes the CLI's results", async ({ page }, info) => {
+  const errors: string[] = [];
+  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  await page.goto("./results.html?experiment=tiny");
+  await expect(page.locator("#exp-runs")).toHaveValue("2");
+  // A worker is killed while it simulates the 7th task: it is replaced, nothing changes.
+  await hook(page, "crashWorkerAtTask", 7);
+  await page.locator("#exp-run").click();
+  await expect(page.locator("#exp-status")).toContainText("done: 6 units", { timeout: 120_000 });
+  await expect(page.locator("#exp-status")).toContainText("1 worker restarts");
+  const svg = page.locator("#plot svg");
+  await expect(svg).toContainText("threshold 50.0 %");
+  await expect(svg.locator('rect[stroke="#1f77b4"][fill="none"]')).toHaveCount(1 + 2 + 1); // + legend
+  await expect(svg.locator('rect[stroke="#d62728"][fill="none"]')).toHaveCount(2 + 1);
+  expect(await hook<string>(page, "results")).toBe(cli(info.outputPath("tiny.json")));
+  await page.screenshot({ path: info.outputPath("experiment.png") });
+  expect(errors).toEqual([]);
+});
+
+test("reloading mid-experiment resumes and ends with the uninterrupted results", async ({ page }, info) => {
+  await page.goto("./results.html?experiment=tiny");
+  await expect(page.locator("#exp-runs")).toHaveValue("2");
+  await page.fill("#exp-runs", "3");
+  await page.fill("#exp-plan", "4");
+  await page.locator("#exp-run").click();
+  // 3 healthy runs and 2 × 3 recovery runs; reload once a few are stored.
+  await expect.poll(async () => (await hook<{ done: number }>(page, "progress")).done, { timeout: 120_000 }).toBeGreaterThanOrEqual(4);
+  await page.reload();
+  await expect(page.locator("#exp-status")).toContainText("done: 9 units", { timeout: 120_000 });
+  const p = await hook<{ restored: number }>(page, "progress");
+  expect(p.restored).toBeGreaterThanOrEqual(4);
+  expect(p.restored).toBeLessThan(9);
+  await expect(page.locator("#exp-status")).toContainText(`(${p.restored} resumed)`);
+  expect(await hook<string>(page, "results")).toBe(cli(info.outputPath("tiny3.json"), ["--runs", "3", "--plan-iterations", "4"]));
+  // Finished: a reload does not run it again.
+  await page.reload();
+  await expect(page.locator("#exp-status")).toContainText("6 work units at the file's budget");
+});
+
+test("a malformed experiment file shows its error at its line", async ({ page }) => {
+  await page.goto("./results.html");
+  await expect(page.locator("#exp-runs")).toHaveValue("2");
+  await page.locator("#exp-upload").setInputFiles({ name: "bad.experiment", mimeType: "text/plain", buffer: Buffer.from("name bad\nrobot cross\nruns zero\ncase a 0:fix\n") });
+  await expect(page.locator("#error")).toContainText("bad.experiment:3:");
+  await page.locator("#exp-upload").setInputFiles({ name: "far.experiment", mimeType: "text/plain", buffer: Buffer.from("name far\nrobot cross\ncase a 42:fix\n") });
+  await expect(page.locator("#error")).toContainText("far.experiment:3:");
+});

@@ -75,4 +75,47 @@ export function shippedGaits(name: string): string | undefined;
 export function simulate(robot: Robot, options?: SimulateOptions): SimulationReport;
 /** The gait file text `cosmo learn` writes for the same options. */
 export function learn(robot: Robot, options?: LearnOptions, onProgress?: (p: LearnProgress) => void): string;
+export interface PlanOptions {
+  /** RRT iterations (default 300). */
+  iterations?: number;
+  /** Chained expansions per iteration (default 10). */
+  expansions?: number;
+  seed?: number;
+  /** T_prim, seconds (default 15). */
+  seconds?: number;
+  failures?: string;
+  /** A goal point (units): the report's path leads to the vertex nearest it. */
+  goal?: [number, number];
+}
+
+/** The report of `cosmo plan --json` (without its timings). */
+export interface PlanReport {
+  robot: string;
+  coverage_percent: number;
+  vertices: { x: number; y: number; parent: number | null; primitive: Primitive | null; iteration: number; pose_hash: string }[];
+  edges: { from: number; to: number; primitive: Primitive }[];
+  path: { goal: [number, number]; vertex: number; end: [number, number]; distance: number; primitives: Primitive[]; vertices: number[] } | null;
+  [more: string]: unknown;
+}
+
+export interface RecoverOptions {
+  failures: string;
+  /** Percent; default: 2 points under the lowest of `healthyRuns` healthy plans. */
+  threshold?: number;
+  seed?: number;
+  planIterations?: number;
+  expansions?: number;
+  seconds?: number;
+  learnIterations?: number;
+  particles?: number;
+  rounds?: number;
+  healthyRuns?: number;
+  marginPercent?: number;
+  alwaysDetach?: boolean;
+}
+
+/** The plan `cosmo plan` makes for the same options, tree bit for bit. */
+export function plan(robot: Robot | { text: string; file: string }, gaitText: string, options?: PlanOptions, onIteration?: (p: { done: number; total: number; vertices: number; coverage: number }) => void): PlanReport;
+/** The report `cosmo recover --json` writes for the same options. */
+export function recover(robot: Robot, gaitText: string, options: RecoverOptions): { outcome: string; steps: unknown[]; [more: string]: unknown };
 export function failureSpaceSize(modules: number, maxBroken: number, kinds?: ("fix" | "free")[]): bigint;

@@ -83,9 +83,56 @@ function learn(robot, options = {}, onProgress = () => {}) {
   }
 }
 
+/**
+ * Plan (the CoSMO RRT, A4): the plan `cosmo plan --json` reports for the same options (without
+ * its timings), with the path to `goal` ([x, y]) if given. Primitives run one after the other
+ * in this thread, each from its vertex's snapshot bytes as a browser worker runs them.
+ */
+function plan(robot, gaitText, options = {}, onIteration = () => {}) {
+  const { goal, ...rest } = options;
+  const planner = new core.Planner(robot.text, robot.file, gaitText, rest);
+  const worker = new core.PlanWorker(planner.problem());
+  try {
+    for (;;) {
+      const next = planner.ask();
+      if (next === null) break;
+      if (next.type === "iterated") {
+        const [done, total] = planner.iterations();
+        onIteration({ done, total, vertices: planner.vertexCount(), coverage: planner.coverage() });
+        continue;
+      }
+      planner.tell(next.primitives.map((p) => worker.propagate(next.snapshot, p)));
+    }
+    return JSON.parse(goal ? planner.report(goal[0], goal[1]) : planner.report());
+  } finally {
+    worker.free();
+    planner.free();
+  }
+}
+
+/**
+ * Recover a broken robot (A5): the report `cosmo recover --json` writes for the same options.
+ * Its plans and learning runs run one after the other in this thread.
+ */
+function recover(robot, gaitText, options) {
+  const rec = new core.Recoverer(robot.text, robot.file, gaitText, options);
+  try {
+    for (;;) {
+      const req = rec.ask();
+      if (req === null) break;
+      const r = { text: req.robot, file: req.file };
+      if (req.type === "plan") rec.tellPlan(plan(r, req.gaits, req.options).coverage_percent);
+      else rec.tellLearned(learn(r, req.options));
+    }
+    return JSON.parse(rec.finish());
+  } finally {
+    rec.free();
+  }
+}
+
 /** Size of the failure space (E2.2), as a BigInt. */
 function failureSpaceSize(modules, maxBroken, kinds = ["fix", "free"]) {
   return BigInt(core.failureSpaceSize(modules, maxBroken, kinds.length > 1));
 }
 
-module.exports = { Robot, shippedRobots, loadRobot, parseRobot, shippedGaits, simulate, learn, failureSpaceSize };
+module.exports = { Robot, shippedRobots, loadRobot, parseRobot, shippedGaits, simulate, learn, plan, recover, failureSpaceSize };

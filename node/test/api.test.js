@@ -28,6 +28,20 @@ test("a learning run is the native one, byte for byte", () => {
   assert.equal(text, cli("learn", "snake", "--primitive", "backward", "--particles", "3", "--iterations", "2", "--seconds", "1", "--seed", "8"));
 });
 
+test("a plan is the native one, tree bit for bit, and a recovery its report", () => {
+  const cross = cosmo.loadRobot("cross");
+  const gaits = cosmo.shippedGaits("cross");
+  let iterations = 0;
+  const report = cosmo.plan(cross, gaits, { iterations: 3, expansions: 2, seconds: 2, seed: 6, goal: [2, 1] }, () => iterations++);
+  assert.equal(iterations, 3);
+  const native = JSON.parse(cli("plan", "cross", "--iterations", "3", "--max-expansions", "2", "--seconds", "2", "--seed", "6", "--goal", "2,1", "--json"));
+  for (const k of ["vertices", "edges", "coverage_percent", "path", "stats"]) assert.deepEqual(report[k], native[k], k);
+  const rec = cosmo.recover(cosmo.loadRobot("snake"), cosmo.shippedGaits("snake"), { failures: "2:fix", threshold: 99, planIterations: 2, seconds: 1, learnIterations: 1, particles: 2, rounds: 1 });
+  const nativeRec = JSON.parse(cli("recover", "snake", "--fail", "2:fix", "--threshold", "99", "--iterations", "2", "--seconds", "1", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--json"));
+  assert.deepEqual(rec.steps, nativeRec.steps);
+  assert.equal(rec.outcome, "not_recovered");
+});
+
 test("bad input is a clear error", () => {
   assert.throws(() => cosmo.parseRobot("name x\nmodule a 0 0 pitch-y\nmodule b 0 0 pitch-y\n", "two.robot"), /two\.robot:3:/);
   assert.throws(() => cosmo.loadRobot("no-such-robot"), /neither a shipped robot/);

@@ -5,6 +5,7 @@
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import uPlot from "uplot";
+import { downloadUplot } from "./export";
 import { isCurrent, PROTOCOL_VERSION, type FromDemo, type ToDemo } from "./protocol";
 import { save } from "./boxplot";
 
@@ -187,6 +188,8 @@ async function rrt3d(n: number) {
 // --- differential drive ------------------------------------------------------------------------
 const mapBox = $<HTMLTextAreaElement>("map-text");
 let polygon: [number, number][] = [];
+/** The map's file name in error messages: an uploaded file's, else the drawn map. */
+let mapFile = "drawn.map";
 
 function mapLines(): string[] {
   return mapBox.value.split("\n");
@@ -236,7 +239,7 @@ async function diff(n: number) {
     ctx.fillRect(px(m.goal[0] - 2.5), py(m.goal[1] + 2.5), (5 / 100) * W, (5 / 100) * W);
   }
   try {
-    const d = await call<Diff>("diffDrive", mapBox.value, "drawn.map", n, BigInt(seed()), 0.05);
+    const d = await call<Diff>("diffDrive", mapBox.value, mapFile, n, BigInt(seed()), 0.05);
     $("map-error").textContent = "";
     ctx.strokeStyle = "#3d7bd9";
     ctx.lineWidth = 1;
@@ -301,8 +304,18 @@ $("close-polygon").addEventListener("click", () => {
 mapBox.addEventListener("input", () => void show(shown));
 async function loadMap(name: string) {
   mapBox.value = (await call<string | undefined>("shippedMapText", name)) ?? "";
+  mapFile = "drawn.map";
   polygon = [];
 }
+// A map file from disk: its text goes in the editor; a malformed one shows its error at its line.
+$<HTMLInputElement>("map-upload").addEventListener("change", async (e) => {
+  const f = (e.target as HTMLInputElement).files?.[0];
+  if (!f) return;
+  mapBox.value = await f.text();
+  mapFile = f.name;
+  polygon = [];
+  void show(shown);
+});
 $<HTMLSelectElement>("map").addEventListener("change", async (e) => {
   await loadMap((e.target as HTMLSelectElement).value);
   void show(shown);
@@ -381,6 +394,7 @@ function select(d: Demo) {
   $("view3d").classList.toggle("shown", d === "rrt3d");
   canvas.classList.toggle("hidden", d === "rrt3d");
   $("curve").style.display = d === "pso" ? "" : "none";
+  for (const id of ["curve-svg", "curve-png"]) $(id).hidden = d !== "pso";
   target = d === "diff" ? Number($<HTMLInputElement>("diff-iterations").value) : d === "pso" ? Number($<HTMLInputElement>("pso-iterations").value) : 200;
   syncUrl();
   void show(d === "pso" ? 1 : 0);
@@ -427,6 +441,11 @@ $("png").addEventListener("click", () => {
   }
   c.toBlob((b) => b && save(b, `cosmo-${demo}-seed${seed()}-${shown}.png`), "image/png");
 });
+// The PSO demo's convergence curve, as SVG or PNG.
+for (const kind of ["svg", "png"] as const)
+  $(`curve-${kind}`).addEventListener("click", () => {
+    if (curve) void downloadUplot(curve, kind, `cosmo-pso-seed${seed()}-convergence`, "best Ackley value per iteration", "iteration", "best value (log)");
+  });
 seedBox.addEventListener("change", () => {
   syncUrl();
   void show(shown);

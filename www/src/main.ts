@@ -295,6 +295,10 @@ const convergence = new ConvergencePlot($("convergence"));
 const hingePlot = new HingePlot($("hinge-plot"));
 let learning: AbortController | null = null;
 let lastLearned: string | null = null;
+$("conv-svg").addEventListener("click", () => convergence.download("svg"));
+$("conv-png").addEventListener("click", () => convergence.download("png"));
+$("hinge-svg").addEventListener("click", () => hingePlot.download("svg", Number($<HTMLSelectElement>("hinge-module").value) || 0));
+$("hinge-png").addEventListener("click", () => hingePlot.download("png", Number($<HTMLSelectElement>("hinge-module").value) || 0));
 
 /** The key gaits are kept under in IndexedDB: the robot and its failures. */
 const gaitKey = () => `gait:${state.robotText !== null ? state.robotFile : state.robot}:${failureText()}`;

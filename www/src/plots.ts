@@ -1,6 +1,7 @@
 // The page's plots (uPlot): learning convergence (best and mean fitness per iteration, per
 // primitive) and one hinge's commanded and actual angle over the last seconds.
 import uPlot from "uplot";
+import { downloadUplot, uplotSvg } from "./export";
 
 const COLOURS: Record<string, string> = { forward: "#3d7bd9", backward: "#d9453d", left: "#2f9e5b", right: "#a35cc7" };
 
@@ -48,6 +49,16 @@ export class ConvergencePlot {
     const x = Array.from({ length: n }, (_, i) => i + 1);
     const col = (v: number[]) => x.map((_, i) => (i < v.length ? v[i] : null));
     return [x, ...this.series.flatMap((s) => [col(s.best), col(s.mean)])] as uPlot.AlignedData;
+  }
+
+  /** Download as SVG or PNG. */
+  download(kind: "svg" | "png") {
+    if (this.plot) void downloadUplot(this.plot, kind, "convergence", "fitness (units) per iteration", "iteration", "fitness (units)");
+  }
+
+  /** The SVG export's text (tests read it). */
+  svg(): string | null {
+    return this.plot && uplotSvg(this.plot, "fitness (units) per iteration", "iteration", "fitness (units)");
   }
 
   /** Points drawn so far (tests read it). */
@@ -104,5 +115,10 @@ export class HingePlot {
 
   draw() {
     this.plot.setData([this.t, this.actual, this.commanded]);
+  }
+
+  /** Download as SVG or PNG. */
+  download(kind: "svg" | "png", module: number) {
+    void downloadUplot(this.plot, kind, `hinge-${module}`, `hinge of module ${module}: actual and commanded angle`, "time (s)", "angle (rad)");
   }
 }

@@ -1,6 +1,7 @@
 // The app in a real browser: it opens on the cross walking, switches robots, fails modules by
 // clicking them, and shows a malformed robot file's error at its line.
 import { expect, test, type Page } from "@playwright/test";
+import { download, expectPng, expectSvg } from "./download";
 
 interface Frame { time: number; position: [number, number]; progress: number }
 interface Cosmo { frame(): Frame | null; robot(): { name: string; modules: number; hingeStates: string[] } | null }
@@ -36,6 +37,13 @@ test("opening the link shows the cross walking forward, without console errors",
   expect(later.progress).toBeGreaterThan(first.progress);
   await page.screenshot({ path: info.outputPath("cross.png") });
   expect(errors).toEqual([]);
+});
+
+test("the hinge plot exports as SVG and PNG", async ({ page }, info) => {
+  await page.goto("./");
+  await simulatedPast(page, 1.5);
+  expectSvg(await download(page, "#hinge-svg", info.outputPath("hinge.svg")), "path", 2);
+  expectPng(await download(page, "#hinge-png", info.outputPath("hinge.png")), 200, 100);
 });
 
 test("the robot picker shows another shipped robot", async ({ page }, info) => {

@@ -1,5 +1,6 @@
 // The teaching demos render, step, run and report; a malformed map shows its error's line.
 import { expect, test, type Page } from "@playwright/test";
+import { download, expectPng, expectSvg } from "./download";
 import { readFileSync } from "node:fs";
 
 const status = (page: Page) => page.locator("#status");
@@ -62,6 +63,9 @@ test("the 3D RRT, the differential drive and PSO render; the seed is in the URL"
   // A malformed map: the error names its line, as text.
   await page.locator("#map-text").fill("start 10 10\ngoal 90 90\nobstacle 1 2 3\n");
   await expect(page.locator("#map-error")).toContainText("drawn.map:3");
+  // An uploaded malformed map file: its name and line.
+  await page.locator("#map-upload").setInputFiles({ name: "mine.map", mimeType: "text/plain", buffer: Buffer.from("start 10 10\ngoal 90 90\nobstacle 1 2 3 4 5 6\nobstacle 7\n") });
+  await expect(page.locator("#map-error")).toContainText("mine.map:4");
 
   await page.click('[data-demo="pso"]');
   await page.evaluate(() => delete (window as unknown as { demoDone?: number }).demoDone);
@@ -69,5 +73,8 @@ test("the 3D RRT, the differential drive and PSO render; the seed is in the URL"
   await ran(page);
   await expect(status(page)).toContainText("100 iterations: best");
   await expect(page.locator("#curve canvas")).toHaveCount(1);
+  // The convergence curve exports as SVG (32-D and 2-D paths) and PNG.
+  expectSvg(await download(page, "#curve-svg", info.outputPath("curve.svg")), "path", 2);
+  expectPng(await download(page, "#curve-png", info.outputPath("curve.png")), 300, 200);
   await page.screenshot({ path: info.outputPath("pso.png") });
 });

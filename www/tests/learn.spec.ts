@@ -5,6 +5,7 @@ import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { resolve } from "node:path";
 import { writeFileSync } from "node:fs";
+import { download, expectPng, expectSvg } from "./download";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
 
@@ -42,6 +43,9 @@ test("a small learning run draws its plot and equals the native run", async ({ p
   writeFileSync(file, browser);
   const sim = JSON.parse(execFileSync(COSMO, ["simulate", "cross", "--gait", file, "--primitive", "forward", "--seconds", "2", "--json"], { encoding: "utf8" }));
   expect(sim.progress).toBe(JSON.parse(browser).primitives.forward.fitness);
+  // The convergence plot exports as SVG (a path per series) and PNG.
+  expectSvg(await download(page, "#conv-svg", info.outputPath("convergence.svg")), "path", 2);
+  expectPng(await download(page, "#conv-png", info.outputPath("convergence.png")), 200, 150);
   // The robot now walks with the learned gait.
   await expect(page.locator("#gait-source")).toContainText("learned here");
   await page.screenshot({ path: info.outputPath("learned.png") });

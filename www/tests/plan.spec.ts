@@ -6,6 +6,7 @@ import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { resolve } from "node:path";
 import { readFileSync } from "node:fs";
+import { download, expectPng, expectSvg } from "./download";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
 
@@ -55,6 +56,11 @@ test("a plan draws its tree and coverage, the tree cosmo plan grows", async ({ p
     return n;
   });
   expect(coloured).toBeGreaterThan(50);
+  // The top view exports as SVG (cells and edges) and PNG; the plan as the CLI's JSON.
+  expectSvg(await download(page, "#plan-svg", info.outputPath("top.svg")), "line", p.vertices - 1);
+  expectPng(await download(page, "#plan-png", info.outputPath("top.png")), 400, 400);
+  const json = JSON.parse((await download(page, "#plan-json", info.outputPath("plan.json"))).toString("utf8"));
+  sameTree(json, browser);
   await page.screenshot({ path: info.outputPath("plan.png") });
   expect(errors).toEqual([]);
 });

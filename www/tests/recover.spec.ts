@@ -4,6 +4,7 @@
 import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { resolve } from "node:path";
+import { download, expectPng, expectSvg } from "./download";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
 
@@ -35,6 +36,10 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   const cli = JSON.parse(execFileSync(COSMO, ["recover", "cross", "--fail", "4:free", "--threshold", "99", "--iterations", "2", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--seconds", "1.5", "--seed", "4", "--json"], { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] }));
   for (const k of ["outcome", "steps", "initial_coverage_percent", "best_before_detaching_percent", "best_after_detaching_percent", "failures", "gaits", "threshold_percent"])
     expect(browser[k], k).toEqual(cli[k]);
+  // The timeline exports as SVG and PNG; the report as the CLI's JSON.
+  expectSvg(await download(page, "#rec-svg", info.outputPath("timeline.svg")), "rect", 5);
+  expectPng(await download(page, "#rec-png", info.outputPath("timeline.png")), 400, 200);
+  expect(JSON.parse((await download(page, "#rec-json", info.outputPath("recovery.json"))).toString("utf8")).steps).toEqual(cli.steps);
   await page.screenshot({ path: info.outputPath("recovery.png") });
   expect(errors).toEqual([]);
 });

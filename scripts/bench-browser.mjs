@@ -12,9 +12,10 @@ const base = `http://127.0.0.1:${PORT}/`;
 const server = spawn("node", ["scripts/static-server.mjs", "dist", "/", String(PORT)], { stdio: ["ignore", "pipe", "inherit"] });
 await new Promise((r) => server.stdout.once("data", r));
 
-const wasm = readdirSync("dist/assets").find((f) => f.endsWith(".wasm"));
-const bytes = readFileSync(`dist/assets/${wasm}`);
-console.log(`wasm: ${(bytes.length / 1e6).toFixed(2)} MB, ${(gzipSync(bytes, { level: 9 }).length / 1e6).toFixed(3)} MB gzipped (target ≤ 1 MB)`);
+// Two builds: the one the page opens with (the smaller) and the full one planning loads.
+const wasm = readdirSync("dist/assets").filter((f) => f.endsWith(".wasm")).map((f) => readFileSync(`dist/assets/${f}`)).sort((a, b) => a.length - b.length);
+for (const [i, bytes] of wasm.entries())
+  console.log(`wasm (${i === 0 ? "the page opens with" : "full, loaded to plan"}): ${(bytes.length / 1e6).toFixed(2)} MB, ${(gzipSync(bytes, { level: 9 }).length / 1e6).toFixed(3)} MB gzipped${i === 0 ? " (target ≤ 1 MB)" : ""}`);
 
 const native = JSON.parse(execFileSync("target/release/cosmo", ["bench", "cross", "--repeats", "15", "--json"], { encoding: "utf8" }));
 console.log(`native evaluation (cross, 15 s): median ${native.median_ms_per_evaluation.toFixed(1)} ms`);

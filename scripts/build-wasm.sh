@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Builds the core as WebAssembly: for the browser app into www/pkg (ES module + .wasm), or for
-# node into node/pkg (CommonJS, the headless API in node/).
+# Builds the core as WebAssembly: for the browser app into www/pkg (the build the page opens
+# with, without the `planning` feature: smaller) and www/pkg-full (everything: loaded when the
+# page first plans, recovers or runs an experiment), or for node into node/pkg (CommonJS, full,
+# the headless API in node/).
 # Usage: scripts/build-wasm.sh [release|dev] [web|node]   (release: the wasm-release profile,
 # small and fast, as `npm run build` ships; dev: the test profile, optimised dependencies,
 # quick to build)
@@ -9,16 +11,21 @@ cd "$(dirname "$0")/.."
 source scripts/wasm-tools.sh
 profile=${1:-release}
 case "$profile" in
-  release) cargo build --target wasm32-unknown-unknown --lib --profile wasm-release
-           dir=wasm-release; strip=(--remove-name-section --remove-producers-section) ;;
-  dev)     cargo build --target wasm32-unknown-unknown --lib
-           dir=debug; strip=() ;;
+  release) flags=(--profile wasm-release); dir=wasm-release; strip=(--remove-name-section --remove-producers-section) ;;
+  dev)     flags=(); dir=debug; strip=() ;;
   *) echo "build-wasm.sh: profile must be release or dev, not '$profile'" >&2; exit 2 ;;
 esac
+# build TARGET OUT [CARGO FLAGS...]: one cargo build, bound for TARGET into OUT.
+build() {
+  local target=$1 out=$2
+  shift 2
+  cargo build --target wasm32-unknown-unknown --lib "${flags[@]}" "$@"
+  wasm-bindgen --target "$target" "${strip[@]}" --out-dir "$out" "target/wasm32-unknown-unknown/$dir/cosmo.wasm"
+  echo "$out: $(du -h "$out/cosmo_bg.wasm" | cut -f1) wasm ($profile), $(gzip -9c "$out/cosmo_bg.wasm" | wc -c) bytes gzipped"
+}
 case "${2:-web}" in
-  web)  target=web;    out=www/pkg ;;
-  node) target=nodejs; out=node/pkg ;;
+  web)  build web www/pkg --no-default-features
+        build web www/pkg-full ;;
+  node) build nodejs node/pkg ;;
   *) echo "build-wasm.sh: target must be web or node, not '$2'" >&2; exit 2 ;;
 esac
-wasm-bindgen --target "$target" "${strip[@]}" --out-dir "$out" "target/wasm32-unknown-unknown/$dir/cosmo.wasm"
-echo "$out: $(du -h "$out/cosmo_bg.wasm" | cut -f1) wasm ($profile), $(gzip -9c "$out/cosmo_bg.wasm" | wc -c) bytes gzipped"

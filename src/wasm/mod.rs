@@ -565,5 +565,8 @@ impl Evaluator {
 }
 
 mod demos;
+#[cfg(feature = "planning")]
 mod plan;
+#[cfg(feature = "planning")]
 mod recover;
+mod replay;

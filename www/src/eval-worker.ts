@@ -1,6 +1,6 @@
 // A pool worker: one wasm instance scoring gait vectors (A3) for the learner on the page, and
 // simulating plan primitives from snapshot bytes (A4) for the planner on the page.
-import init, { Evaluator, PlanWorker } from "../pkg/cosmo.js";
+import init, { Evaluator } from "../pkg/cosmo.js";
 import { isCurrent, PROTOCOL_VERSION, type FromEval, type ToEval, type WireState } from "./protocol";
 
 const post = (m: FromEval, transfer: Transferable[] = []) => (self as unknown as Worker).postMessage(m, transfer);
@@ -25,8 +25,15 @@ class Cache<T extends { free(): void }> {
 }
 
 const evaluators = new Cache((p) => new Evaluator(p));
-const planners = new Cache((p) => new PlanWorker(p));
 const ready = init();
+// Planning needs the full build (snapshots as bytes): loaded with the first plan task.
+type Full = typeof import("../pkg-full/cosmo.js");
+let full: Promise<{ core: Full; planners: Cache<InstanceType<Full["PlanWorker"]>> }> | null = null;
+const loadFull = () =>
+  (full ??= import("../pkg-full/cosmo.js").then(async (core) => {
+    await core.default();
+    return { core, planners: new Cache((p) => new core.PlanWorker(p)) };
+  }));
 
 self.onmessage = async (e: MessageEvent<ToEval>) => {
   const m = e.data;
@@ -41,6 +48,7 @@ self.onmessage = async (e: MessageEvent<ToEval>) => {
       const s = evaluators.get(job.problem).evaluate(job.candidate);
       post({ v: PROTOCOL_VERSION, type: "done", task: m.task, result: [s[0], s[1], s[2]] });
     } else {
+      const { planners } = await loadFull();
       const state = planners.get(job.problem).propagate(job.snapshot, job.primitive) as WireState | null;
       post({ v: PROTOCOL_VERSION, type: "done", task: m.task, result: state }, state ? [state.snapshot.buffer as ArrayBuffer] : []);
     }

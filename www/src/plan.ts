@@ -12,13 +12,15 @@ export interface PlanOptions {
   failures: string;
 }
 
-type Core = typeof import("../pkg/cosmo.js");
+// The full build (www/pkg-full, feature `planning`): snapshots as bytes, the planner, recovery
+// and experiments. Loaded on first use; the page opens with the lighter www/pkg.
+type Core = typeof import("../pkg-full/cosmo.js");
 export type Planner = InstanceType<Core["Planner"]>;
 
 let core: Promise<Core> | null = null;
-/** The core on this thread, loaded on first use. */
+/** The full core on this thread, loaded on first use. */
 export function loadCore(): Promise<Core> {
-  core ??= import("../pkg/cosmo.js").then(async (m) => {
+  core ??= import("../pkg-full/cosmo.js").then(async (m) => {
     await m.default();
     return m;
   });

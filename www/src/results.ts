@@ -3,10 +3,11 @@
 // exports as SVG and PNG and the results as the CLI's CSV. The core checks the file.
 // Experiments also run here (shipped or uploaded files), in a pool of workers, plotted as their
 // runs finish, kept in IndexedDB as they go and resumed after a reload.
-import init, { resultsCsv, shippedExperiments, shippedExperimentText, ExperimentRunner } from "../pkg/cosmo.js";
+import init, { resultsCsv } from "../pkg/cosmo.js";
 import { boxPlot, downloadPng, downloadSvg, save, type BoxGroup } from "./boxplot";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
+import { loadCore } from "./plan";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 interface Run { run: number; seed: number; initial_percent: number; before_detaching_percent: number; after_detaching_percent: number | null; outcome: string; modules_after_detaching: number | null }
@@ -101,8 +102,9 @@ const BUDGET: [string, string][] = [
 ];
 
 /** Read an experiment file into the form (its budget as the starting values); errors say where. */
-function useExperiment(text: string, file: string) {
+async function useExperiment(text: string, file: string) {
   $("error").textContent = "";
+  const { ExperimentRunner } = await loadCore();
   try {
     const r = new ExperimentRunner(text, file, {}, expRobot);
     const info = r.info() as { runs: number; budget: Record<string, number>; units: number; cases: unknown[]; robot: string };
@@ -162,7 +164,7 @@ async function run(text: string, file: string, o: ExperimentOverrides, robotText
   }
 }
 
-void ready.then(async () => {
+void Promise.all([ready, loadCore()]).then(async ([, { shippedExperiments, shippedExperimentText }]) => {
   const sel = $<HTMLSelectElement>("exp-name");
   sel.replaceChildren(
     ...shippedExperiments().map((n) => {
@@ -174,12 +176,12 @@ void ready.then(async () => {
   sel.value = "tiny";
   sel.addEventListener("change", () => {
     expRobot = "";
-    useExperiment(shippedExperimentText(sel.value)!, `${sel.value}.experiment`);
+    void useExperiment(shippedExperimentText(sel.value)!, `${sel.value}.experiment`);
   });
   const q = new URLSearchParams(location.search);
   const name = q.get("experiment");
   if (name && shippedExperiments().includes(name)) sel.value = name;
-  useExperiment(shippedExperimentText(sel.value)!, `${sel.value}.experiment`);
+  await useExperiment(shippedExperimentText(sel.value)!, `${sel.value}.experiment`);
   // An experiment that was running when the page went away goes on.
   const active = await activeExperiment();
   if (active) {
@@ -192,13 +194,13 @@ void ready.then(async () => {
 });
 $<HTMLInputElement>("exp-upload").addEventListener("change", async (e) => {
   const f = (e.target as HTMLInputElement).files?.[0];
-  if (f) useExperiment(await f.text(), f.name);
+  if (f) await useExperiment(await f.text(), f.name);
 });
 $<HTMLInputElement>("exp-robot").addEventListener("change", async (e) => {
   const f = (e.target as HTMLInputElement).files?.[0];
   if (!f) return;
   expRobot = await f.text();
-  if (expText) useExperiment(expText, expFile);
+  if (expText) await useExperiment(expText, expFile);
 });
 $("exp-run").addEventListener("click", () => void run(expText, expFile, overrides(), expRobot));
 $("exp-stop").addEventListener("click", () => {

@@ -64,7 +64,7 @@ test("the 3D RRT, the differential drive and PSO render; the seed is in the URL"
   await page.locator("#map-text").fill("start 10 10\ngoal 90 90\nobstacle 1 2 3\n");
   await expect(page.locator("#map-error")).toContainText("drawn.map:3");
   // An uploaded malformed map file: its name and line.
-  await page.locator("#map-upload").setInputFiles({ name: "mine.map", mimeType: "text/plain", buffer: Buffer.from("start 10 10\ngoal 90 90\nobstacle 1 2 3 4 5 6\nobstacle 7\n") });
+  await page.locator("#map-upload").setInputFiles({ name: "mine.map", mimeType: "text/plain", buffer: Buffer.from("start 10 10\ngoal 90 90\nobstacle 40 40 60 40 50 60\nobstacle 7\n") });
   await expect(page.locator("#map-error")).toContainText("mine.map:4");
 
   await page.click('[data-demo="pso"]');

@@ -1,0 +1,112 @@
+//! The options planning takes in the browser, and the replay of a planned path for watching
+//! it (in the simulation worker, so in the build the page opens with).
+
+use super::{js_err, strict, to_js};
+use crate::cpg::{GaitFile, Primitive};
+use crate::experiment::{self, plan as p};
+use crate::failure::FailureSet;
+use crate::plan::RrtParams;
+use wasm_bindgen::prelude::*;
+
+/// Options of a [`Planner`] and of [`replay_frames`]; every field may be left out.
+#[derive(Debug, serde::Deserialize)]
+#[serde(default, rename_all = "camelCase")]
+struct PlanOptions {
+    /// RRT iterations (default 300).
+    iterations: usize,
+    /// Chained expansions per iteration (default 10).
+    expansions: usize,
+    /// Seed of q_rand (default 0).
+    seed: u64,
+    /// T_prim, seconds (default 15).
+    seconds: f64,
+    /// Broken modules, "3:fix,5:free".
+    failures: String,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        let d = p::CosmoPlanConfig::default();
+        PlanOptions {
+            iterations: d.rrt.max_iterations,
+            expansions: d.rrt.max_expansions,
+            seed: 0,
+            seconds: d.primitive_seconds,
+            failures: String::new(),
+        }
+    }
+}
+
+/// The robot, gaits, failures and config that options describe.
+pub(super) fn setup(
+    robot_text: &str,
+    file: &str,
+    gait_text: &str,
+    options: JsValue,
+) -> Result<
+    (
+        crate::robot::Robot,
+        GaitFile,
+        FailureSet,
+        p::CosmoPlanConfig,
+    ),
+    JsError,
+> {
+    let o: PlanOptions = if options.is_undefined() || options.is_null() {
+        PlanOptions::default()
+    } else {
+        strict(
+            options,
+            &["iterations", "expansions", "seed", "seconds", "failures"],
+            "plan options",
+        )?
+    };
+    let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
+    let gaits = GaitFile::from_json(gait_text, "gait").map_err(js_err)?;
+    let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
+    let config = p::CosmoPlanConfig {
+        rrt: RrtParams {
+            max_iterations: o.iterations,
+            max_expansions: o.expansions,
+            seed: o.seed,
+            ..RrtParams::default()
+        },
+        primitive_seconds: o.seconds,
+        ..p::CosmoPlanConfig::default()
+    };
+    Ok((robot, gaits, failures, config))
+}
+
+/// Replay `primitives` (names) from the start with the plan's options, recording every half's
+/// pose every `every` steps: {poses (Float32Array, frame after frame), poseFloats, times,
+/// primitiveStarts, end: {position, pose_hash, diverged}}.
+#[wasm_bindgen(js_name = replayFrames)]
+pub fn replay_frames(
+    robot_text: &str,
+    file: &str,
+    gait_text: &str,
+    options: JsValue,
+    primitives: Vec<String>,
+    every: usize,
+) -> Result<JsValue, JsError> {
+    let (robot, gaits, failures, config) = setup(robot_text, file, gait_text, options)?;
+    let mut list = Vec::new();
+    for name in &primitives {
+        list.push(
+            name.parse::<Primitive>()
+                .map_err(|e: String| JsError::new(&e))?,
+        );
+    }
+    let r = p::replay_frames(&robot, &gaits, &failures, &config, &list, every).map_err(js_err)?;
+    let out = js_sys::Object::new();
+    let set = |k: &str, v: &JsValue| {
+        js_sys::Reflect::set(&out, &k.into(), v)
+            .map_err(|_| JsError::new("replay: cannot build the result"))
+    };
+    set("poses", &js_sys::Float32Array::from(&r.poses[..]).into())?;
+    set("poseFloats", &(r.pose_floats as f64).into())?;
+    set("times", &js_sys::Float64Array::from(&r.times[..]).into())?;
+    set("primitiveStarts", &to_js(&r.primitive_starts)?)?;
+    set("end", &to_js(&r.end)?)?;
+    Ok(out.into())
+}

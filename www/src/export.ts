@@ -8,9 +8,10 @@ const esc = (s: string) => s.replace(/&/g, "&amp;").replace(/</g, "&lt;").replac
 
 /** Legend entries: label, colour, dash. */
 function legend(u: uPlot): { label: string; stroke: string; dash: number[] | undefined; width: number }[] {
-  return u.series.slice(1).map((s) => ({
+  // uPlot keeps a series' stroke as a function of the plot and the series' index.
+  return u.series.slice(1).map((s, i) => ({
     label: String(s.label ?? ""),
-    stroke: typeof s.stroke === "function" ? "#333" : String(s.stroke ?? "#333"),
+    stroke: String((typeof s.stroke === "function" ? s.stroke(u, i + 1) : s.stroke) ?? "#333"),
     dash: s.dash,
     width: s.width ?? 1,
   }));

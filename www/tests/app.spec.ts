@@ -42,7 +42,7 @@ test("opening the link shows the cross walking forward, without console errors",
 test("the hinge plot exports as SVG and PNG", async ({ page }, info) => {
   await page.goto("./");
   await simulatedPast(page, 1.5);
-  expectSvg(await download(page, "#hinge-svg", info.outputPath("hinge.svg")), "path", 2);
+  expectSvg(await download(page, "#hinge-svg", info.outputPath("hinge.svg")), "path", 2, ["#3d7bd9", "#1d2330"]);
   expectPng(await download(page, "#hinge-png", info.outputPath("hinge.png")), 200, 100);
 });
 

@@ -74,7 +74,7 @@ test("the 3D RRT, the differential drive and PSO render; the seed is in the URL"
   await expect(status(page)).toContainText("100 iterations: best");
   await expect(page.locator("#curve canvas")).toHaveCount(1);
   // The convergence curve exports as SVG (32-D and 2-D paths) and PNG.
-  expectSvg(await download(page, "#curve-svg", info.outputPath("curve.svg")), "path", 2);
+  expectSvg(await download(page, "#curve-svg", info.outputPath("curve.svg")), "path", 2, ["#3d7bd9", "#d9453d"]);
   expectPng(await download(page, "#curve-png", info.outputPath("curve.png")), 300, 200);
   await page.screenshot({ path: info.outputPath("pso.png") });
 });

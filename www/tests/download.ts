@@ -8,9 +8,10 @@ export async function download(page: Page, selector: string, path: string): Prom
   return readFileSync(path);
 }
 
-/** An SVG document with at least `shapes` drawn elements of `tag`. */
-export function expectSvg(b: Buffer, tag: string, shapes: number) {
+/** An SVG document with at least `shapes` drawn elements of `tag`, in each of `colours`. */
+export function expectSvg(b: Buffer, tag: string, shapes: number, colours: string[] = []) {
   const s = b.toString("utf8");
+  for (const c of colours) expect(s).toContain(`stroke="${c}"`);
   expect(s.startsWith("<svg")).toBe(true);
   expect(s.trimEnd().endsWith("</svg>")).toBe(true);
   expect(s.split(`<${tag}`).length - 1).toBeGreaterThanOrEqual(shapes);

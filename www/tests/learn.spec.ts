@@ -44,7 +44,7 @@ test("a small learning run draws its plot and equals the native run", async ({ p
   const sim = JSON.parse(execFileSync(COSMO, ["simulate", "cross", "--gait", file, "--primitive", "forward", "--seconds", "2", "--json"], { encoding: "utf8" }));
   expect(sim.progress).toBe(JSON.parse(browser).primitives.forward.fitness);
   // The convergence plot exports as SVG (a path per series) and PNG.
-  expectSvg(await download(page, "#conv-svg", info.outputPath("convergence.svg")), "path", 2);
+  expectSvg(await download(page, "#conv-svg", info.outputPath("convergence.svg")), "path", 2, ["#3d7bd9"]);
   expectPng(await download(page, "#conv-png", info.outputPath("convergence.png")), 200, 150);
   // The robot now walks with the learned gait.
   await expect(page.locator("#gait-source")).toContainText("learned here");

@@ -564,6 +564,7 @@ impl Evaluator {
     }
 }
 
+#[cfg(feature = "planning")]
 mod demos;
 #[cfg(feature = "planning")]
 mod plan;

@@ -1,6 +1,6 @@
 // The teaching demos' worker: one wasm instance answering calls to the core's demo functions,
 // so the page only draws.
-import init, { ackleyGrid, basicRrt, diffDrive, psoAckley, shippedMapText } from "../pkg/cosmo.js";
+import init, { ackleyGrid, basicRrt, diffDrive, psoAckley, shippedMapText } from "../pkg-full/cosmo.js";
 import { isCurrent, PROTOCOL_VERSION, type FromDemo, type ToDemo } from "./protocol";
 
 const post = (m: FromDemo) => (self as unknown as Worker).postMessage(m);

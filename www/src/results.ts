@@ -3,7 +3,8 @@
 // exports as SVG and PNG and the results as the CLI's CSV. The core checks the file.
 // Experiments also run here (shipped or uploaded files), in a pool of workers, plotted as their
 // runs finish, kept in IndexedDB as they go and resumed after a reload.
-import init, { resultsCsv } from "../pkg/cosmo.js";
+// The full build: results, experiments (the page opens on them, so it loads it at once).
+import init, { resultsCsv } from "../pkg-full/cosmo.js";
 import { boxPlot, downloadPng, downloadSvg, save, type BoxGroup } from "./boxplot";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";

@@ -646,6 +646,8 @@ let recSteps: RecoveryStep[] = [];
 let recThreshold: number | null = null;
 let recHealthy: number[] = [];
 let recSvg: SVGSVGElement | null = null;
+/** The modules the last detaching sent out of the robot (tests read it). */
+let lastLeaving: number[] = [];
 
 function drawTimeline(running: string | null) {
   recSvg = timeline({ steps: recSteps, threshold: recThreshold, healthy: recHealthy, running });
@@ -710,9 +712,12 @@ $("rec-run").addEventListener("click", async () => {
         }
         const detach = steps.find((s) => s.step === "detach");
         if (detach && !before && detach.step === "detach") {
-          // Modules that leave their place: detached ones, and healthy ones moving to substitute.
-          const leaving = (detach.fates as { fate: string }[]).flatMap((f, m) => (f.fate === "stays" || f.fate === "substituted" ? [] : [m]));
+          // Modules that leave their place: broken ones detached or substituted, and healthy ones
+          // moving into a substituted one's cell (they reappear there in the detached robot).
+          // Broken modules kept (removing them would split the robot) stay.
+          const leaving = (detach.fates as { fate: string }[]).flatMap((f, m) => (["detached", "substituted", "moved"].includes(f.fate) ? [m] : []));
           view.leave(leaving);
+          lastLeaving = leaving;
         }
       },
       onPlanProgress: (p) => (status.textContent = `${phase}: iteration ${p.done}/${p.total} · coverage ${p.coverage.toFixed(2)} % · ${((performance.now() - started) / 1000).toFixed(0)} s`),
@@ -809,5 +814,6 @@ requestAnimationFrame(frame);
     showReplayFrame();
   },
   drawnCentre: () => view.centreUnits(),
+  leaving: () => [...lastLeaving],
   recovery: () => ({ running: recovering !== null, steps: recSteps, threshold: recThreshold, healthy: [...recHealthy], report: recoverReport }),
 };

@@ -22,7 +22,7 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   // The timeline shows the step under way while it runs.
   await expect(page.locator("#rec-timeline svg")).toBeVisible();
   await expect(page.locator("#rec-outcome")).toContainText("Outcome: not recovered", { timeout: 120_000 });
-  const r = await hook<{ steps: { step: string; modules_before?: number; modules_after?: number }[]; report: string }>(page, "recovery");
+  const r = await hook<{ steps: { step: string; modules_before?: number; modules_after?: number; fates?: { fate: string }[] }[]; report: string }>(page, "recovery");
   expect(r.steps.map((s) => s.step)).toEqual(["plan", "relearn", "plan", "detach", "plan", "relearn", "plan"]);
   // One bar per plan, the threshold line.
   await expect(page.locator("#rec-timeline svg rect[fill='#3d7bd9']")).toHaveCount(2);
@@ -31,6 +31,9 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   // The detached robot took over in 3D: one module fewer.
   const detach = r.steps.find((s) => s.step === "detach")!;
   expect(detach.modules_after).toBe(detach.modules_before! - 1);
+  // The tip (module 4) is detached: it, and only it, rose out of the robot in 3D.
+  expect(detach.fates![4].fate).toBe("detached");
+  expect(await hook<number[]>(page, "leaving")).toEqual([4]);
   await expect.poll(async () => (await hook<{ modules: number }>(page, "robot")).modules, { timeout: 10_000 }).toBe(detach.modules_after);
   const browser = JSON.parse(r.report);
   const cli = JSON.parse(execFileSync(COSMO, ["recover", "cross", "--fail", "4:free", "--threshold", "99", "--iterations", "2", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--seconds", "1.5", "--seed", "4", "--json"], { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] }));

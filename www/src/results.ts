@@ -104,7 +104,7 @@ const BUDGET: [string, string][] = [
 
 /** Read an experiment file into the form (its budget as the starting values); errors say where. */
 async function useExperiment(text: string, file: string) {
-  $("error").textContent = "";
+  $("exp-error").textContent = "";
   const { ExperimentRunner } = await loadCore();
   try {
     const r = new ExperimentRunner(text, file, {}, expRobot);
@@ -118,7 +118,7 @@ async function useExperiment(text: string, file: string) {
     $("exp-status").textContent = `${file}: ${info.robot}, ${info.cases.length} cases, ${info.units} work units at the file's budget`;
     ($("exp-run") as HTMLButtonElement).disabled = false;
   } catch (e) {
-    $("error").textContent = e instanceof Error ? e.message : String(e);
+    $("exp-error").textContent = e instanceof Error ? e.message : String(e);
     ($("exp-run") as HTMLButtonElement).disabled = expText === "";
   }
 }
@@ -157,7 +157,7 @@ async function run(text: string, file: string, o: ExperimentOverrides, robotText
     ($("exp-json") as HTMLButtonElement).disabled = false;
   } catch (e) {
     if (running.signal.aborted) status.textContent = `stopped at ${progress.done}/${progress.units} units; run again to go on from there`;
-    else $("error").textContent = e instanceof Error ? e.message : String(e);
+    else $("exp-error").textContent = e instanceof Error ? e.message : String(e);
   } finally {
     running = null;
     ($("exp-run") as HTMLButtonElement).disabled = false;

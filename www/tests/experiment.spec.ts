@@ -61,7 +61,7 @@ test("a malformed experiment file shows its error at its line", async ({ page })
   await page.goto("./results.html");
   await expect(page.locator("#exp-runs")).toHaveValue("2");
   await page.locator("#exp-upload").setInputFiles({ name: "bad.experiment", mimeType: "text/plain", buffer: Buffer.from("name bad\nrobot cross\nruns zero\ncase a 0:fix\n") });
-  await expect(page.locator("#error")).toContainText("bad.experiment:3:");
+  await expect(page.locator("#exp-error")).toContainText("bad.experiment:3:");
   await page.locator("#exp-upload").setInputFiles({ name: "far.experiment", mimeType: "text/plain", buffer: Buffer.from("name far\nrobot cross\ncase a 42:fix\n") });
-  await expect(page.locator("#error")).toContainText("far.experiment:3:");
+  await expect(page.locator("#exp-error")).toContainText("far.experiment:3:");
 });

@@ -16,13 +16,17 @@ fn to_js(v: &impl serde::Serialize) -> Result<JsValue, JsError> {
         .map_err(js_err)
 }
 
-/// Read an options object, refusing fields it does not know: serde-wasm-bindgen reads only the
-/// fields it knows, and a misspelt option must not be silently ignored.
-fn strict<T: serde::de::DeserializeOwned>(
+/// Read an options object (null or undefined: every default), refusing fields it does not
+/// know: serde-wasm-bindgen reads only the fields it knows, and a misspelt option must not be
+/// silently ignored.
+fn strict<T: serde::de::DeserializeOwned + Default>(
     options: JsValue,
     known: &[&str],
     what: &str,
 ) -> Result<T, JsError> {
+    if options.is_undefined() || options.is_null() {
+        return Ok(T::default());
+    }
     for key in js_sys::Object::keys(&js_sys::Object::from(options.clone())).iter() {
         let key = key.as_string().unwrap_or_default();
         if !known.contains(&key.as_str()) {
@@ -91,15 +95,11 @@ pub fn simulate_json(robot_text: &str, file: &str, options: JsValue) -> Result<S
 
 /// The request `options` describe for a robot file's robot.
 fn request(robot_text: &str, file: &str, options: JsValue) -> Result<SimulateRequest, JsError> {
-    let o: SimulateOptions = if options.is_undefined() || options.is_null() {
-        SimulateOptions::default()
-    } else {
-        strict(
-            options,
-            &["gait", "primitive", "seconds", "failures", "failAtS"],
-            "simulate options",
-        )?
-    };
+    let o: SimulateOptions = strict(
+        options,
+        &["gait", "primitive", "seconds", "failures", "failAtS"],
+        "simulate options",
+    )?;
     let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
     let primitive: Primitive = o
         .primitive
@@ -376,25 +376,21 @@ impl Learner {
     #[wasm_bindgen(constructor)]
     pub fn new(robot_text: &str, file: &str, options: JsValue) -> Result<Learner, JsError> {
         use crate::experiment::learn::{LearnConfig, OptimizerChoice};
-        let o: LearnOptions = if options.is_undefined() || options.is_null() {
-            LearnOptions::default()
-        } else {
-            strict(
-                options,
-                &[
-                    "primitives",
-                    "optimizer",
-                    "particles",
-                    "iterations",
-                    "seed",
-                    "seconds",
-                    "failures",
-                    "maxHingeSeparationMm",
-                    "warmStart",
-                ],
-                "learn options",
-            )?
-        };
+        let o: LearnOptions = strict(
+            options,
+            &[
+                "primitives",
+                "optimizer",
+                "particles",
+                "iterations",
+                "seed",
+                "seconds",
+                "failures",
+                "maxHingeSeparationMm",
+                "warmStart",
+            ],
+            "learn options",
+        )?;
         let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
         let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
         let mut config = LearnConfig::new(&robot);

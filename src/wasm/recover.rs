@@ -78,28 +78,24 @@ impl Recoverer {
         gait_text: &str,
         options: JsValue,
     ) -> Result<Recoverer, JsError> {
-        let o: RecoverOptions = if options.is_undefined() || options.is_null() {
-            RecoverOptions::default()
-        } else {
-            strict(
-                options,
-                &[
-                    "failures",
-                    "threshold",
-                    "seed",
-                    "planIterations",
-                    "expansions",
-                    "seconds",
-                    "learnIterations",
-                    "particles",
-                    "rounds",
-                    "healthyRuns",
-                    "marginPercent",
-                    "alwaysDetach",
-                ],
-                "recover options",
-            )?
-        };
+        let o: RecoverOptions = strict(
+            options,
+            &[
+                "failures",
+                "threshold",
+                "seed",
+                "planIterations",
+                "expansions",
+                "seconds",
+                "learnIterations",
+                "particles",
+                "rounds",
+                "healthyRuns",
+                "marginPercent",
+                "alwaysDetach",
+            ],
+            "recover options",
+        )?;
         let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
         let gaits = GaitFile::from_json(gait_text, "gait").map_err(js_err)?;
         let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
@@ -338,24 +334,20 @@ impl ExperimentRunner {
     ) -> Result<ExperimentRunner, JsError> {
         use crate::experiment::study::{parse_experiment, ExperimentRun};
         let mut exp = parse_experiment(text, file).map_err(js_err)?;
-        let o: ExperimentOverrides = if overrides.is_undefined() || overrides.is_null() {
-            ExperimentOverrides::default()
-        } else {
-            strict(
-                overrides,
-                &[
-                    "runs",
-                    "seed",
-                    "planIterations",
-                    "maxExpansions",
-                    "primitiveSeconds",
-                    "learnIterations",
-                    "particles",
-                    "rounds",
-                ],
-                "experiment overrides",
-            )?
-        };
+        let o: ExperimentOverrides = strict(
+            overrides,
+            &[
+                "runs",
+                "seed",
+                "planIterations",
+                "maxExpansions",
+                "primitiveSeconds",
+                "learnIterations",
+                "particles",
+                "rounds",
+            ],
+            "experiment overrides",
+        )?;
         let at_least_one = |v: Option<usize>, name: &str| -> Result<Option<usize>, JsError> {
             match v {
                 Some(0) => Err(JsError::new(&format!("{name} must be at least 1"))),

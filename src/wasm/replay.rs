@@ -52,15 +52,11 @@ pub(super) fn setup(
     ),
     JsError,
 > {
-    let o: PlanOptions = if options.is_undefined() || options.is_null() {
-        PlanOptions::default()
-    } else {
-        strict(
-            options,
-            &["iterations", "expansions", "seed", "seconds", "failures"],
-            "plan options",
-        )?
-    };
+    let o: PlanOptions = strict(
+        options,
+        &["iterations", "expansions", "seed", "seconds", "failures"],
+        "plan options",
+    )?;
     let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
     let gaits = GaitFile::from_json(gait_text, "gait").map_err(js_err)?;
     let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;

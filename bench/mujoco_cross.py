@@ -1,19 +1,30 @@
 #!/usr/bin/env python3
-"""Benchmark against the peer: the same 9-module cross in MuJoCo and in CoSMO Lab.
+"""The second physics engine as a standing check: CoSMO Lab's robots and gaits in MuJoCo.
 
-Run on demand (not in CI):  bash bench/mujoco.sh   (makes a venv with PyPI's mujoco and runs this)
-                     or:    python3 bench/mujoco_cross.py [--cosmo target/release/cosmo]
+Run on demand (not in CI):  bash bench/mujoco.sh [ARGS]   (a venv with PyPI's mujoco, a release build, this)
+                     or:    python3 bench/mujoco_cross.py [--cosmo target/release/cosmo] [ARGS]
 
-The MuJoCo model is built from `cosmo scene cross` (the same bodies of merged docked halves, the
-same boxes and masses, the same hinges and contact exclusions), with the same step, the same
-control law (the default travelling-wave CPG, its setpoint limited to 2π/3 rad/s, a PD servo of
-40 N·m/rad and 1 N·m·s/rad within ±5 N·m), friction 1, and the same duration (15 s). Both engines
-are timed in this one run; the ratio is printed.
+Every MuJoCo model is `cosmo export ROBOT --mjcf` (the same bodies of merged docked halves, boxes,
+masses, hinges and contact exclusions as the simulator, its servo gains and torque limit, friction,
+gravity and step; hinge armature 0.01). The control law is CoSMO Lab's: the CPG target
+u_i(t) = A_i·sin(2π·ω_i·t + φ_i) + B_i at t = (k+1)·dt, clamped to ±π/2, the servo setpoint moving
+toward it at most 2π/3 rad/s. It is open loop, so each run's control sequence is precomputed.
+
+Two parts:
+  timing  the robot's default travelling wave (--robot, default cross), 15 s, in both engines, timed
+          in this one run (MuJoCo in C through mujoco.rollout and with a Python loop); the ratio.
+  gaits   every shipped gait (robots/gaits/*.json, every primitive) and every robot's default
+          travelling wave, 15 s in MuJoCo and in CoSMO Lab (`cosmo simulate --json`): the progress
+          in each (units of 0.105 m along the primitive), their ratio, and the share of the shipped
+          gaits that keep at least half their progress in MuJoCo. --refined adds CoSMO Lab at a
+          finer setting (dt = 1/240 s, 20 solver iterations, 4 PGS passes).
 """
 
 import argparse
+import glob
 import json
 import math
+import os
 import statistics
 import subprocess
 import sys
@@ -22,96 +33,44 @@ import time
 import mujoco
 import numpy as np
 
-SERVO_KP = 40.0
-SERVO_KV = 1.0
-TORQUE = 5.0
 MAX_SPEED = 2.0 * math.pi / 3.0
 HINGE_RANGE = math.pi / 2.0
+REFINED = ["--dt", "0.0041666666666666667", "--solver-iterations", "20", "--pgs-iterations", "4"]
+# The direction each primitive's progress is measured along (horizontal centre of mass).
+DIRECTION = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0), "right": (0.0, -1.0)}
 
 
-def fmt(v):
-    return " ".join(f"{x:.9g}" for x in v)
+class Cosmo:
+    """The cosmo binary, with the physics flags of every call."""
+
+    def __init__(self, binary, dt):
+        self.binary = binary
+        self.physics = [] if dt is None else ["--dt", repr(dt)]
+
+    def text(self, *args):
+        return subprocess.check_output([self.binary, *args], text=True)
+
+    def json(self, *args):
+        return json.loads(self.text(*args, "--json"))
+
+    def model(self, robot, armature):
+        model = mujoco.MjModel.from_xml_string(self.text("export", robot, "--mjcf", *self.physics))
+        hinges = [model.actuator_trnid[i, 0] for i in range(model.nu)]
+        model.dof_armature[model.jnt_dofadr[hinges]] = armature
+        return model
 
 
-def mjcf(scene, dt, armature):
-    bodies = scene["bodies"]
-    hinges = [h for h in scene["hinges"] if h["body_a"] != h["body_b"]]
-    # Kinematic tree from body 0: each hinge joins a parent body to a child body.
-    children = {i: [] for i in range(len(bodies))}
-    seen = {0}
-    frontier = [0]
-    while frontier:
-        b = frontier.pop()
-        for h in hinges:
-            if b in (h["body_a"], h["body_b"]):
-                other = h["body_b"] if h["body_a"] == b else h["body_a"]
-                if other not in seen:
-                    seen.add(other)
-                    children[b].append((other, h))
-                    frontier.append(other)
-    if len(seen) != len(bodies):
-        sys.exit("the robot's hinges do not form a tree; this script handles trees only")
-
-    def geoms(b):
-        out = []
-        for bx in bodies[b]["boxes"]:
-            x, y, z, w = bx["rotation"]
-            out.append(
-                f'<geom type="box" pos="{fmt(bx["centre"])}" quat="{fmt([w, x, y, z])}" '
-                f'size="{fmt(bx["half_extents"])}" mass="{bx["mass_kg"]:.9g}"/>'
-            )
-        return "\n".join(out)
-
-    def body_xml(b, parent_origin, hinge):
-        o = bodies[b]["origin"]
-        pos = [o[i] - parent_origin[i] for i in range(3)]
-        joint = '<freejoint name="root"/>'
-        if hinge is not None:
-            anchor = [hinge["anchor"][i] - o[i] for i in range(3)]
-            # The joint angle is the hinge angle (B about the axis relative to A): flip the axis
-            # when the child holds half A.
-            sign = 1.0 if b == hinge["body_b"] else -1.0
-            axis = [sign * a for a in hinge["axis"]]
-            joint = (
-                f'<joint name="h{hinge["module"]}" type="hinge" pos="{fmt(anchor)}" '
-                f'axis="{fmt(axis)}" range="{-HINGE_RANGE:.9g} {HINGE_RANGE:.9g}" '
-                f'limited="true" armature="{armature}"/>'
-            )
-        inner = "\n".join(body_xml(c, o, h) for c, h in children[b])
-        return f'<body name="b{b}" pos="{fmt(pos)}">\n{joint}\n{geoms(b)}\n{inner}\n</body>'
-
-    actuators = "\n".join(
-        f'<position joint="h{h["module"]}" kp="{SERVO_KP}" kv="{SERVO_KV}" '
-        f'forcelimited="true" forcerange="-{TORQUE} {TORQUE}" '
-        f'ctrlrange="{-HINGE_RANGE:.9g} {HINGE_RANGE:.9g}"/>'
-        for h in sorted(hinges, key=lambda h: h["module"])
-    )
-    excludes = "\n".join(
-        f'<exclude body1="b{a}" body2="b{b}"/>' for a, b in scene["excluded_pairs"]
-    )
-    return f"""<mujoco model="{scene['robot']}">
-<compiler angle="radian"/>
-<option timestep="{dt:.12g}" gravity="0 0 -9.81"/>
-<default><geom friction="1 0.005 0.0001"/></default>
-<worldbody>
-<geom name="ground" type="plane" size="50 50 0.1"/>
-{body_xml(0, [0.0, 0.0, 0.0], None)}
-</worldbody>
-<actuator>
-{actuators}
-</actuator>
-<contact>
-{excludes}
-</contact>
-</mujoco>"""
+def actuated_modules(model):
+    """The module of each actuator (named hingeM), in actuator order."""
+    return [int(model.actuator(i).name.removeprefix("hinge")) for i in range(model.nu)]
 
 
-def setpoints(gait, modules, dt, steps, module_order):
+def setpoints(gait, dt, steps, module_order):
     """The servo setpoints of CoSMO Lab's servo: the CPG target (E2.1) at t = (k+1)·dt, clamped to
     the hinge range, approached at most 2π/3 rad/s."""
-    s = np.zeros(modules)
+    g = np.array(gait, dtype=float).reshape(-1, 4)
+    s = np.zeros(len(g))
     out = np.zeros((steps, len(module_order)))
-    g = np.array(gait).reshape(modules, 4)
     for k in range(steps):
         t = (k + 1) * dt
         u = g[:, 0] * np.sin(2 * math.pi * g[:, 1] * t + g[:, 2]) + g[:, 3]
@@ -127,91 +86,232 @@ def com_xy(model, data):
     return (m[:, None] * c).sum(0)[:2] / m.sum()
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cosmo", default="target/release/cosmo", help="the cosmo binary")
-    ap.add_argument("--robot", default="cross")
-    ap.add_argument("--repeats", type=int, default=10)
-    ap.add_argument("--seconds", type=float, default=15.0)
-    ap.add_argument("--armature", type=float, default=0.01, help="hinge armature, kg·m²")
-    args = ap.parse_args()
+def play(model, data, ctrl, unit_m):
+    """One run from the start: horizontal displacement of the centre of mass (units), deepest
+    penetration (m), servo tracking error (rad rms), and whether MuJoCo flagged instability."""
+    mujoco.mj_resetData(model, data)
+    mujoco.mj_forward(model, data)
+    start = com_xy(model, data)
+    qadr = model.jnt_qposadr[model.actuator_trnid[:, 0]]
+    pen = 0.0
+    sq = 0.0
+    for k in range(len(ctrl)):
+        data.ctrl[:] = ctrl[k]
+        mujoco.mj_step(model, data)
+        if data.ncon:
+            pen = max(pen, -float(data.contact.dist[: data.ncon].min()))
+        sq += float(((data.qpos[qadr] - ctrl[k]) ** 2).sum())
+    rms = math.sqrt(sq / max(1, len(ctrl) * len(qadr)))
+    unstable = bool(data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number) or not np.isfinite(data.qpos).all()
+    return (com_xy(model, data) - start) / unit_m, pen, rms, unstable
 
-    scene = json.loads(subprocess.check_output([args.cosmo, "scene", args.robot]))
-    ours = json.loads(
-        subprocess.check_output([args.cosmo, "bench", args.robot, "--repeats", str(args.repeats), "--json"])
-    )
-    report = json.loads(
-        subprocess.check_output([args.cosmo, "simulate", args.robot, "--seconds", "0", "--json"])
-    )
-    gait = report["gait"]
-    modules = len(scene["hinges"])
-    module_order = [h["module"] for h in sorted(scene["hinges"], key=lambda h: h["module"]) if h["body_a"] != h["body_b"]]
 
-    print(f"{args.robot}: {len(scene['bodies'])} bodies, {len(module_order)} hinges, {args.seconds:g} s evaluations, "
-          f"median of {args.repeats}")
-    print(f"  CoSMO Lab (rapier, dt = {ours['dt_s']:.5f} s, {ours['solver_iterations']} iterations): "
-          f"median {ours['median_ms_per_evaluation']:.2f} ms per evaluation (fastest {ours['min_ms_per_evaluation']:.2f}), max hinge separation "
-          f"{ours['max_hinge_separation_mm']:.3f} mm, servo tracking error {ours['rms_tracking_error_rad']:.3f} rad rms, "
-          f"progress {ours['progress_units']:+.3f} units")
+_MODULE_SIZE = {}
 
-    results = {}
-    for dt in sorted({ours["dt_s"], 1.0 / 60.0}, reverse=True):
-        model = mujoco.MjModel.from_xml_string(mjcf(scene, dt, args.armature))
-        data = mujoco.MjData(model)
-        steps = round(args.seconds / dt)
-        ctrl = setpoints(gait, modules, dt, steps, module_order)
-        # Timed loop: the control sequence is precomputed (it depends on time only), so this is
-        # MuJoCo's stepping, with the Python loop's overhead of setting ctrl.
-        times = []
-        for _ in range(args.repeats + 1):
-            mujoco.mj_resetData(model, data)
-            t0 = time.perf_counter()
-            for k in range(steps):
-                data.ctrl[:] = ctrl[k]
-                mujoco.mj_step(model, data)
-            times.append(time.perf_counter() - t0)
-        loop_ms = statistics.median(times[1:]) * 1e3
-        loop_min_ms = min(times[1:]) * 1e3
-        # The same in C: mujoco.rollout steps through the control sequence without Python.
-        from mujoco import rollout
 
+def module_size(cosmo, robot):
+    """One unit, in metres (the scene's module edge)."""
+    if robot not in _MODULE_SIZE:
+        _MODULE_SIZE[robot] = json.loads(cosmo.text("scene", robot))["module_size_m"]
+    return _MODULE_SIZE[robot]
+
+
+def timing(cosmo, args, out):
+    robot = args.robot or "cross"
+    ours = cosmo.json("bench", robot, "--repeats", str(args.repeats), *cosmo.physics)
+    report = cosmo.json("simulate", robot, "--seconds", "0", *cosmo.physics)
+    model = cosmo.model(robot, args.armature)
+    data = mujoco.MjData(model)
+    # The control runs on CoSMO Lab's clock: its step, not the model's (written with 12 digits).
+    # It matters: the cross's wave goes 0.843 units with dt = 1/60 s, 0.793 with 0.0166666666667.
+    dt = report["dt_s"]
+    steps = round(args.seconds / dt)
+    module_order = actuated_modules(model)
+    ctrl = setpoints(report["gait"], dt, steps, module_order)
+    out(f"{robot}: {model.nbody - 1} bodies, {model.nu} hinges, {args.seconds:g} s evaluations, median of {args.repeats}")
+    out(f"  CoSMO Lab (rapier, dt = {ours['dt_s']:.5f} s, {ours['solver_iterations']} iterations): "
+        f"median {ours['median_ms_per_evaluation']:.2f} ms per evaluation (fastest {ours['min_ms_per_evaluation']:.2f}), "
+        f"max hinge separation {ours['max_hinge_separation_mm']:.3f} mm, servo tracking error "
+        f"{ours['rms_tracking_error_rad']:.3f} rad rms, progress {ours['progress_units']:+.3f} units")
+    # Timed loop: the control sequence is precomputed (it depends on time only), so this is
+    # MuJoCo's stepping, with the Python loop's overhead of setting ctrl.
+    times = []
+    for _ in range(args.repeats + 1):
         mujoco.mj_resetData(model, data)
-        spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-        state0 = np.zeros((1, mujoco.mj_stateSize(model, spec)))
-        mujoco.mj_getState(model, data, state0[0], spec)
-        rtimes = []
-        for _ in range(args.repeats + 1):
-            t0 = time.perf_counter()
-            rollout.rollout(model, data, state0, ctrl[None, :, :])
-            rtimes.append(time.perf_counter() - t0)
-        rollout_ms = statistics.median(rtimes[1:]) * 1e3
-        rollout_min_ms = min(rtimes[1:]) * 1e3
-        # Progress and penetration of one run.
-        mujoco.mj_resetData(model, data)
-        mujoco.mj_forward(model, data)
-        start = com_xy(model, data)
-        pen = 0.0
-        qadr = [model.jnt_qposadr[model.joint(f"h{m}").id] for m in module_order]
-        sq = 0.0
+        t0 = time.perf_counter()
         for k in range(steps):
             data.ctrl[:] = ctrl[k]
             mujoco.mj_step(model, data)
-            if data.ncon:
-                pen = max(pen, -float(data.contact.dist[: data.ncon].min()))
-            sq += float(((data.qpos[qadr] - ctrl[k]) ** 2).sum())
-        rms = math.sqrt(sq / (steps * len(module_order)))
-        progress = (com_xy(model, data) - start)[0] / scene["module_size_m"]
-        results[dt] = (min(rollout_ms, loop_ms), min(rollout_min_ms, loop_min_ms))
-        print(f"  MuJoCo {mujoco.__version__} (dt = {dt:.5f} s): median {rollout_ms:.2f} ms per evaluation in C (rollout), "
-              f"{loop_ms:.2f} ms with a Python loop (fastest runs {rollout_min_ms:.2f} / {loop_min_ms:.2f}); max penetration {pen * 1e3:.2f} mm, servo tracking error "
-              f"{rms:.3f} rad rms, progress {progress:+.3f} units")
+        times.append(time.perf_counter() - t0)
+    loop_ms, loop_min_ms = statistics.median(times[1:]) * 1e3, min(times[1:]) * 1e3
+    # The same in C: mujoco.rollout steps through the control sequence without Python.
+    from mujoco import rollout
 
+    mujoco.mj_resetData(model, data)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.zeros((1, mujoco.mj_stateSize(model, spec)))
+    mujoco.mj_getState(model, data, state0[0], spec)
+    rtimes = []
+    for _ in range(args.repeats + 1):
+        t0 = time.perf_counter()
+        rollout.rollout(model, data, state0, ctrl[None, :, :])
+        rtimes.append(time.perf_counter() - t0)
+    rollout_ms, rollout_min_ms = statistics.median(rtimes[1:]) * 1e3, min(rtimes[1:]) * 1e3
+    disp, pen, rms, unstable = play(model, data, ctrl, module_size(cosmo, robot))
+    out(f"  MuJoCo {mujoco.__version__} (dt = {dt:.5f} s): median {rollout_ms:.2f} ms per evaluation in C (rollout), "
+        f"{loop_ms:.2f} ms with a Python loop (fastest runs {rollout_min_ms:.2f} / {loop_min_ms:.2f}); max penetration "
+        f"{pen * 1e3:.2f} mm, servo tracking error {rms:.3f} rad rms, progress {disp[0]:+.3f} units"
+        f"{' (UNSTABLE)' if unstable else ''}")
     # MuJoCo's figure is the faster of its two loops; both medians and fastest runs are compared,
     # since wall time on a shared machine varies between runs.
+    med, fastest = min(rollout_ms, loop_ms), min(rollout_min_ms, loop_min_ms)
     ours_med, ours_min = ours["median_ms_per_evaluation"], ours["min_ms_per_evaluation"]
-    for dt, (med, fastest) in sorted(results.items(), reverse=True):
-        print(f"  ratio CoSMO Lab (dt = {ours['dt_s']:.5f} s) / MuJoCo (dt = {dt:.5f} s): median {ours_med / med:.2f}x "
-              f"({ours_med:.2f} / {med:.2f} ms), fastest runs {ours_min / fastest:.2f}x ({ours_min:.2f} / {fastest:.2f} ms)")
+    out(f"  ratio CoSMO Lab / MuJoCo (dt = {dt:.5f} s): median {ours_med / med:.2f}x ({ours_med:.2f} / {med:.2f} ms), "
+        f"fastest runs {ours_min / fastest:.2f}x ({ours_min:.2f} / {fastest:.2f} ms)")
+    return {
+        "robot": robot,
+        "dt_s": dt,
+        "cosmo": ours,
+        "mujoco": {
+            "version": mujoco.__version__,
+            "median_ms_rollout": rollout_ms,
+            "median_ms_python_loop": loop_ms,
+            "min_ms_rollout": rollout_min_ms,
+            "min_ms_python_loop": loop_min_ms,
+            "max_penetration_mm": pen * 1e3,
+            "rms_tracking_error_rad": rms,
+            "progress_units": float(disp[0]),
+            "unstable": unstable,
+        },
+        "ratio_median": ours_med / med,
+        "ratio_fastest": ours_min / fastest,
+    }
+
+
+def ratio(mj, ours):
+    return mj / ours if abs(ours) > 1e-9 else float("nan")
+
+
+def gaits(cosmo, args, root, out):
+    # Each robot's shipped gaits (every primitive of its gait file), then its default waves.
+    shipped = {}
+    for f in sorted(glob.glob(os.path.join(root, "robots", "gaits", "*.json"))):
+        with open(f) as fh:
+            g = json.load(fh)
+        shipped.setdefault(g["robot"], []).extend((p, f) for p in g["primitives"])
+    robots = [args.robot] if args.robot else list(shipped)
+    cases = []  # (robot, primitive, gait file or None)
+    for r in robots:
+        cases += [(r, p, f) for p, f in shipped.get(r, [])]
+        cases += [(r, p, None) for p in cosmo.json("check", r)["primitives"]]
+
+    rows = []
+    refined = " refined" if args.refined else ""
+    out("")
+    out(f"gaits: {args.seconds:g} s each in MuJoCo {mujoco.__version__} and CoSMO Lab, dt = "
+        f"{args.dt if args.dt else 1 / 60:.5f} s; progress in units along the primitive"
+        + ("; refined: CoSMO Lab at dt = 1/240 s, 20 iterations, 4 PGS passes" if args.refined else ""))
+    out(f"  {'robot':<12} {'primitive':<9} {'gait':<7} {'MuJoCo':>8} {'CoSMO':>8}"
+        + (f" {'refined':>8}" if refined else "") + f" {'MuJoCo/CoSMO':>12}")
+    models = {}
+    for robot, primitive, path in cases:
+        gait_args = ["--primitive", primitive, "--seconds", repr(args.seconds)]
+        if path:
+            gait_args += ["--gait", path]
+        ours = cosmo.json("simulate", robot, *gait_args, *cosmo.physics)
+        fine = cosmo.json("simulate", robot, *gait_args, *REFINED) if args.refined else None
+        if robot not in models:
+            m = cosmo.model(robot, args.armature)
+            models[robot] = (m, mujoco.MjData(m))
+        model, data = models[robot]
+        dt = ours["dt_s"]
+        ctrl = setpoints(ours["gait"], dt, round(args.seconds / dt), actuated_modules(model))
+        disp, pen, rms, unstable = play(model, data, ctrl, module_size(cosmo, robot))
+        d = DIRECTION[primitive]
+        mj = float(disp[0] * d[0] + disp[1] * d[1])
+        row = {
+            "robot": robot,
+            "primitive": primitive,
+            "gait": "shipped" if path else "wave",
+            "mujoco_progress": mj,
+            "cosmo_progress": ours["progress"],
+            "cosmo_diverged": ours["diverged"],
+            "mujoco_unstable": unstable,
+            "mujoco_max_penetration_mm": pen * 1e3,
+            "mujoco_rms_tracking_error_rad": rms,
+            "ratio": ratio(mj, ours["progress"]),
+        }
+        if fine:
+            row["refined_progress"] = fine["progress"]
+            row["refined_diverged"] = fine["diverged"]
+        rows.append(row)
+        flags = (" MuJoCo unstable" if unstable else "") + (" CoSMO diverged" if ours["diverged"] else "")
+        out(f"  {robot:<12} {primitive:<9} {row['gait']:<7} {mj:>+8.3f} {ours['progress']:>+8.3f}"
+            + (f" {fine['progress']:>+8.3f}" if fine else "") + f" {row['ratio']:>12.2f}{flags}")
+
+    shipped = [r for r in rows if r["gait"] == "shipped"]
+    kept = [r for r in shipped if r["cosmo_progress"] > 0 and r["mujoco_progress"] >= 0.5 * r["cosmo_progress"]]
+    waves = [r for r in rows if r["gait"] == "wave"]
+    waves_kept = [r for r in waves if r["cosmo_progress"] > 0 and r["mujoco_progress"] >= 0.5 * r["cosmo_progress"]]
+    summary = {
+        "shipped_gaits": len(shipped),
+        "shipped_kept_half": len(kept),
+        "share_kept_half": len(kept) / len(shipped) if shipped else float("nan"),
+        "waves": len(waves),
+        "waves_kept_half": len(waves_kept),
+    }
+    if shipped:
+        ratios = [r["ratio"] for r in shipped if math.isfinite(r["ratio"])]
+        summary["median_ratio_shipped"] = statistics.median(ratios) if ratios else float("nan")
+        out(f"  shipped gaits keeping at least half their progress in MuJoCo: {len(kept)} of {len(shipped)} "
+            f"({100 * summary['share_kept_half']:.0f} %); median ratio MuJoCo/CoSMO {summary['median_ratio_shipped']:.2f}")
+    if shipped and args.refined:
+        fine_kept = [r for r in shipped if r["cosmo_progress"] > 0 and r["refined_progress"] >= 0.5 * r["cosmo_progress"]]
+        summary["shipped_kept_half_refined"] = len(fine_kept)
+        out(f"  shipped gaits keeping at least half their progress in CoSMO Lab at the refined setting: "
+            f"{len(fine_kept)} of {len(shipped)}")
+    if waves:
+        out(f"  default travelling waves keeping at least half their progress in MuJoCo: {len(waves_kept)} of {len(waves)}")
+    return {"rows": rows, "summary": summary}
+
+
+def finite(v):
+    """`v` with NaN and infinities as null, for strict JSON."""
+    if isinstance(v, float):
+        return v if math.isfinite(v) else None
+    if isinstance(v, dict):
+        return {k: finite(x) for k, x in v.items()}
+    if isinstance(v, list):
+        return [finite(x) for x in v]
+    return v
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cosmo", default="target/release/cosmo", help="the cosmo binary")
+    ap.add_argument("--robot", help="one robot only (timing: default cross; gaits: default every shipped robot)")
+    ap.add_argument("--dt", type=float, help="the step of both engines, s (default: cosmo's, 1/60)")
+    ap.add_argument("--seconds", type=float, default=15.0)
+    ap.add_argument("--repeats", type=int, default=10, help="timed evaluations per engine")
+    ap.add_argument("--armature", type=float, default=0.01, help="hinge armature, kg·m² (the export's is 0.01)")
+    ap.add_argument("--timing", action=argparse.BooleanOptionalAction, default=True, help="time both engines")
+    ap.add_argument("--gaits", action=argparse.BooleanOptionalAction, default=True,
+                    help="play every shipped gait and default wave in both engines")
+    ap.add_argument("--refined", action="store_true", help="CoSMO Lab at the refined setting too (slower)")
+    ap.add_argument("--json", action="store_true", help="print one JSON document instead of the text")
+    args = ap.parse_args()
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    cosmo = Cosmo(args.cosmo, args.dt)
+    out = (lambda s: None) if args.json else print
+    result = {"mujoco_version": mujoco.__version__, "seconds": args.seconds}
+    if args.timing:
+        result["timing"] = timing(cosmo, args, out)
+    if args.gaits:
+        result["gaits"] = gaits(cosmo, args, root, out)
+    if args.json:
+        json.dump(finite(result), sys.stdout, indent=2)
+        print()
 
 
 if __name__ == "__main__":

@@ -234,3 +234,41 @@ fn recover_reports_every_step_with_progress_on_stderr() {
     let bad = cosmo(&["recover", "snake", "--fail", "0:free", "--threshold", "120"]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn export_writes_a_mujoco_model_or_says_why_not() {
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-export-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("cross.xml");
+    let o = cosmo(&[
+        "export",
+        "cross",
+        "--mjcf",
+        "--dt",
+        "0.01",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let xml = std::fs::read_to_string(&path).unwrap();
+    assert!(xml.starts_with("<mujoco model=\"cross\">"), "{xml}");
+    assert_eq!(xml.matches("<body ").count(), 10);
+    assert_eq!(xml.matches("<position ").count(), 9);
+    assert!(xml.contains("timestep=\"0.01\""));
+    let o = cosmo(&["export", "snake", "--mjcf"]);
+    assert!(o.status.success());
+    let xml = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(xml.matches("<position ").count(), 6);
+    // A loop of hinges (a 2×2 square) has no MJCF body tree: exit 2 and the reason.
+    let square = dir.join("square.robot");
+    std::fs::write(
+        &square,
+        "name square\nmodule a 0 0 pitch-y\nmodule b 1 0 pitch-y\nmodule c 0 1 pitch-y\nmodule d 1 1 pitch-y\n",
+    )
+    .unwrap();
+    let o = cosmo(&["export", square.to_str().unwrap(), "--mjcf"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("do not form a tree"));
+    // No format: a usage error.
+    assert_eq!(cosmo(&["export", "cross"]).status.code(), Some(2));
+}

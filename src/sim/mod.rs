@@ -6,6 +6,7 @@
 //! each module's hinge is a revolute impulse joint between the bodies of its two halves, driven
 //! by a speed- and torque-limited position servo.
 
+pub mod mjcf;
 mod params;
 pub mod scene;
 #[cfg(feature = "planning")]
@@ -461,6 +462,15 @@ impl Simulation {
             max_ccd_substeps: 0,
             normalized_prediction_distance: (params.contact_prediction_m / params.length_unit_m)
                 as f32,
+            contact_recycling: params.contact_recycling,
+            contact_softness: SpringCoefficients {
+                natural_frequency: params.contact_natural_frequency_hz as f32,
+                ..SpringCoefficients::contact_defaults()
+            },
+            static_contact_softness: SpringCoefficients {
+                natural_frequency: params.ground_contact_natural_frequency_hz as f32,
+                ..SpringCoefficients::contact_static_defaults()
+            },
             ..IntegrationParameters::default()
         };
         let mut sim = Simulation {

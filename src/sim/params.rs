@@ -87,6 +87,19 @@ pub struct SimParams {
     /// contacts appeared; rapier's 2 cm holds the same accuracy at 5 % more instructions than
     /// 1 cm (README.md).
     pub contact_prediction_m: f64,
+    /// Whether rapier may keep a contact pair's old points while the pair has moved less than
+    /// 5 cm (times the length unit) since its last full contact update ("contact recycling").
+    /// Default true (rapier's).
+    #[serde(default = "default_true")]
+    pub contact_recycling: bool,
+    /// Natural frequency of the contacts between modules, in Hz: the stiffness of rapier's soft
+    /// contact constraint (damping ratio 10). Default 30 Hz (rapier's).
+    #[serde(default = "default_contact_hz")]
+    pub contact_natural_frequency_hz: f64,
+    /// Natural frequency of the contacts with the ground, in Hz. Default 60 Hz (rapier's, twice
+    /// the dynamic one: bodies held firmly against fixed ones).
+    #[serde(default = "default_ground_contact_hz")]
+    pub ground_contact_natural_frequency_hz: f64,
     /// Friction coefficient of module and ground surfaces (SPEC §1: about 1). Default 1.0.
     pub friction: f64,
     /// Gravity along −z, in m/s². Default 9.81 (SPEC §1).
@@ -110,6 +123,9 @@ impl Default for SimParams {
             length_unit_m: 1.0,
             contact_prediction_m: 0.01,
             warmstart_joints: false,
+            contact_recycling: true,
+            contact_natural_frequency_hz: 30.0,
+            ground_contact_natural_frequency_hz: 60.0,
             friction: 1.0,
             gravity_m_s2: 9.81,
             servo: ServoParams::default(),
@@ -119,7 +135,34 @@ impl Default for SimParams {
     }
 }
 
+fn default_true() -> bool {
+    true
+}
+
+fn default_contact_hz() -> f64 {
+    30.0
+}
+
+fn default_ground_contact_hz() -> f64 {
+    60.0
+}
+
 impl SimParams {
+    /// The reference physics of the convergence study (docs/physics.md): dt = 1/240 s, 20
+    /// solver iterations, 4 inner PGS passes, the rest as the default. Halving its step again
+    /// changes progress by a median 0.02 units (99 of 100 runs within max(0.3 units, 10 %)); it
+    /// costs about 11.5 evaluations at the default, so it checks results (the learning guard,
+    /// the convergence study) rather than producing them.
+    pub fn reference() -> SimParams {
+        SimParams {
+            dt_s: 1.0 / 240.0,
+            solver_iterations: 20,
+            pgs_iterations: 4,
+            stabilization_iterations: 1,
+            ..SimParams::default()
+        }
+    }
+
     /// Check every value is in its range, once, so the step loop cannot fail on them.
     pub fn validate(&self) -> Result<(), BuildError> {
         let check = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
@@ -156,6 +199,18 @@ impl SimParams {
             self.length_unit_m,
             self.length_unit_m > 0.0,
             "a length > 0",
+        )?;
+        check(
+            "contact_natural_frequency_hz",
+            self.contact_natural_frequency_hz,
+            self.contact_natural_frequency_hz > 0.0,
+            "a frequency > 0 Hz",
+        )?;
+        check(
+            "ground_contact_natural_frequency_hz",
+            self.ground_contact_natural_frequency_hz,
+            self.ground_contact_natural_frequency_hz > 0.0,
+            "a frequency > 0 Hz",
         )?;
         check(
             "friction",

@@ -37,6 +37,24 @@ enum Command {
         /// A robot file, or the name of a shipped robot.
         robot: String,
     },
+    /// Write a robot as a model file for another simulator: MuJoCo's MJCF (its bodies, boxes
+    /// and masses, hinge joints, position servos, contact exclusions, ground, friction, gravity
+    /// and time step).
+    ///
+    /// Of the physics flags, --dt sets the model's time step and --servo-gains its actuators'
+    /// kp and kv; rapier's solver settings have no MuJoCo counterpart and change nothing.
+    Export {
+        /// A robot file, or the name of a shipped robot.
+        robot: String,
+        /// Write MuJoCo's MJCF (the one format so far).
+        #[arg(long, required = true)]
+        mjcf: bool,
+        /// Write the model here (default: standard output).
+        #[arg(long)]
+        out: Option<String>,
+        #[command(flatten)]
+        physics: PhysicsArgs,
+    },
     /// Simulate a robot under a gait.
     Simulate {
         /// A robot file, or the name of a shipped robot.
@@ -103,6 +121,12 @@ enum Command {
         /// Write the gait file here (default: standard output).
         #[arg(long)]
         out: Option<String>,
+        /// Turn off the convergence guard (every new best re-simulated at the reference
+        /// physics, docs/physics.md).
+        #[arg(long)]
+        no_guard: bool,
+        #[command(flatten)]
+        physics: PhysicsArgs,
     },
     /// Plan with the CoSMO RRT (A4): grow a tree of primitive runs, report coverage and paths.
     Plan(crate::plan::PlanArgs),
@@ -217,6 +241,36 @@ enum Command {
         /// --iterations on 1 thread and on --threads.
         #[arg(long, conflicts_with_all = ["accuracy", "learning"])]
         planning: bool,
+        /// Instead, the convergence study: the default waves, shipped gaits and --random
+        /// seeded random gaits of every shipped robot at a ladder of physics settings, each
+        /// against the reference (docs/physics.md).
+        #[arg(long, conflicts_with_all = ["accuracy", "learning", "planning"])]
+        convergence: bool,
+        /// Random gaits per robot (--convergence).
+        #[arg(long, default_value_t = 50)]
+        random: usize,
+        /// Seed of the random gaits (--convergence).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The settings to compare, as HZ,SOLVER,PGS,STAB separated by ';' (--convergence;
+        /// default: the built-in ladder).
+        #[arg(long)]
+        ladder: Option<String>,
+        /// The reference setting, HZ,SOLVER,PGS,STAB (--convergence; default 240,20,4,1).
+        #[arg(long)]
+        reference: Option<String>,
+        /// Do not check the reference against half its step (--convergence).
+        #[arg(long)]
+        skip_reference_check: bool,
+        /// Only these robots, comma-separated (--convergence).
+        #[arg(long)]
+        robots: Option<String>,
+        /// Reuse the outcomes of settings already played in this file (--convergence).
+        #[arg(long)]
+        reuse: Option<String>,
+        /// Write every outcome here as JSON (--convergence).
+        #[arg(long)]
+        out: Option<String>,
         /// PSO iterations (--learning) or RRT iterations (--planning) per measurement.
         #[arg(long, default_value_t = 10)]
         iterations: usize,
@@ -229,8 +283,10 @@ enum Command {
     },
 }
 
+/// The physics flags every simulating command takes; each one given overrides the base physics
+/// (the defaults, or what a gait file was learned with).
 #[derive(clap::Args)]
-struct PhysicsArgs {
+pub(crate) struct PhysicsArgs {
     /// Time step, in seconds (default 1/60).
     #[arg(long)]
     dt: Option<f64>,
@@ -252,6 +308,15 @@ struct PhysicsArgs {
     /// How far ahead rapier generates contacts, in metres (default 0.01).
     #[arg(long)]
     contact_prediction: Option<f64>,
+    /// Keep a contact pair's old points while it moves less than 5 cm (default true).
+    #[arg(long)]
+    contact_recycling: Option<bool>,
+    /// Stiffness of module–module contacts as a natural frequency, in Hz (default 30).
+    #[arg(long)]
+    contact_hz: Option<f64>,
+    /// Stiffness of ground contacts as a natural frequency, in Hz (default 60).
+    #[arg(long)]
+    ground_contact_hz: Option<f64>,
     /// Servo gains kp (N·m/rad), kd (N·m·s/rad), as KP,KD.
     #[arg(long, value_parser = parse_pair)]
     servo_gains: Option<(f64, f64)>,
@@ -266,8 +331,14 @@ fn parse_pair(s: &str) -> Result<(f64, f64), String> {
 }
 
 impl PhysicsArgs {
-    fn params(&self) -> SimParams {
-        let mut p = SimParams::default();
+    /// The defaults with the flags given.
+    pub(crate) fn params(&self) -> SimParams {
+        self.over(SimParams::default())
+    }
+
+    /// `base` with the flags given.
+    pub(crate) fn over(&self, base: SimParams) -> SimParams {
+        let mut p = base;
         if let Some(dt) = self.dt {
             p.dt_s = dt;
         }
@@ -288,6 +359,15 @@ impl PhysicsArgs {
         }
         if let Some(w) = self.warmstart_joints {
             p.warmstart_joints = w;
+        }
+        if let Some(c) = self.contact_recycling {
+            p.contact_recycling = c;
+        }
+        if let Some(c) = self.contact_hz {
+            p.contact_natural_frequency_hz = c;
+        }
+        if let Some(c) = self.ground_contact_hz {
+            p.ground_contact_natural_frequency_hz = c;
         }
         if let Some((kp, kd)) = self.servo_gains {
             p.servo.stiffness_nm_per_rad = kp;
@@ -365,6 +445,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
             seconds,
             max_hinge_separation_mm,
             out,
+            no_guard,
+            physics,
         } => {
             if !(max_hinge_separation_mm.is_finite() && max_hinge_separation_mm > 0.0) {
                 anyhow::bail!(
@@ -399,6 +481,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             config.seed = seed;
             config.seconds = seconds;
             config.max_hinge_separation_m = max_hinge_separation_mm * 1e-3;
+            config.params = physics.params();
+            config.params.validate()?;
+            if no_guard {
+                config.guard = None;
+            }
             if let Some(path) = &warm_start {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("{path}: cannot read gait file"))?;
@@ -509,6 +596,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
             evaluations,
             runs,
         } => optimize_bench(&function, dim.max(1), evaluations, runs.max(1))?,
+        Command::Export {
+            robot,
+            mjcf: _,
+            out,
+            physics,
+        } => crate::export::export_cmd(&load_robot(&robot)?, out.as_deref(), &physics.params())?,
         Command::Scene { robot } => {
             let r = load_robot(&robot)?;
             println!(
@@ -550,6 +643,41 @@ fn run(cli: Cli) -> Result<ExitCode> {
             } else {
                 print_report(&report);
             }
+        }
+        Command::Bench {
+            convergence: true,
+            random,
+            seed,
+            ladder,
+            reference,
+            skip_reference_check,
+            robots,
+            reuse,
+            out,
+            threads,
+            physics,
+            ..
+        } => {
+            use crate::convergence::{Options, Setting, LADDER, REFERENCE};
+            let ladder = match ladder {
+                Some(l) => l.split(';').map(Setting::parse).collect::<Result<_>>()?,
+                None => LADDER.to_vec(),
+            };
+            let reference = reference.as_deref().map_or(Ok(REFERENCE), Setting::parse)?;
+            crate::convergence::convergence(&Options {
+                random,
+                seed,
+                ladder,
+                reference,
+                skip_reference_check,
+                threads,
+                reuse,
+                out,
+                robots: robots
+                    .map(|r| r.split(',').map(|s| s.trim().to_string()).collect())
+                    .unwrap_or_default(),
+                base: physics.params(),
+            })?
         }
         Command::Bench {
             physics,

@@ -147,3 +147,127 @@ fn the_learning_benchmark_compares_thread_counts_on_the_same_run() {
     assert!(runs.iter().all(|r| r["evaluations"] == 20));
     assert!(v["speedup"].as_f64().unwrap() > 0.0);
 }
+
+/// The dog's forward gait shipped before the convergence study: 11.89 units at the default
+/// physics, −0.07 at the reference. Learning from it must not keep it: the guard re-simulates
+/// the warm start and every new best at the reference and scores those that do not hold as the
+/// worst; without the guard it stays the best.
+#[test]
+fn the_guard_catches_a_gait_that_lives_in_solver_error() {
+    use cosmo::cpg::{GaitFile, Primitive};
+    use cosmo::experiment::learn::{learn, LearnConfig, OptimizerChoice};
+    use cosmo::failure::FailureSet;
+    let robot = cosmo::robot::builtin("dog").unwrap().unwrap();
+    let file = GaitFile::from_json(
+        include_str!("data/unconverged-dog-forward.json"),
+        "unconverged-dog-forward.json",
+    )
+    .unwrap();
+    let run = |guard: bool| {
+        let mut config = LearnConfig::new(&robot);
+        config.primitives = vec![Primitive::Forward];
+        config.optimizer = OptimizerChoice::Pso(cosmo::optimize::PsoParams {
+            particles: 2,
+            ..Default::default()
+        });
+        config.iterations = 1;
+        config.seed = 3;
+        config.warm_start = Some(file.clone());
+        if !guard {
+            config.guard = None;
+        }
+        learn(
+            &robot,
+            &FailureSet::healthy(),
+            &config,
+            &mut |p, b| p.evaluate_all(b),
+            &mut |_| {},
+        )
+        .unwrap()
+        .primitives[&Primitive::Forward]
+            .clone()
+    };
+    let unguarded = run(false);
+    assert_eq!(
+        unguarded.params,
+        file.primitives[&Primitive::Forward].params
+    );
+    assert!(unguarded.fitness.unwrap() > 11.0, "{:?}", unguarded.fitness);
+    let guarded = run(true);
+    // The warm start and particle 0 (which starts on it) are rejected at least.
+    assert!(guarded.unconverged >= 2, "{guarded:?}");
+    assert!(guarded.checks >= guarded.unconverged);
+    assert!(guarded.fitness.unwrap() < 11.0, "{:?}", guarded.fitness);
+}
+
+/// `cosmo learn` takes the physics flags and records the whole physics in the gait file; a plan
+/// from that file runs at it without flags.
+#[test]
+fn learning_physics_is_recorded_and_planned_with() {
+    let dir = std::env::temp_dir().join(format!("cosmo-learn-physics-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("gait.json");
+    let f = file.to_str().unwrap();
+    let o = cosmo(&[
+        "learn",
+        "caterpillar",
+        "--primitive",
+        "forward",
+        "--particles",
+        "2",
+        "--iterations",
+        "1",
+        "--seconds",
+        "1",
+        "--no-guard",
+        "--pgs-iterations",
+        "2",
+        "--out",
+        f,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let gait: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(gait["learning"]["physics"]["pgs_iterations"], 2);
+    assert!(gait["learning"].get("guard").is_none());
+    let sim = cosmo(&[
+        "simulate",
+        "caterpillar",
+        "--gait",
+        f,
+        "--seconds",
+        "1",
+        "--pgs-iterations",
+        "2",
+        "--json",
+    ]);
+    let sim: serde_json::Value = serde_json::from_slice(&sim.stdout).unwrap();
+    assert_eq!(
+        sim["progress"].as_f64().unwrap().to_bits(),
+        gait["primitives"]["forward"]["fitness"]
+            .as_f64()
+            .unwrap()
+            .to_bits()
+    );
+    let plan = cosmo(&[
+        "plan",
+        "caterpillar",
+        "--gait",
+        f,
+        "--iterations",
+        "1",
+        "--max-expansions",
+        "1",
+        "--seconds",
+        "1",
+        "--json",
+    ]);
+    assert!(
+        plan.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plan.stderr)
+    );
+    let plan: serde_json::Value = serde_json::from_slice(&plan.stdout).unwrap();
+    assert_eq!(plan["physics"]["pgs_iterations"], 2);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -280,9 +280,32 @@ pub struct PrimitiveGait {
     /// scored the worst value too).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub inaccurate: u64,
+    /// Evaluations the convergence guard rejected: their progress did not hold at the
+    /// reference physics (scored the worst value too).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub unconverged: u64,
+    /// Re-simulations the guard ran at the reference physics (beside `evaluations`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub checks: u64,
     /// The convergence history, one point per iteration.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub history: Vec<HistoryPoint>,
+}
+
+impl PrimitiveGait {
+    /// A gait that was not learned (no fitness, no record): a default wave, a carried-over one.
+    pub fn unlearned(params: Vec<f64>) -> PrimitiveGait {
+        PrimitiveGait {
+            params,
+            fitness: None,
+            evaluations: 0,
+            diverged: 0,
+            inaccurate: 0,
+            unconverged: 0,
+            checks: 0,
+            history: Vec::new(),
+        }
+    }
 }
 
 fn is_zero(v: &u64) -> bool {
@@ -306,6 +329,15 @@ pub struct LearningRecord {
     pub dt_s: f64,
     /// Solver iterations per step.
     pub solver_iterations: usize,
+    /// The whole physics the gaits were learned with, as `sim::SimParams` serialises (absent
+    /// in files learned before it was recorded: then `dt_s` and `solver_iterations` over the
+    /// defaults of the time). Kept as JSON here so gait files know nothing of the simulator;
+    /// `experiment::learn::recorded_physics` reads it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub physics: Option<serde_json::Value>,
+    /// The convergence guard the learning ran with (`experiment::learn::Guard`), if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guard: Option<serde_json::Value>,
     /// The accuracy bar of the fitness: a run whose hinges separate further (metres) scores
     /// the worst value. Absent in files learned before the bar was part of the fitness.
     #[serde(default, skip_serializing_if = "Option::is_none")]

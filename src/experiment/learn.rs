@@ -28,6 +28,9 @@ pub struct Fitness {
     /// Whether it ran to the end but a hinge separated past the problem's accuracy bar, so the
     /// run is not trusted and scored [`DIVERGED_FITNESS`].
     pub inaccurate: bool,
+    /// Whether the learning's convergence guard re-simulated it at the reference physics and
+    /// found another progress, so it is scored [`DIVERGED_FITNESS`] (set by [`Learning`] only).
+    pub unconverged: bool,
 }
 
 impl Fitness {
@@ -36,6 +39,49 @@ impl Fitness {
             value: DIVERGED_FITNESS,
             diverged,
             inaccurate: !diverged,
+            unconverged: false,
+        }
+    }
+
+    /// A run that stands on its own (neither diverged, inaccurate nor unconverged).
+    fn stands(&self) -> bool {
+        !(self.diverged || self.inaccurate || self.unconverged)
+    }
+}
+
+/// The guard's tolerance, absolute part, in units: a fitness stands if the reference physics
+/// gives it within max(0.5 units, 15 %).
+pub const GUARD_TOLERANCE_UNITS: f64 = 0.5;
+/// The guard's tolerance, relative part (of the reference's progress).
+pub const GUARD_TOLERANCE_RELATIVE: f64 = 0.15;
+
+/// Whether a progress measured at the learning physics (`value`) is the progress the reference
+/// physics gives (`reference`) within max([`GUARD_TOLERANCE_UNITS`],
+/// [`GUARD_TOLERANCE_RELATIVE`] × |reference|).
+pub fn converged(value: f64, reference: f64) -> bool {
+    (value - reference).abs()
+        <= (GUARD_TOLERANCE_RELATIVE * reference.abs()).max(GUARD_TOLERANCE_UNITS)
+}
+
+/// The convergence guard of learning (docs/physics.md): an optimiser finds whatever solver
+/// error is left at the learning physics, so before a candidate becomes a primitive's new best
+/// it is re-simulated at `params` (the reference), and scored as the worst, counted
+/// `unconverged`, when the two progresses differ by more than the tolerance of [`converged`].
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Guard {
+    /// The physics a new best is checked at. Default [`SimParams::reference`].
+    pub params: SimParams,
+    /// Candidates checked per round, best first. Default 2: a batch's leader is usually
+    /// checked in the first round, and two checks keep two cores busy; a fixed number (not
+    /// the thread count) keeps the result independent of the machine.
+    pub per_round: usize,
+}
+
+impl Default for Guard {
+    fn default() -> Self {
+        Guard {
+            params: SimParams::reference(),
+            per_round: 2,
         }
     }
 }
@@ -149,6 +195,7 @@ impl FitnessProblem {
                 value: e.progress,
                 diverged: false,
                 inaccurate: false,
+                unconverged: false,
             },
             Err(_) => Fitness::worst(true),
         }
@@ -159,6 +206,30 @@ impl FitnessProblem {
     pub fn evaluate_all(&self, batch: &[Vec<f64>]) -> Vec<Fitness> {
         batch.iter().map(|x| self.evaluate(x)).collect()
     }
+}
+
+/// The physics a gait file's gaits were learned with: the recorded physics when there is one,
+/// else the recorded step and solver iterations over today's defaults, else the defaults. A
+/// recorded physics that is not valid is an error naming the file.
+pub fn recorded_physics(file: &GaitFile, what: &str) -> Result<SimParams> {
+    let Some(l) = &file.learning else {
+        return Ok(SimParams::default());
+    };
+    let params = match &l.physics {
+        Some(v) => {
+            serde_json::from_value::<SimParams>(v.clone()).map_err(|e| crate::Error::Json {
+                what: format!("{what}: learning.physics"),
+                message: e.to_string(),
+            })?
+        }
+        None => SimParams {
+            dt_s: l.dt_s,
+            solver_iterations: l.solver_iterations,
+            ..SimParams::default()
+        },
+    };
+    params.validate()?;
+    Ok(params)
 }
 
 /// Which optimiser learns, with its parameters.
@@ -234,6 +305,8 @@ pub struct LearnConfig {
     pub max_hinge_separation_m: f64,
     /// Gaits to warm-start from (SPEC §5): each primitive present there starts the swarm's best.
     pub warm_start: Option<GaitFile>,
+    /// The convergence guard (default: on, at [`SimParams::reference`]); `None` turns it off.
+    pub guard: Option<Guard>,
 }
 
 impl LearnConfig {
@@ -248,6 +321,7 @@ impl LearnConfig {
             params: SimParams::default(),
             max_hinge_separation_m: ACCURACY_BAR_M,
             warm_start: None,
+            guard: Some(Guard::default()),
         }
     }
 }
@@ -272,11 +346,25 @@ pub struct LearnProgress {
 /// Evaluates a batch of candidates for a problem: one [`Fitness`] per candidate, in order.
 pub type BatchEvaluator<'a> = dyn FnMut(&FitnessProblem, &[Vec<f64>]) -> Vec<Fitness> + 'a;
 
-/// What a [`Learning`] waits for: the evaluation of a warm start, or of an iteration's batch.
+/// What a [`Learning`] waits for: the evaluation of a warm start, of an iteration's batch, or
+/// the guard's re-simulation of its leaders at the reference physics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Waiting {
     WarmStart,
     Iteration,
+    Verify,
+}
+
+/// A scored batch held back from the optimiser while the guard checks its leaders.
+struct Pending {
+    /// Whether it is the warm start's batch (else an iteration's).
+    warm_start: bool,
+    candidates: Vec<Vec<f64>>,
+    scores: Vec<Fitness>,
+    /// Candidates the guard has checked (and kept: rejected ones score the worst).
+    checked: Vec<bool>,
+    /// The candidates of the check now asked, by index.
+    asked: Vec<usize>,
 }
 
 /// The primitive being learned.
@@ -285,11 +373,16 @@ struct Current {
     problem: FitnessProblem,
     /// Built once the warm start (if any) is scored.
     opt: Option<Box<dyn Optimizer>>,
+    /// The guard's problem: the same at the reference physics.
+    reference: Option<FitnessProblem>,
     waiting: Waiting,
     batch: Vec<Vec<f64>>,
+    pending: Option<Pending>,
     history: Vec<HistoryPoint>,
     diverged: u64,
     inaccurate: u64,
+    unconverged: u64,
+    checks: u64,
     spent: u64,
     iteration: usize,
 }
@@ -351,15 +444,23 @@ impl Learning {
             .as_ref()
             .and_then(|w| w.primitives.get(&primitive))
             .map(|w| w.params.clone());
+        let reference = c.guard.as_ref().map(|g| {
+            FitnessProblem::new(&self.robot, &self.failures, &g.params, primitive, c.seconds)
+                .with_max_hinge_separation(c.max_hinge_separation_m)
+        });
         let mut cur = Current {
             primitive,
             problem,
             opt: None,
+            reference,
             waiting: Waiting::WarmStart,
             batch: Vec::new(),
+            pending: None,
             history: Vec::with_capacity(c.iterations),
             diverged: 0,
             inaccurate: 0,
+            unconverged: 0,
+            checks: 0,
             spent: 0,
             iteration: 0,
         };
@@ -401,13 +502,17 @@ impl Learning {
 
     /// The next batch to evaluate and its problem, or `None` when the run is done.
     pub fn ask(&self) -> Option<(&FitnessProblem, &[Vec<f64>])> {
-        self.current
-            .as_ref()
-            .map(|c| (&c.problem, c.batch.as_slice()))
+        self.current.as_ref().map(|c| {
+            let problem = match (&c.waiting, &c.reference) {
+                (Waiting::Verify, Some(r)) => r,
+                _ => &c.problem,
+            };
+            (problem, c.batch.as_slice())
+        })
     }
 
     /// Take the scores of the batch [`Learning::ask`] gave, in order. Returns the progress
-    /// after an iteration (`None` after scoring a warm start).
+    /// after an iteration (`None` after scoring a warm start or a guard's check).
     pub fn tell(&mut self, scores: &[Fitness]) -> Result<Option<LearnProgress>> {
         let Some(mut cur) = self.current.take() else {
             return Err(crate::optimize::OptimizeError::TellWithoutAsk.into());
@@ -421,20 +526,99 @@ impl Learning {
             }
             .into());
         }
-        if cur.waiting == Waiting::WarmStart {
-            self.evaluations += 1;
-            let warm = cur.batch.pop().unwrap_or_default();
-            let mut opt = self.build(cur.primitive, Some((&warm, scores[0].value)))?;
+        match cur.waiting {
+            Waiting::Verify => {
+                let Some(mut p) = cur.pending.take() else {
+                    unreachable!("a check is asked only for a pending batch");
+                };
+                cur.checks += scores.len() as u64;
+                for (&i, r) in p.asked.iter().zip(scores) {
+                    // The reference run must stand on its own and give the same progress.
+                    if !(r.stands() && converged(p.scores[i].value, r.value)) {
+                        p.scores[i] = Fitness {
+                            value: DIVERGED_FITNESS,
+                            diverged: false,
+                            inaccurate: false,
+                            unconverged: true,
+                        };
+                        cur.unconverged += 1;
+                    }
+                }
+                p.asked.clear();
+                self.check_or_commit(cur, p)
+            }
+            w => {
+                let warm_start = w == Waiting::WarmStart;
+                if warm_start {
+                    self.evaluations += 1;
+                } else {
+                    cur.diverged += scores.iter().filter(|s| s.diverged).count() as u64;
+                    cur.inaccurate += scores.iter().filter(|s| s.inaccurate).count() as u64;
+                    cur.spent += cur.batch.len() as u64;
+                }
+                let n = scores.len();
+                let p = Pending {
+                    warm_start,
+                    candidates: std::mem::take(&mut cur.batch),
+                    scores: scores.to_vec(),
+                    checked: vec![false; n],
+                    asked: Vec::new(),
+                };
+                self.check_or_commit(cur, p)
+            }
+        }
+    }
+
+    /// The guard: while the batch's best candidate above the primitive's best is unchecked,
+    /// ask for the next `per_round` such candidates at the reference physics; then hand the
+    /// batch to the optimiser.
+    fn check_or_commit(
+        &mut self,
+        mut cur: Current,
+        mut p: Pending,
+    ) -> Result<Option<LearnProgress>> {
+        if let (Some(guard), Some(_)) = (&self.config.guard, &cur.reference) {
+            let best = cur
+                .opt
+                .as_ref()
+                .and_then(|o| o.best())
+                .map_or(f64::NEG_INFINITY, |b| b.fitness);
+            let mut leaders: Vec<usize> = (0..p.scores.len())
+                .filter(|&i| p.scores[i].stands() && p.scores[i].value > best)
+                .collect();
+            // Best first; ties in batch order (a stable sort), so the order is the bits'.
+            leaders.sort_by(|&a, &b| p.scores[b].value.total_cmp(&p.scores[a].value));
+            if leaders.first().is_some_and(|&i| !p.checked[i]) {
+                p.asked = leaders
+                    .into_iter()
+                    .filter(|&i| !p.checked[i])
+                    .take(guard.per_round.max(1))
+                    .collect();
+                for &i in &p.asked {
+                    p.checked[i] = true;
+                }
+                cur.batch = p.asked.iter().map(|&i| p.candidates[i].clone()).collect();
+                cur.pending = Some(p);
+                cur.waiting = Waiting::Verify;
+                self.current = Some(cur);
+                return Ok(None);
+            }
+        }
+        self.commit(cur, p)
+    }
+
+    /// Tell the optimiser a batch's final scores.
+    fn commit(&mut self, mut cur: Current, mut p: Pending) -> Result<Option<LearnProgress>> {
+        if p.warm_start {
+            let warm = p.candidates.pop().unwrap_or_default();
+            let mut opt = self.build(cur.primitive, Some((&warm, p.scores[0].value)))?;
             cur.batch = opt.ask()?.to_vec();
             cur.opt = Some(opt);
             cur.waiting = Waiting::Iteration;
             self.current = Some(cur);
             return Ok(None);
         }
-        let values: Vec<f64> = scores.iter().map(|s| s.value).collect();
-        cur.diverged += scores.iter().filter(|s| s.diverged).count() as u64;
-        cur.inaccurate += scores.iter().filter(|s| s.inaccurate).count() as u64;
-        cur.spent += cur.batch.len() as u64;
+        let values: Vec<f64> = p.scores.iter().map(|s| s.value).collect();
         let Some(opt) = cur.opt.as_mut() else {
             unreachable!("an optimiser exists once the warm start is scored");
         };
@@ -443,6 +627,7 @@ impl Learning {
         let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
         cur.history.push(HistoryPoint { best, mean });
         cur.iteration += 1;
+        cur.waiting = Waiting::Iteration;
         let progress = LearnProgress {
             primitive: cur.primitive,
             iteration: cur.iteration,
@@ -465,6 +650,8 @@ impl Learning {
                         evaluations: cur.spent,
                         diverged: cur.diverged,
                         inaccurate: cur.inaccurate,
+                        unconverged: cur.unconverged,
+                        checks: cur.checks,
                         history: cur.history,
                     },
                 );
@@ -504,6 +691,11 @@ impl Learning {
                 seconds: config.seconds,
                 dt_s: config.params.dt_s,
                 solver_iterations: config.params.solver_iterations,
+                physics: serde_json::to_value(&config.params).ok(),
+                guard: config
+                    .guard
+                    .as_ref()
+                    .and_then(|g| serde_json::to_value(g).ok()),
                 max_hinge_separation_m: Some(config.max_hinge_separation_m),
                 warm_start: config.warm_start.as_ref().map(|w| w.robot.clone()),
             }),
@@ -590,6 +782,9 @@ mod tests {
         config.seconds = 1.0;
         config.seed = 4;
         config.warm_start = crate::experiment::shipped_gaits("cross").map(|g| g.unwrap());
+        // The guard's checks are asks of their own (tested below); without it the count of
+        // asks is fixed.
+        config.guard = None;
         let looped = learn(
             &robot,
             &failures,
@@ -676,5 +871,101 @@ mod tests {
             g.inaccurate && !g.diverged && g.value == DIVERGED_FITNESS,
             "{g:?}"
         );
+    }
+
+    fn guarded_config(robot: &Robot, guard: Option<Guard>) -> LearnConfig {
+        let mut config = LearnConfig::new(robot);
+        config.primitives = vec![Primitive::Forward];
+        config.optimizer = OptimizerChoice::Pso(PsoParams {
+            particles: 4,
+            ..PsoParams::default()
+        });
+        config.iterations = 3;
+        config.seconds = 3.0;
+        config.seed = 5;
+        config.guard = guard;
+        config
+    }
+
+    #[test]
+    fn the_guard_rejects_bests_the_reference_physics_does_not_reproduce() {
+        let robot = crate::robot::builtin("caterpillar").unwrap().unwrap();
+        let run = |guard| {
+            learn(
+                &robot,
+                &FailureSet::healthy(),
+                &guarded_config(&robot, guard),
+                &mut |p, b| p.evaluate_all(b),
+                &mut |_| {},
+            )
+            .unwrap()
+            .primitives[&Primitive::Forward]
+                .clone()
+        };
+        let free = run(None);
+        assert!(free.fitness.unwrap() > GUARD_TOLERANCE_UNITS, "{free:?}");
+        assert_eq!((free.unconverged, free.checks), (0, 0));
+        // A "reference" on ice: nothing that moves holds there, so every best that moves more
+        // than the tolerance is rejected and scored the worst.
+        let ice = Guard {
+            params: SimParams {
+                friction: 0.0,
+                ..SimParams::default()
+            },
+            per_round: 2,
+        };
+        let guarded = run(Some(ice));
+        assert!(guarded.unconverged > 0 && guarded.checks >= guarded.unconverged);
+        let best = guarded.fitness.unwrap();
+        assert!(
+            best <= GUARD_TOLERANCE_UNITS || best == DIVERGED_FITNESS,
+            "a best the reference does not reproduce: {best}"
+        );
+        // A guard at the learning physics itself reproduces every best: nothing rejected, the
+        // same gait as without a guard.
+        let same = run(Some(Guard {
+            params: SimParams::default(),
+            per_round: 2,
+        }));
+        assert_eq!(same.unconverged, 0);
+        assert!(same.checks > 0);
+        assert_eq!(same.params, free.params);
+        assert_eq!(same.fitness, free.fitness);
+    }
+
+    #[test]
+    fn the_guard_asks_its_checks_at_the_reference_physics() {
+        let robot = crate::robot::builtin("caterpillar").unwrap().unwrap();
+        let config = guarded_config(&robot, Some(Guard::default()));
+        let mut run = Learning::new(&robot, &FailureSet::healthy(), &config).unwrap();
+        let (mut plain, mut checks) = (0, 0);
+        while let Some((problem, batch)) = run.ask() {
+            let spec = problem.spec();
+            if spec.params == SimParams::reference() {
+                checks += 1;
+                assert!(batch.len() <= 2, "at most per_round candidates per check");
+            } else {
+                assert_eq!(spec.params, SimParams::default());
+                assert_eq!(batch.len(), 4);
+                plain += 1;
+            }
+            let scores = problem.evaluate_all(batch);
+            run.tell(&scores).unwrap();
+        }
+        assert_eq!(plain, 3);
+        // The first iteration's leader is always checked.
+        assert!(checks >= 1);
+        let g = &run.finish().primitives[&Primitive::Forward];
+        assert_eq!(g.evaluations, 12);
+        assert!(g.checks >= 1);
+    }
+
+    #[test]
+    fn the_tolerance_is_half_a_unit_or_fifteen_percent() {
+        assert!(converged(0.4, 0.0));
+        assert!(!converged(0.6, 0.0));
+        assert!(converged(11.4, 10.0));
+        assert!(!converged(11.6, 10.0));
+        assert!(!converged(11.89, -0.07));
     }
 }

@@ -174,14 +174,7 @@ pub fn map_gaits(gaits: &GaitFile, r: &Reconfiguration) -> GaitFile {
                     .copied()
             })
             .collect();
-        *g = PrimitiveGait {
-            params,
-            fitness: None,
-            evaluations: 0,
-            diverged: 0,
-            inaccurate: 0,
-            history: Vec::new(),
-        };
+        *g = PrimitiveGait::unlearned(params);
     }
     out.learning = None;
     out
@@ -574,14 +567,7 @@ mod tests {
         for &p in crate::cpg::Primitive::for_robot(robot) {
             primitives.insert(
                 p,
-                PrimitiveGait {
-                    params: Gait::travelling_wave(robot, p).params().to_vec(),
-                    fitness: None,
-                    evaluations: 0,
-                    diverged: 0,
-                    inaccurate: 0,
-                    history: Vec::new(),
-                },
+                PrimitiveGait::unlearned(Gait::travelling_wave(robot, p).params().to_vec()),
             );
         }
         GaitFile {

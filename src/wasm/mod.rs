@@ -495,6 +495,7 @@ impl Learner {
                 value,
                 diverged: d != 0,
                 inaccurate: i != 0,
+                unconverged: false,
             })
             .collect();
         let run = self

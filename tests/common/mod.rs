@@ -137,16 +137,11 @@ pub fn run_plans() -> Vec<PlanOutcome> {
     for &p in Primitive::for_robot(&robot) {
         gaits.primitives.insert(
             p,
-            cosmo::cpg::PrimitiveGait {
-                params: cosmo::cpg::Gait::travelling_wave(&robot, p)
+            cosmo::cpg::PrimitiveGait::unlearned(
+                cosmo::cpg::Gait::travelling_wave(&robot, p)
                     .params()
                     .to_vec(),
-                fitness: None,
-                evaluations: 0,
-                diverged: 0,
-                inaccurate: 0,
-                history: Vec::new(),
-            },
+            ),
         );
     }
     let config = CosmoPlanConfig {

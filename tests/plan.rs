@@ -225,3 +225,50 @@ fn the_planning_benchmark_measures_a_vertex_and_compares_thread_counts() {
     assert!(plans.iter().all(|p| p["vertices"].as_u64().unwrap() >= 2));
     assert!(v["nearest_neighbour"]["kd_tree_us"].as_f64().unwrap() > 0.0);
 }
+
+/// Physics flags reach the plan: the plan file records the whole physics it ran with, its tree
+/// differs from the default physics' tree, and `cosmo replay` replays with the recorded physics
+/// (it ends on the planned vertex bit for bit; at the defaults it would not).
+#[test]
+fn plan_physics_flags_are_recorded_and_replayed() {
+    let dir = std::env::temp_dir().join(format!("cosmo-plan-physics-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("plan.json");
+    let args = [
+        "plan",
+        "caterpillar",
+        "--iterations",
+        "3",
+        "--max-expansions",
+        "2",
+        "--seconds",
+        "1",
+        "--seed",
+        "2",
+        "--goal",
+        "5,0",
+        "--json",
+    ];
+    let default = json(&cosmo(&args));
+    let mut flagged_args = args.to_vec();
+    flagged_args.extend(["--pgs-iterations", "2", "--out", file.to_str().unwrap()]);
+    let flagged = json(&cosmo(&flagged_args));
+    assert_eq!(flagged["physics"]["pgs_iterations"], 2);
+    assert_eq!(default["physics"]["pgs_iterations"], 1);
+    assert_ne!(
+        flagged["vertices"], default["vertices"],
+        "the flag changes the tree"
+    );
+    let replay = json(&cosmo(&["replay", file.to_str().unwrap(), "--json"]));
+    assert_eq!(replay["same_state"], true, "{replay}");
+    // The same plan file with its physics taken out replays at the defaults and misses.
+    let mut plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    plan.as_object_mut().unwrap().remove("physics");
+    let stripped = dir.join("stripped.json");
+    std::fs::write(&stripped, plan.to_string()).unwrap();
+    let out = cosmo(&["replay", stripped.to_str().unwrap(), "--json"]);
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["same_state"], false);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -408,6 +408,8 @@ pub struct PlanReport {
     pub dt_s: f64,
     /// Solver iterations per step.
     pub solver_iterations: usize,
+    /// The whole physics every primitive ran with (`cosmo replay` replays with it).
+    pub physics: SimParams,
     /// How the plan ended.
     pub status: Status,
     /// What it did.
@@ -532,6 +534,7 @@ fn report<S: Placed>(
         primitive_seconds: config.primitive_seconds,
         dt_s: config.params.dt_s,
         solver_iterations: config.params.solver_iterations,
+        physics: config.params.clone(),
         status: tree.status,
         stats: tree.stats,
         area: space.area.clone(),

@@ -55,6 +55,10 @@ pub struct Experiment {
     pub margin_percent: f64,
     /// The failure cases.
     pub cases: Vec<Case>,
+    /// The physics to plan and re-learn with, overriding what the gaits were learned with (set
+    /// by the command line's physics flags; experiment files have no such statement).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub physics: Option<SimParams>,
 }
 
 /// What every run may spend.
@@ -126,6 +130,7 @@ pub fn parse_experiment(text: &str, file: &str) -> Result<Experiment, Experiment
         threshold_percent: None,
         margin_percent: 2.0,
         cases: Vec::new(),
+        physics: None,
     };
     let mut last = 1;
     for (i, raw) in text.lines().enumerate() {
@@ -337,6 +342,10 @@ pub struct ExperimentResults {
     pub cases: Vec<CaseResult>,
     /// The shard this is, `None` for a whole (or merged) experiment.
     pub shard: Option<Shard>,
+    /// The physics every plan and re-learning ran with (absent in results written before it
+    /// was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub physics: Option<SimParams>,
 }
 
 /// What an experiment is doing, for progress reports.
@@ -402,7 +411,7 @@ pub fn run_experiment(
     progress: &(dyn Fn(ExperimentProgress) + Sync),
 ) -> Result<ExperimentResults> {
     let cases = exp.check_cases(robot, &exp.name)?;
-    let params = physics_of(gaits);
+    let params = physics_of(exp, gaits)?;
     let plan_config = |seed: u64| plan_config(exp, &params, seed);
     let mine: Vec<usize> = (0..cases.len() * exp.runs)
         .filter(|&u| shard.owns(u))
@@ -488,18 +497,19 @@ pub fn run_experiment(
         healthy,
         cases: results,
         shard: (shard.count > 1).then_some(shard),
+        physics: Some(params),
     })
 }
 
-/// The physics the experiment's gaits were learned with (their learning record), else the
-/// defaults.
-fn physics_of(gaits: &GaitFile) -> SimParams {
-    let mut params = SimParams::default();
-    if let Some(l) = &gaits.learning {
-        params.dt_s = l.dt_s;
-        params.solver_iterations = l.solver_iterations;
+/// The experiment's physics: its override, else what its gaits were learned with.
+fn physics_of(exp: &Experiment, gaits: &GaitFile) -> Result<SimParams> {
+    match &exp.physics {
+        Some(p) => {
+            p.validate()?;
+            Ok(p.clone())
+        }
+        None => super::learn::recorded_physics(gaits, "the experiment's gait file"),
     }
-    params
 }
 
 /// The plan of a run with seed `seed`.
@@ -598,7 +608,7 @@ impl ExperimentRun {
             exp: exp.clone(),
             robot: robot.clone(),
             gaits: gaits.clone(),
-            params: physics_of(gaits),
+            params: physics_of(exp, gaits)?,
             healthy: vec![None; exp.runs],
             runs: vec![None; cases.len() * exp.runs],
             cases,
@@ -739,6 +749,7 @@ impl ExperimentRun {
                 })
                 .collect(),
             shard: None,
+            physics: Some(self.params.clone()),
         }
     }
 }
@@ -754,6 +765,7 @@ pub fn merge(parts: &[ExperimentResults]) -> std::result::Result<ExperimentResul
             || p.threshold_percent.to_bits() != first.threshold_percent.to_bits()
             || p.healthy != first.healthy
             || p.robot != first.robot
+            || p.physics != first.physics
         {
             return Err(format!(
                 "shard {:?} is of another experiment, or ran with other settings",

@@ -75,14 +75,14 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
     }
 }
 
-/// The physics a gait file was learned with (its step and solver iterations).
-pub fn gait_physics(gaits: &GaitFile) -> SimParams {
-    let mut p = SimParams::default();
-    if let Some(l) = &gaits.learning {
-        p.dt_s = l.dt_s;
-        p.solver_iterations = l.solver_iterations;
-    }
-    p
+/// The physics a gait file was learned with, with the physics flags given over it.
+pub fn gait_physics(gaits: &GaitFile, flags: &crate::cli::PhysicsArgs) -> Result<SimParams> {
+    let p = flags.over(cosmo::experiment::learn::recorded_physics(
+        gaits,
+        "gait file",
+    )?);
+    p.validate()?;
+    Ok(p)
 }
 
 /// What a plan run measured, beside the plan itself.
@@ -151,6 +151,8 @@ pub struct PlanArgs {
     /// Draw the tree's top view (SVG) here.
     #[arg(long)]
     pub svg: Option<String>,
+    #[command(flatten)]
+    pub physics: crate::cli::PhysicsArgs,
 }
 
 pub fn plan_cmd(a: PlanArgs) -> Result<()> {
@@ -167,7 +169,7 @@ pub fn plan_cmd(a: PlanArgs) -> Result<()> {
             seed: a.seed,
         },
         primitive_seconds: a.seconds,
-        params: gait_physics(&gaits),
+        params: gait_physics(&gaits, &a.physics)?,
         goal: a
             .goal
             .as_deref()
@@ -394,12 +396,21 @@ pub fn replay_cmd(path: &str, goal: Option<&str>, json: bool) -> Result<bool> {
     primitives.reverse();
     let config = CosmoPlanConfig {
         primitive_seconds: plan["primitive_seconds"].as_f64().unwrap_or(15.0),
-        params: SimParams {
-            dt_s: plan["dt_s"].as_f64().unwrap_or(SimParams::default().dt_s),
-            solver_iterations: plan["solver_iterations"]
-                .as_u64()
-                .map_or(SimParams::default().solver_iterations, |n| n as usize),
-            ..SimParams::default()
+        params: match plan.get("physics") {
+            Some(p) => {
+                let p: SimParams = serde_json::from_value(p.clone())
+                    .with_context(|| format!("{path}: physics"))?;
+                p.validate().with_context(|| format!("{path}: physics"))?;
+                p
+            }
+            // Plans written before the whole physics was recorded.
+            None => SimParams {
+                dt_s: plan["dt_s"].as_f64().unwrap_or(SimParams::default().dt_s),
+                solver_iterations: plan["solver_iterations"]
+                    .as_u64()
+                    .map_or(SimParams::default().solver_iterations, |n| n as usize),
+                ..SimParams::default()
+            },
         },
         ..CosmoPlanConfig::default()
     };
@@ -598,7 +609,7 @@ pub fn bench_planning(
     use cosmo::sim::Simulation;
     use rand::{Rng, SeedableRng};
     let gaits = load_gaits(None, robot)?;
-    let params = gait_physics(&gaits);
+    let params = cosmo::experiment::learn::recorded_physics(&gaits, "gait file")?;
     // A vertex: the robot 5 s into a walk.
     let mut sim = Simulation::new(robot, &FailureSet::healthy(), &params)?;
     sim.run(
@@ -775,6 +786,8 @@ pub struct RecoverArgs {
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub physics: crate::cli::PhysicsArgs,
 }
 
 /// `cosmo recover`: A5 with progress on stderr.
@@ -800,7 +813,7 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
                 ..RrtParams::default()
             },
             primitive_seconds: a.seconds,
-            params: gait_physics(&gaits),
+            params: gait_physics(&gaits, &a.physics)?,
             goal: None,
         },
         learn_iterations: a.learn_iterations,

@@ -54,6 +54,8 @@ pub struct ExperimentArgs {
     /// two runs may do the same work at once. The results are the same either way.
     #[arg(long)]
     pub parallel_runs: bool,
+    #[command(flatten)]
+    pub physics: crate::cli::PhysicsArgs,
     /// Write the results (JSON) here (default: standard output).
     #[arg(long)]
     pub out: Option<String>,
@@ -181,6 +183,14 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     };
     exp.check_cases(&robot, &a.file)?;
     let gaits = load_gaits(None, &robot)?;
+    // Physics flags override what the gaits were learned with; only a real change is recorded
+    // in the experiment (so results without flags are the browser's, byte for byte).
+    let recorded = cosmo::experiment::learn::recorded_physics(&gaits, "gait file")?;
+    let physics = a.physics.over(recorded.clone());
+    if physics != recorded {
+        physics.validate()?;
+        exp.physics = Some(physics);
+    }
     let pool = thread_pool(a.threads)?;
     let parallel =
         |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);

@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
-# Learn the shipped gaits again (robots/gaits/NAME.json) at the thesis budget: PSO, 20 particles
-# × 200 iterations per primitive, seed 2016, every core. Prints each robot's wall time.
+# Learn the shipped gaits again (robots/gaits/NAME.json): PSO, seed 2016, every core, at the
+# default physics with the convergence guard (docs/physics.md). The budget is PARTICLES ×
+# ITERATIONS per primitive, default 20 × 200 (the thesis's); the shipped files say theirs in
+# their learning record. Prints each robot's wall time.
 # Run it after any change to the simulator or the fitness; tests/gaits.rs says when one is due.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --quiet
+cargo build --release --quiet --bin cosmo
 for robot in ${ROBOTS:-cross dog caterpillar snake s-shape lizard}; do
   SECONDS=0
-  ./target/release/cosmo learn "$robot" --seed 2016 --out "robots/gaits/$robot.json"
+  ./target/release/cosmo learn "$robot" --seed 2016 --particles "${PARTICLES:-20}" \
+    --iterations "${ITERATIONS:-200}" --out "robots/gaits/$robot.json"
   echo "$robot: ${SECONDS} s"
 done

@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use cosmo::cpg::{Gait, GaitFile, Primitive};
-use cosmo::experiment::learn::FitnessProblem;
+use cosmo::experiment::learn::{converged, FitnessProblem};
 use cosmo::failure::FailureSet;
 use cosmo::robot::{builtin, builtin_names};
 use cosmo::sim::{SimParams, ACCURACY_BAR_M};
@@ -95,4 +95,45 @@ fn learned_cross_gaits_beat_the_default_wave_in_every_direction() {
             "{p}: learned {learned}, default {default}"
         );
     }
+}
+
+/// Every shipped gait keeps its recorded fitness at the reference physics within the learning
+/// guard's tolerance. Today's gaits were learned before the convergence study and 18 of the 20
+/// fail it, all but the caterpillar's two (docs/physics.md); run it with
+/// `cargo test --test gaits -- --ignored`. It becomes a plain test when the gaits are re-learned
+/// at the converged default with the guard.
+#[test]
+#[ignore = "the shipped gaits predate the convergence guard: re-learned with the converged default"]
+fn shipped_gaits_hold_at_the_reference_physics() {
+    use std::thread;
+    // Twenty 15 s runs at the reference step: in parallel, one thread per robot.
+    let handles: Vec<_> = with_gaits()
+        .into_iter()
+        .map(|name| {
+            thread::spawn(move || {
+                let robot = builtin(name).unwrap().unwrap();
+                let file = shipped(name);
+                let failures = FailureSet::parse(&file.failures, &robot).unwrap();
+                let mut off = Vec::new();
+                for (&p, g) in &file.primitives {
+                    let problem =
+                        FitnessProblem::new(&robot, &failures, &SimParams::reference(), p, 15.0);
+                    let f = problem.evaluate(&g.params);
+                    let recorded = g.fitness.unwrap();
+                    if f.diverged || f.inaccurate || !converged(recorded, f.value) {
+                        off.push(format!(
+                            "{name} {p}: recorded {recorded:.3}, reference {:.3} ({f:?})",
+                            f.value
+                        ));
+                    }
+                }
+                off
+            })
+        })
+        .collect();
+    let off: Vec<String> = handles
+        .into_iter()
+        .flat_map(|h| h.join().unwrap())
+        .collect();
+    assert!(off.is_empty(), "gaits that do not hold: {off:#?}");
 }

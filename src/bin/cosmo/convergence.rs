@@ -70,7 +70,8 @@ impl Setting {
     }
 }
 
-/// The default ladder: today's default, more PGS passes, more substeps, smaller steps.
+/// The default ladder (docs/physics.md's table): today's default, more PGS passes, more
+/// substeps, smaller steps.
 pub const LADDER: &[Setting] = &[
     Setting {
         hz: 60,
@@ -104,9 +105,27 @@ pub const LADDER: &[Setting] = &[
     },
     Setting {
         hz: 60,
-        solver: 9,
+        solver: 20,
         pgs: 4,
-        stab: 0,
+        stab: 1,
+    },
+    Setting {
+        hz: 60,
+        solver: 30,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 90,
+        solver: 6,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 90,
+        solver: 9,
+        pgs: 2,
+        stab: 1,
     },
     Setting {
         hz: 120,
@@ -128,8 +147,8 @@ pub const LADDER: &[Setting] = &[
     },
     Setting {
         hz: 120,
-        solver: 9,
-        pgs: 1,
+        solver: 6,
+        pgs: 4,
         stab: 1,
     },
     Setting {
@@ -139,8 +158,44 @@ pub const LADDER: &[Setting] = &[
         stab: 1,
     },
     Setting {
+        hz: 120,
+        solver: 12,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 120,
+        solver: 16,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 180,
+        solver: 4,
+        pgs: 2,
+        stab: 1,
+    },
+    Setting {
+        hz: 180,
+        solver: 6,
+        pgs: 2,
+        stab: 1,
+    },
+    Setting {
+        hz: 240,
+        solver: 2,
+        pgs: 2,
+        stab: 1,
+    },
+    Setting {
         hz: 240,
         solver: 4,
+        pgs: 2,
+        stab: 1,
+    },
+    Setting {
+        hz: 240,
+        solver: 6,
         pgs: 2,
         stab: 1,
     },

@@ -57,6 +57,8 @@ export interface LearnOptions {
   maxHingeSeparationMm?: number;
   /** A gait file's text to warm-start from. */
   warmStart?: string;
+  /** The physics to learn with, as a gait file's `learning.physics` records it (default: the default physics). */
+  physics?: Record<string, unknown>;
 }
 
 export interface LearnProgress {
@@ -84,6 +86,8 @@ export interface PlanOptions {
   /** T_prim, seconds (default 15). */
   seconds?: number;
   failures?: string;
+  /** The physics to plan with (default: what the gait file records it was learned with). */
+  physics?: Record<string, unknown>;
   /** A goal point (units): the report's path leads to the vertex nearest it. */
   goal?: [number, number];
 }

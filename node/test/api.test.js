@@ -42,6 +42,31 @@ test("a plan is the native one, tree bit for bit, and a recovery its report", ()
   assert.equal(rec.outcome, "not_recovered");
 });
 
+test("a gait file learned at other physics plans and recovers at that physics, as the CLI does", () => {
+  const fs = require("node:fs");
+  const os = require("node:os");
+  const cross = cosmo.loadRobot("cross");
+  const options = { iterations: 2, expansions: 2, seconds: 1, seed: 4 };
+  const shipped = cosmo.plan(cross, cosmo.shippedGaits("cross"), options);
+  // The shipped cross gaits, recorded as learned at 1/100 s with 6 iterations and 2 PGS passes.
+  const file = JSON.parse(cosmo.shippedGaits("cross"));
+  file.learning.physics = { ...shipped.physics, dt_s: 0.01, solver_iterations: 6, pgs_iterations: 2 };
+  file.learning.dt_s = 0.01;
+  file.learning.solver_iterations = 6;
+  const text = JSON.stringify(file);
+  const gaitFile = path.join(fs.mkdtempSync(path.join(os.tmpdir(), "cosmo-node-")), "cross.json");
+  fs.writeFileSync(gaitFile, text);
+  const report = cosmo.plan(cross, text, options);
+  const native = JSON.parse(cli("plan", "cross", "--gait", gaitFile, "--iterations", "2", "--max-expansions", "2", "--seconds", "1", "--seed", "4", "--json"));
+  assert.deepEqual(report.physics, file.learning.physics);
+  assert.deepEqual(report.vertices, native.vertices);
+  // The same plan at the shipped gaits' physics is another tree: the file's physics planned it.
+  assert.notDeepEqual(shipped.vertices, report.vertices);
+  const rec = cosmo.recover(cross, text, { failures: "0:fix", threshold: 99, planIterations: 2, seconds: 1, learnIterations: 1, particles: 2, rounds: 1 });
+  const nativeRec = JSON.parse(cli("recover", "cross", "--gait", gaitFile, "--fail", "0:fix", "--threshold", "99", "--iterations", "2", "--seconds", "1", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--json"));
+  assert.deepEqual(rec.steps, nativeRec.steps);
+});
+
 test("bad input is a clear error", () => {
   assert.throws(() => cosmo.parseRobot("name x\nmodule a 0 0 pitch-y\nmodule b 0 0 pitch-y\n", "two.robot"), /two\.robot:3:/);
   assert.throws(() => cosmo.loadRobot("no-such-robot"), /neither a shipped robot/);

@@ -343,6 +343,9 @@ struct LearnOptions {
     max_hinge_separation_mm: f64,
     /// A gait file's text to warm-start from.
     warm_start: String,
+    /// The physics to learn with, as `sim::SimParams` serialises (default: the default
+    /// physics). Recovery passes the physics its gaits were learned with, as the CLI does.
+    physics: Option<crate::sim::SimParams>,
 }
 
 impl Default for LearnOptions {
@@ -357,6 +360,7 @@ impl Default for LearnOptions {
             failures: String::new(),
             max_hinge_separation_mm: 1.0,
             warm_start: String::new(),
+            physics: None,
         }
     }
 }
@@ -388,6 +392,7 @@ impl Learner {
                 "failures",
                 "maxHingeSeparationMm",
                 "warmStart",
+                "physics",
             ],
             "learn options",
         )?;
@@ -444,6 +449,12 @@ impl Learner {
         config.seed = o.seed;
         config.seconds = o.seconds;
         config.max_hinge_separation_m = o.max_hinge_separation_mm * 1e-3;
+        if let Some(physics) = o.physics {
+            physics
+                .validate()
+                .map_err(|e| JsError::new(&format!("learn options: physics: {e}")))?;
+            config.params = physics;
+        }
         if !o.warm_start.trim().is_empty() {
             config.warm_start =
                 Some(GaitFile::from_json(&o.warm_start, "warm start").map_err(js_err)?);

@@ -120,6 +120,9 @@ impl Recoverer {
                     ..RrtParams::default()
                 },
                 primitive_seconds: o.seconds,
+                // The physics the gaits were learned with, as `cosmo recover` runs them.
+                params: crate::experiment::learn::recorded_physics(&gaits, "gait")
+                    .map_err(js_err)?,
                 ..CosmoPlanConfig::default()
             },
             learn_iterations: o.learn_iterations,
@@ -171,6 +174,7 @@ impl Recoverer {
                     "seed": config.rrt.seed,
                     "seconds": config.primitive_seconds,
                     "failures": failures.to_string(),
+                    "physics": config.params,
                 });
                 set(&out, "options", &to_js(&options)?)?;
             }
@@ -203,6 +207,7 @@ impl Recoverer {
                     "failures": failures.to_string(),
                     "maxHingeSeparationMm": config.max_hinge_separation_m * 1e3,
                     "warmStart": warm,
+                    "physics": config.params,
                 });
                 set(&out, "options", &to_js(&options)?)?;
             }
@@ -484,6 +489,7 @@ impl ExperimentRunner {
             "seed": c.rrt.seed,
             "seconds": c.primitive_seconds,
             "failures": "",
+            "physics": c.params,
         });
         set(&out, "options", &to_js(&options)?)?;
         Ok(out.into())

@@ -22,6 +22,9 @@ struct PlanOptions {
     seconds: f64,
     /// Broken modules, "3:fix,5:free".
     failures: String,
+    /// The physics to plan with, as `sim::SimParams` serialises (default: what the gait file
+    /// was learned with, as `cosmo plan` plans it). Recovery passes its own.
+    physics: Option<crate::sim::SimParams>,
 }
 
 impl Default for PlanOptions {
@@ -33,6 +36,7 @@ impl Default for PlanOptions {
             seed: 0,
             seconds: d.primitive_seconds,
             failures: String::new(),
+            physics: None,
         }
     }
 }
@@ -54,12 +58,29 @@ pub(super) fn setup(
 > {
     let o: PlanOptions = strict(
         options,
-        &["iterations", "expansions", "seed", "seconds", "failures"],
+        &[
+            "iterations",
+            "expansions",
+            "seed",
+            "seconds",
+            "failures",
+            "physics",
+        ],
         "plan options",
     )?;
     let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
     let gaits = GaitFile::from_json(gait_text, "gait").map_err(js_err)?;
     let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
+    let params = match o.physics {
+        Some(physics) => {
+            physics
+                .validate()
+                .map_err(|e| JsError::new(&format!("plan options: physics: {e}")))?;
+            physics
+        }
+        // The physics the gaits were learned with, as `cosmo plan` plans them.
+        None => experiment::learn::recorded_physics(&gaits, "gait").map_err(js_err)?,
+    };
     let config = p::CosmoPlanConfig {
         rrt: RrtParams {
             max_iterations: o.iterations,
@@ -68,13 +89,14 @@ pub(super) fn setup(
             ..RrtParams::default()
         },
         primitive_seconds: o.seconds,
+        params,
         ..p::CosmoPlanConfig::default()
     };
     Ok((robot, gaits, failures, config))
 }
 
 /// Replay `primitives` (names) from the start with the plan's options, recording every half's
-/// pose every `every` steps: {poses (Float32Array, frame after frame), poseFloats, times,
+/// pose every `frame_s` seconds of simulated time (rounded to whole steps, at least one): {poses (Float32Array, frame after frame), poseFloats, times,
 /// primitiveStarts, end: {position, pose_hash, diverged}}.
 #[wasm_bindgen(js_name = replayFrames)]
 pub fn replay_frames(
@@ -83,9 +105,15 @@ pub fn replay_frames(
     gait_text: &str,
     options: JsValue,
     primitives: Vec<String>,
-    every: usize,
+    frame_s: f64,
 ) -> Result<JsValue, JsError> {
     let (robot, gaits, failures, config) = setup(robot_text, file, gait_text, options)?;
+    if !(frame_s.is_finite() && frame_s > 0.0 && frame_s <= 10.0) {
+        return Err(JsError::new(&format!(
+            "replay: frame_s must be more than 0 and at most 10 seconds, not {frame_s}"
+        )));
+    }
+    let every = ((frame_s / config.params.dt_s).round() as usize).max(1);
     let mut list = Vec::new();
     for name in &primitives {
         list.push(

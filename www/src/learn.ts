@@ -11,7 +11,10 @@ export interface LearnOptions {
   seed: number;
   seconds: number;
   failures: string;
+  maxHingeSeparationMm?: number;
   warmStart?: string;
+  /** The physics to learn with, as a gait file's `learning.physics` records it (default: the default physics). */
+  physics?: Record<string, unknown>;
 }
 
 export interface LearnProgress {

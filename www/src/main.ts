@@ -563,7 +563,7 @@ function setGoal(p: [number, number]) {
     gait: robot.gait,
     options: { seconds: planSettings.seconds, failures: planSettings.failures },
     primitives: path.primitives,
-    every: 2,
+    frameSeconds: 1 / 30,
   });
 }
 

@@ -10,6 +10,8 @@ export interface PlanOptions {
   seed: number;
   seconds: number;
   failures: string;
+  /** The physics to plan with (default: what the gait file records it was learned with). */
+  physics?: Record<string, unknown>;
 }
 
 // The full build (www/pkg-full, feature `planning`): snapshots as bytes, the planner, recovery

@@ -32,7 +32,7 @@ export type ToSim =
   | { v: 1; type: "space"; modules: number; maxBroken: number }
   | { v: 1; type: "pause"; paused: boolean }
   /** Replay a planned path from the start (the plan's robot, gaits, failures and T_prim),
-   * recording every half's pose every `every` steps. */
+   * recording every half's pose about every `frameSeconds` of simulated time. */
   | {
       v: 1;
       type: "replay";
@@ -42,7 +42,7 @@ export type ToSim =
       gait: string;
       options: { seconds: number; failures: string };
       primitives: string[];
-      every: number;
+      frameSeconds: number;
     };
 
 /** A recorded replay: poses frame after frame, each frame's time, each primitive's first frame,

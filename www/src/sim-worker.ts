@@ -152,7 +152,7 @@ self.onmessage = (e: MessageEvent<ToSim>) => {
         break;
       case "replay":
         try {
-          const r = replayFrames(m.robotText, m.file, m.gait, m.options, m.primitives, m.every) as ReplayData;
+          const r = replayFrames(m.robotText, m.file, m.gait, m.options, m.primitives, m.frameSeconds) as ReplayData;
           post({ v: PROTOCOL_VERSION, type: "replayed", id: m.id, replay: r }, [r.poses.buffer as ArrayBuffer, r.times.buffer as ArrayBuffer]);
         } catch (e) {
           post({ v: PROTOCOL_VERSION, type: "error", message: e instanceof Error ? e.message : String(e), replay: m.id });

@@ -82,7 +82,9 @@ test("a goal lights the path and the robot replays it to the vertex's state", as
   await expect(page.locator("#plan-path")).toContainText("bit for bit", { timeout: 30_000 });
   const replay = (await hook<{ frames: number; matches: boolean }>(page, "replay"))!;
   expect(replay.matches).toBe(true);
-  expect(replay.frames).toBe(1 + path.primitives.length * 60);
+  // A frame every 1/30 s (in whole steps of the plan's physics) of each 2 s primitive, plus the start.
+  const dt = report.physics.dt_s as number;
+  expect(replay.frames).toBe(1 + path.primitives.length * Math.ceil(Math.round(2 / dt) / Math.max(1, Math.round(1 / 30 / dt))));
   await expect(page.locator("#replay-bar")).toBeVisible();
   // Scrubbing the timeline moves the robot drawn: from the root to the far vertex.
   await hook(page, "seekReplay", 0);

@@ -4,6 +4,8 @@
 
 use std::process::Command;
 
+use cosmo::sim::SimParams;
+
 fn cosmo(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_cosmo"))
         .args(args)
@@ -63,7 +65,7 @@ fn simulate_json_has_the_documented_fields() {
         String::from_utf8_lossy(&out.stderr)
     );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["steps"], 120);
+    assert_eq!(v["steps"], (2.0 / SimParams::default().dt_s).round() as u64);
     assert_eq!(v["diverged"], false);
     assert_eq!(v["failures"], "3:fix");
     assert_eq!(v["displacement"].as_array().unwrap().len(), 2);

@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use cosmo::cpg::{Gait, GaitFile, Primitive};
-use cosmo::experiment::learn::{converged, FitnessProblem};
+use cosmo::experiment::learn::{converged, recorded_physics, FitnessProblem};
 use cosmo::failure::FailureSet;
 use cosmo::robot::{builtin, builtin_names};
 use cosmo::sim::{SimParams, ACCURACY_BAR_M};
@@ -37,40 +37,54 @@ fn shipped_gaits_reproduce_their_fitness() {
         builtin_names().collect::<Vec<_>>(),
         "every shipped robot has its gaits"
     );
-    for name in names {
-        let robot = builtin(name).unwrap().unwrap();
-        let file = shipped(name);
-        assert_eq!(file.robot, robot.name);
-        let learning = file.learning.as_ref().expect("learned gait files say how");
-        let failures = FailureSet::parse(&file.failures, &robot).unwrap();
-        let params = SimParams {
-            dt_s: learning.dt_s,
-            solver_iterations: learning.solver_iterations,
-            ..SimParams::default()
-        };
-        let have: Vec<Primitive> = file.primitives.keys().copied().collect();
-        assert_eq!(
-            have,
-            Primitive::for_robot(&robot),
-            "{name}: every primitive"
-        );
-        let bar = learning
-            .max_hinge_separation_m
-            .expect("shipped gaits were learned with the accuracy bar");
-        assert!(bar <= ACCURACY_BAR_M, "{name}: bar {bar} m");
-        for (&p, g) in &file.primitives {
-            let problem = FitnessProblem::new(&robot, &failures, &params, p, learning.seconds)
-                .with_max_hinge_separation(bar);
-            let f = problem.evaluate(&g.params);
-            assert!(!f.diverged && !f.inaccurate, "{name} {p}: {f:?}");
-            let fitness = f.value;
-            assert_eq!(
-                fitness.to_bits(),
-                g.fitness.unwrap().to_bits(),
-                "{name} {p}: re-simulated {fitness}, recorded {:?}",
-                g.fitness
-            );
+    // One thread per robot: twenty 15 s runs.
+    std::thread::scope(|scope| {
+        for name in names {
+            scope.spawn(move || check_shipped(name));
         }
+    });
+}
+
+/// `name`'s shipped gait file is whole, learned at the default physics with the bar and the
+/// guard, and each gait re-simulates to its recorded fitness bit for bit.
+fn check_shipped(name: &str) {
+    let robot = builtin(name).unwrap().unwrap();
+    let file = shipped(name);
+    assert_eq!(file.robot, robot.name);
+    let learning = file.learning.as_ref().expect("learned gait files say how");
+    let failures = FailureSet::parse(&file.failures, &robot).unwrap();
+    let params = recorded_physics(&file, name).unwrap();
+    assert_eq!(
+        params,
+        SimParams::default(),
+        "{name}: learned at the default physics"
+    );
+    let have: Vec<Primitive> = file.primitives.keys().copied().collect();
+    assert_eq!(
+        have,
+        Primitive::for_robot(&robot),
+        "{name}: every primitive"
+    );
+    let bar = learning
+        .max_hinge_separation_m
+        .expect("shipped gaits were learned with the accuracy bar");
+    assert!(bar <= ACCURACY_BAR_M, "{name}: bar {bar} m");
+    assert!(
+        learning.guard.is_some(),
+        "{name}: shipped gaits are learned with the convergence guard"
+    );
+    for (&p, g) in &file.primitives {
+        let problem = FitnessProblem::new(&robot, &failures, &params, p, learning.seconds)
+            .with_max_hinge_separation(bar);
+        let f = problem.evaluate(&g.params);
+        assert!(!f.diverged && !f.inaccurate, "{name} {p}: {f:?}");
+        let fitness = f.value;
+        assert_eq!(
+            fitness.to_bits(),
+            g.fitness.unwrap().to_bits(),
+            "{name} {p}: re-simulated {fitness}, recorded {:?}",
+            g.fitness
+        );
     }
 }
 
@@ -98,12 +112,9 @@ fn learned_cross_gaits_beat_the_default_wave_in_every_direction() {
 }
 
 /// Every shipped gait keeps its recorded fitness at the reference physics within the learning
-/// guard's tolerance. Today's gaits were learned before the convergence study and 18 of the 20
-/// fail it, all but the caterpillar's two (docs/physics.md); run it with
-/// `cargo test --test gaits -- --ignored`. It becomes a plain test when the gaits are re-learned
-/// at the converged default with the guard.
+/// guard's tolerance, max(0.5 units, 15 %): the gaits do not live in the solver's error
+/// (docs/physics.md). The gaits learned before the convergence study failed it 18 times in 20.
 #[test]
-#[ignore = "the shipped gaits predate the convergence guard: re-learned with the converged default"]
 fn shipped_gaits_hold_at_the_reference_physics() {
     use std::thread;
     // Twenty 15 s runs at the reference step: in parallel, one thread per robot.

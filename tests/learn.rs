@@ -148,8 +148,9 @@ fn the_learning_benchmark_compares_thread_counts_on_the_same_run() {
     assert!(v["speedup"].as_f64().unwrap() > 0.0);
 }
 
-/// The dog's forward gait shipped before the convergence study: 11.89 units at the default
-/// physics, −0.07 at the reference. Learning from it must not keep it: the guard re-simulates
+/// The dog's forward gait shipped before the convergence study: 11.89 units at the physics it was
+/// learned with (1/60 s × 9 × 1, the old default), −0.07 at the reference. Learning there from it
+/// must not keep it: the guard re-simulates
 /// the warm start and every new best at the reference and scores those that do not hold as the
 /// worst; without the guard it stays the best.
 #[test]
@@ -166,6 +167,7 @@ fn the_guard_catches_a_gait_that_lives_in_solver_error() {
     let run = |guard: bool| {
         let mut config = LearnConfig::new(&robot);
         config.primitives = vec![Primitive::Forward];
+        config.params = cosmo::sim::SimParams::recorded_before_physics(1.0 / 60.0, 9);
         config.optimizer = OptimizerChoice::Pso(cosmo::optimize::PsoParams {
             particles: 2,
             ..Default::default()
@@ -237,10 +239,9 @@ fn learning_physics_is_recorded_and_planned_with() {
         f,
         "--seconds",
         "1",
-        "--pgs-iterations",
-        "2",
         "--json",
     ]);
+    // Played at the physics the file records (2 PGS passes), without a flag saying so.
     let sim: serde_json::Value = serde_json::from_slice(&sim.stdout).unwrap();
     assert_eq!(
         sim["progress"].as_f64().unwrap().to_bits(),

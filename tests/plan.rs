@@ -254,14 +254,18 @@ fn plan_physics_flags_are_recorded_and_replayed() {
     flagged_args.extend(["--pgs-iterations", "2", "--out", file.to_str().unwrap()]);
     let flagged = json(&cosmo(&flagged_args));
     assert_eq!(flagged["physics"]["pgs_iterations"], 2);
-    assert_eq!(default["physics"]["pgs_iterations"], 1);
+    assert_eq!(
+        default["physics"]["pgs_iterations"],
+        cosmo::sim::SimParams::default().pgs_iterations
+    );
     assert_ne!(
         flagged["vertices"], default["vertices"],
         "the flag changes the tree"
     );
     let replay = json(&cosmo(&["replay", file.to_str().unwrap(), "--json"]));
     assert_eq!(replay["same_state"], true, "{replay}");
-    // The same plan file with its physics taken out replays at the defaults and misses.
+    // The same plan file with its physics taken out replays as a file from before the physics
+    // was recorded (its step and iterations, 1 PGS pass) and misses.
     let mut plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
     plan.as_object_mut().unwrap().remove("physics");

@@ -222,11 +222,7 @@ pub fn recorded_physics(file: &GaitFile, what: &str) -> Result<SimParams> {
                 message: e.to_string(),
             })?
         }
-        None => SimParams {
-            dt_s: l.dt_s,
-            solver_iterations: l.solver_iterations,
-            ..SimParams::default()
-        },
+        None => SimParams::recorded_before_physics(l.dt_s, l.solver_iterations),
     };
     params.validate()?;
     Ok(params)

@@ -118,10 +118,12 @@ impl SimulateRequest {
         }
     }
 
-    /// Use the gait of `primitive` from a gait file.
+    /// Use the gait of `primitive` from a gait file, at the physics the file was learned with
+    /// ([`learn::recorded_physics`]), so its recorded fitness replays bit for bit.
     pub fn with_gait_file(mut self, file: &GaitFile, primitive: Primitive) -> Result<Self> {
         self.gait = Some(file.gait(primitive, self.robot.len())?);
         self.primitive = primitive;
+        self.params = learn::recorded_physics(file, "gait file")?;
         Ok(self)
     }
 }

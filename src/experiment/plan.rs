@@ -745,8 +745,9 @@ mod tests {
         );
         let frames = r.times.len();
         assert_eq!(r.poses.len(), frames * r.pose_floats);
-        // 90 steps per primitive, a frame every 4 (and the last), plus the start.
-        assert_eq!(frames, 1 + path.primitives.len() * 23);
+        // A frame every 4 steps of each primitive (and its last), plus the start.
+        let steps = (config.primitive_seconds / config.params.dt_s).round() as usize;
+        assert_eq!(frames, 1 + path.primitives.len() * steps.div_ceil(4));
         assert_eq!(r.primitive_starts.len(), path.primitives.len());
         assert!(r.times.windows(2).all(|w| w[0] < w[1]));
         // The robot moves.

@@ -332,7 +332,7 @@ mod tests {
             .map(|m| m.parse::<f64>().unwrap())
             .sum();
         assert!((mass - 9.0 * MODULE_MASS_KG).abs() < 1e-6, "{mass}");
-        assert!(xml.contains("timestep=\"0.0166666666667\""));
+        assert!(xml.contains("timestep=\"0.005\""));
         assert!(xml.contains("gravity=\"0 0 -9.81\""));
         assert!(xml.contains("kp=\"40\" kv=\"1\""));
         assert!(xml.contains("forcerange=\"-5 5\""));

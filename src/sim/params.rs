@@ -63,13 +63,16 @@ impl Default for DivergenceParams {
 /// Everything that sets how a robot is simulated.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SimParams {
-    /// Time step, in seconds. Default 1/60 s: with 9 iterations, the cheapest setting measured
-    /// to hold the hinges within 1 mm, with a margin, in all 20 default-gait runs of the
-    /// shipped robots (README.md, "Step size and solver iterations").
+    /// Time step, in seconds. Default 1/200 s: with 12 solver iterations and 4 PGS passes, the
+    /// cheapest setting of the convergence study (docs/physics.md) at which every shipped
+    /// robot's default wave and at least 95 % of random gaits are within max(0.3 units, 10 %)
+    /// of [`Self::reference`], hinges within 1 mm. At 1/60 s falling modules sink 15–30 mm
+    /// into the ground and sideways waves keep an error no number of passes removes.
     pub dt_s: f64,
-    /// Solver iterations per step. Default 9: see [`Self::dt_s`].
+    /// Solver iterations (rapier's substeps) per step. Default 12: see [`Self::dt_s`].
     pub solver_iterations: usize,
-    /// Inner Gauss-Seidel passes per solver iteration. Default 1 (rapier's).
+    /// Inner Gauss-Seidel passes per solver iteration. Default 4: see [`Self::dt_s`] (rapier's
+    /// own default, 1, leaves the contact and friction solve unconverged).
     pub pgs_iterations: usize,
     /// Stabilisation (position-correction) passes per solver iteration. Default 1 (rapier's).
     pub stabilization_iterations: usize,
@@ -116,9 +119,9 @@ pub struct SimParams {
 impl Default for SimParams {
     fn default() -> Self {
         SimParams {
-            dt_s: 1.0 / 60.0,
-            solver_iterations: 9,
-            pgs_iterations: 1,
+            dt_s: 1.0 / 200.0,
+            solver_iterations: 12,
+            pgs_iterations: 4,
             stabilization_iterations: 1,
             length_unit_m: 1.0,
             contact_prediction_m: 0.01,
@@ -151,13 +154,27 @@ impl SimParams {
     /// The reference physics of the convergence study (docs/physics.md): dt = 1/240 s, 20
     /// solver iterations, 4 inner PGS passes, the rest as the default. Halving its step again
     /// changes progress by a median 0.02 units (99 of 100 runs within max(0.3 units, 10 %)); it
-    /// costs about 11.5 evaluations at the default, so it checks results (the learning guard,
+    /// costs about 2.3 evaluations at the default, so it checks results (the learning guard,
     /// the convergence study) rather than producing them.
     pub fn reference() -> SimParams {
         SimParams {
             dt_s: 1.0 / 240.0,
             solver_iterations: 20,
             pgs_iterations: 4,
+            stabilization_iterations: 1,
+            ..SimParams::default()
+        }
+    }
+
+    /// The physics of a file that records only its step and solver iterations (gait files,
+    /// plans and results written before the whole physics was recorded): the other values are
+    /// the defaults of that time, 1 PGS pass and 1 stabilisation pass (pgs_iterations was not
+    /// settable then outside `simulate` and `bench`).
+    pub fn recorded_before_physics(dt_s: f64, solver_iterations: usize) -> SimParams {
+        SimParams {
+            dt_s,
+            solver_iterations,
+            pgs_iterations: 1,
             stabilization_iterations: 1,
             ..SimParams::default()
         }

@@ -59,7 +59,8 @@ enum Command {
     Simulate {
         /// A robot file, or the name of a shipped robot.
         robot: String,
-        /// A gait file (JSON); without it, the default travelling-wave gait runs.
+        /// A gait file (JSON), played at the physics it was learned with (physics flags override
+        /// it); without it, the default travelling-wave gait runs at the default physics.
         #[arg(long)]
         gait: Option<String>,
         /// The primitive to run (and to measure progress along).
@@ -287,13 +288,13 @@ enum Command {
 /// (the defaults, or what a gait file was learned with).
 #[derive(clap::Args)]
 pub(crate) struct PhysicsArgs {
-    /// Time step, in seconds (default 1/60).
+    /// Time step, in seconds (default 1/200).
     #[arg(long)]
     dt: Option<f64>,
-    /// Solver iterations per step (default 9).
+    /// Solver iterations per step (default 12).
     #[arg(long)]
     solver_iterations: Option<usize>,
-    /// Inner Gauss-Seidel passes per solver iteration (default 1).
+    /// Inner Gauss-Seidel passes per solver iteration (default 4).
     #[arg(long)]
     pgs_iterations: Option<usize>,
     /// Stabilisation passes per solver iteration (default 1).
@@ -627,16 +628,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
             req.seconds = seconds;
             req.failures = failures;
             req.fail_at_s = fail_at;
-            req.params = physics.params();
-            req.params.track_penetration = penetration;
             if let Some(path) = gait {
                 let text = std::fs::read_to_string(&path)
                     .with_context(|| format!("{path}: cannot read gait file"))?;
                 let file = GaitFile::from_json(&text, &format!("gait file {path}"))?;
+                // The file's physics, then the flags over it.
                 req = req
                     .with_gait_file(&file, primitive)
                     .with_context(|| format!("gait file {path}"))?;
             }
+            req.params = physics.over(req.params);
+            req.params.track_penetration = penetration;
             let report = experiment::simulate(&req)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&report)?);

@@ -70,8 +70,9 @@ impl Setting {
     }
 }
 
-/// The default ladder (docs/physics.md's table): today's default, more PGS passes, more
-/// substeps, smaller steps.
+/// The default ladder (docs/physics.md's table): the default before the study (1/60 s × 9 ×
+/// 1), more PGS passes, more substeps, smaller steps, and the candidates around the default
+/// chosen (1/200 s × 12 × 4).
 pub const LADDER: &[Setting] = &[
     Setting {
         hz: 60,
@@ -202,6 +203,42 @@ pub const LADDER: &[Setting] = &[
     Setting {
         hz: 240,
         solver: 9,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 200,
+        solver: 9,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 180,
+        solver: 12,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 180,
+        solver: 9,
+        pgs: 6,
+        stab: 1,
+    },
+    Setting {
+        hz: 200,
+        solver: 12,
+        pgs: 4,
+        stab: 1,
+    },
+    Setting {
+        hz: 240,
+        solver: 9,
+        pgs: 6,
+        stab: 1,
+    },
+    Setting {
+        hz: 240,
+        solver: 12,
         pgs: 4,
         stab: 1,
     },
@@ -368,7 +405,36 @@ struct Saved {
     robots: Vec<String>,
     /// The physics every setting changes the step and passes of.
     base: SimParams,
+    /// A fingerprint of every run's gait (FNV-1a over the parameters' bits): the shipped
+    /// gaits change when they are re-learned, and outcomes of other gaits must not be reused.
+    /// Absent in studies written before it was kept.
+    #[serde(default)]
+    gaits: Option<String>,
     settings: BTreeMap<String, Vec<Outcome>>,
+}
+
+/// The fingerprint of the runs' gaits kept in [`Saved::gaits`].
+fn fingerprint(runs: &[Run]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for r in runs {
+        for x in r.gait.params() {
+            for b in x.to_bits().to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    format!("{h:016x}")
+}
+
+/// The base physics without what each setting sets, to compare studies by.
+fn unset(base: &SimParams) -> SimParams {
+    SimParams {
+        dt_s: 0.0,
+        solver_iterations: 0,
+        pgs_iterations: 0,
+        stabilization_iterations: 0,
+        ..base.clone()
+    }
 }
 
 pub fn convergence(o: &Options) -> Result<()> {
@@ -390,9 +456,19 @@ pub fn convergence(o: &Options) -> Result<()> {
                 std::fs::read_to_string(path).with_context(|| format!("{path}: cannot read"))?;
             let s: Saved = serde_json::from_str(&text)
                 .with_context(|| format!("{path}: not a convergence study"))?;
-            if s.random != o.random || s.seed != o.seed || s.robots != names || s.base != base {
+            if s.random != o.random
+                || s.seed != o.seed
+                || s.robots != names
+                || unset(&s.base) != unset(&base)
+            {
                 anyhow::bail!(
                     "{path}: another study (random gaits, seed, robots or base physics differ)"
+                );
+            }
+            if s.gaits.as_deref() != Some(fingerprint(&runs).as_str()) {
+                anyhow::bail!(
+                    "{path}: played with other gaits (the shipped gaits were re-learned since, or \
+                     the study predates the gaits' fingerprint): start a new study"
                 );
             }
             s
@@ -402,6 +478,7 @@ pub fn convergence(o: &Options) -> Result<()> {
             seed: o.seed,
             robots: names.iter().map(|s| s.to_string()).collect(),
             base: base.clone(),
+            gaits: Some(fingerprint(&runs)),
             settings: BTreeMap::new(),
         },
     };

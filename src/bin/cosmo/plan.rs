@@ -404,13 +404,10 @@ pub fn replay_cmd(path: &str, goal: Option<&str>, json: bool) -> Result<bool> {
                 p
             }
             // Plans written before the whole physics was recorded.
-            None => SimParams {
-                dt_s: plan["dt_s"].as_f64().unwrap_or(SimParams::default().dt_s),
-                solver_iterations: plan["solver_iterations"]
-                    .as_u64()
-                    .map_or(SimParams::default().solver_iterations, |n| n as usize),
-                ..SimParams::default()
-            },
+            None => SimParams::recorded_before_physics(
+                plan["dt_s"].as_f64().unwrap_or(1.0 / 60.0),
+                plan["solver_iterations"].as_u64().map_or(9, |n| n as usize),
+            ),
         },
         ..CosmoPlanConfig::default()
     };

@@ -209,7 +209,7 @@ def gaits(cosmo, args, root, out):
     refined = " refined" if args.refined else ""
     out("")
     out(f"gaits: {args.seconds:g} s each in MuJoCo {mujoco.__version__} and CoSMO Lab, dt = "
-        f"{args.dt if args.dt else 1 / 60:.5f} s; progress in units along the primitive"
+        f"{args.dt if args.dt else 1 / 200:.5f} s; progress in units along the primitive"
         + ("; refined: CoSMO Lab at dt = 1/240 s, 20 iterations, 4 PGS passes" if args.refined else ""))
     out(f"  {'robot':<12} {'primitive':<9} {'gait':<7} {'MuJoCo':>8} {'CoSMO':>8}"
         + (f" {'refined':>8}" if refined else "") + f" {'MuJoCo/CoSMO':>12}")
@@ -290,7 +290,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cosmo", default="target/release/cosmo", help="the cosmo binary")
     ap.add_argument("--robot", help="one robot only (timing: default cross; gaits: default every shipped robot)")
-    ap.add_argument("--dt", type=float, help="the step of both engines, s (default: cosmo's, 1/60)")
+    ap.add_argument("--dt", type=float, help="the step of both engines, s (default: cosmo's, 1/200)")
     ap.add_argument("--seconds", type=float, default=15.0)
     ap.add_argument("--repeats", type=int, default=10, help="timed evaluations per engine")
     ap.add_argument("--armature", type=float, default=0.01, help="hinge armature, kg·m² (the export's is 0.01)")

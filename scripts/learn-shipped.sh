@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Learn the shipped gaits again (robots/gaits/NAME.json): PSO, seed 2016, every core, at the
+# Learn the shipped gaits again (robots/gaits/NAME.json; ROBOTS="s-shape lizard" for some): PSO,
+# seed 2016, every core, at the
 # default physics with the convergence guard (docs/physics.md). The budget is PARTICLES ×
 # ITERATIONS per primitive, default 12 × 20, the shipped files' (about 70 minutes for all six
 # robots on two cores; the thesis's 20 × 200 would take about 20 hours here). The files say their

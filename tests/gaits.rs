@@ -5,7 +5,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use cosmo::cpg::{Gait, GaitFile, Primitive};
-use cosmo::experiment::learn::{converged, recorded_physics, FitnessProblem};
+use cosmo::experiment::learn::{converged, recorded_physics, FitnessProblem, Guard};
 use cosmo::failure::FailureSet;
 use cosmo::robot::{builtin, builtin_names};
 use cosmo::sim::{SimParams, ACCURACY_BAR_M};
@@ -111,31 +111,39 @@ fn learned_cross_gaits_beat_the_default_wave_in_every_direction() {
     }
 }
 
-/// Every shipped gait keeps its recorded fitness at the reference physics within the learning
-/// guard's tolerance, max(0.5 units, 15 %): the gaits do not live in the solver's error
-/// (docs/physics.md). The gaits learned before the convergence study failed it 18 times in 20.
+/// Every shipped gait keeps its recorded fitness at every physics of the learning guard (the
+/// reference, and the reference at half its step) within the guard's tolerance, max(0.5 units,
+/// 15 %): the gaits do not live in the solver's error (docs/physics.md). The gaits learned
+/// before the convergence study failed it at the reference 18 times in 20.
 #[test]
-fn shipped_gaits_hold_at_the_reference_physics() {
+fn shipped_gaits_hold_at_the_guards_physics() {
     use std::thread;
-    // Twenty 15 s runs at the reference step: in parallel, one thread per robot.
+    let guard = Guard::default();
+    assert_eq!(
+        guard.params,
+        [SimParams::reference(), SimParams::reference_half_step()]
+    );
+    // Forty 15 s runs at the two finer steps: in parallel, one thread per robot.
     let handles: Vec<_> = with_gaits()
         .into_iter()
         .map(|name| {
+            let guard = guard.clone();
             thread::spawn(move || {
                 let robot = builtin(name).unwrap().unwrap();
                 let file = shipped(name);
                 let failures = FailureSet::parse(&file.failures, &robot).unwrap();
                 let mut off = Vec::new();
                 for (&p, g) in &file.primitives {
-                    let problem =
-                        FitnessProblem::new(&robot, &failures, &SimParams::reference(), p, 15.0);
-                    let f = problem.evaluate(&g.params);
                     let recorded = g.fitness.unwrap();
-                    if f.diverged || f.inaccurate || !converged(recorded, f.value) {
-                        off.push(format!(
-                            "{name} {p}: recorded {recorded:.3}, reference {:.3} ({f:?})",
-                            f.value
-                        ));
+                    for params in &guard.params {
+                        let problem = FitnessProblem::new(&robot, &failures, params, p, 15.0);
+                        let f = problem.evaluate(&g.params);
+                        if f.diverged || f.inaccurate || !converged(recorded, f.value) {
+                            off.push(format!(
+                                "{name} {p}: recorded {recorded:.3}, {:.3} at dt {:.5} s ({f:?})",
+                                f.value, params.dt_s
+                            ));
+                        }
                     }
                 }
                 off

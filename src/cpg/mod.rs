@@ -1,5 +1,5 @@
 //! Controllers that turn time into desired hinge angles: the sine CPG of E2.1, gait vectors
-//! (E3.2), motion primitives and gait files (SPEC §4).
+//! (E3.2), motion primitives and gait files (method §4).
 //!
 //! A controller knows nothing of the physics engine: [`crate::sim`] asks it for targets each
 //! step through the [`Controller`] trait, so a second CPG (the coupled Hopf oscillators of
@@ -10,13 +10,13 @@ use std::collections::BTreeMap;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 use std::fmt;
 
-/// Bounds of the amplitude A_i and offset B_i, in radians (SPEC §4).
+/// Bounds of the amplitude A_i and offset B_i, in radians (method §4).
 pub const AMPLITUDE_BOUNDS: (f64, f64) = (-FRAC_PI_4, FRAC_PI_4);
-/// Bounds of the frequency ω_i, in hertz (SPEC §4).
+/// Bounds of the frequency ω_i, in hertz (method §4).
 pub const FREQUENCY_BOUNDS_HZ: (f64, f64) = (0.3, 0.7);
-/// Bounds of the phase φ_i, in radians (SPEC §4).
+/// Bounds of the phase φ_i, in radians (method §4).
 pub const PHASE_BOUNDS: (f64, f64) = (-PI, PI);
-/// The hinge's mechanical range, in radians; desired angles are clamped to it (SPEC §2).
+/// The hinge's mechanical range, in radians; desired angles are clamped to it (method §2).
 pub const HINGE_RANGE: (f64, f64) = (-FRAC_PI_2, FRAC_PI_2);
 /// Parameters per module in a gait vector: (A, ω, φ, B) (E3.2).
 pub const PARAMS_PER_MODULE: usize = 4;
@@ -81,7 +81,7 @@ pub enum GaitError {
 }
 
 /// A gait: the 4n-vector (A_1, ω_1, φ_1, B_1, …) of E3.2, validated against the bounds of
-/// SPEC §4.
+/// method §4.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(transparent)]
 pub struct Gait(Vec<f64>);
@@ -120,7 +120,7 @@ impl Gait {
     /// no offset, with a phase lag of π/2 per unit of distance against the walking direction
     /// (x for forward, y for left; mirrored for backward and right): φ_i = −π/2 · d_i, d_i the
     /// module's coordinate along the direction. The wave of bending this makes carries the
-    /// cross 3 units forward in 15 s (SPEC §4 leaves the default open).
+    /// cross 3 units forward in 15 s (method §4 leaves the default open).
     pub fn travelling_wave(robot: &crate::robot::Robot, primitive: Primitive) -> Gait {
         let mut p = Vec::with_capacity(robot.len() * PARAMS_PER_MODULE);
         for m in &robot.modules {
@@ -174,14 +174,14 @@ impl Controller for SineCpg {
         {
             let (a, w, phi, b) = (p[0], p[1], p[2], p[3]);
             // libm, not std: std's sin is the platform's and may differ in the last bit
-            // between native and wasm (SPEC §10).
+            // between native and wasm (method §10).
             let u = a * libm::sin(2.0 * PI * w * t_s + phi) + b;
             *o = u.clamp(HINGE_RANGE.0, HINGE_RANGE.1);
         }
     }
 }
 
-/// A motion primitive: a gait learned for one direction (SPEC §1, §4).
+/// A motion primitive: a gait learned for one direction (method §1, §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Primitive {
@@ -280,11 +280,11 @@ pub struct PrimitiveGait {
     /// scored the worst value too).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub inaccurate: u64,
-    /// Evaluations the convergence guard rejected: their progress did not hold at the
-    /// reference physics (scored the worst value too).
+    /// Evaluations the convergence guard rejected: their progress did not hold at one of its
+    /// physics (the reference, then half its step; scored the worst value too).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub unconverged: u64,
-    /// Re-simulations the guard ran at the reference physics (beside `evaluations`).
+    /// Re-simulations the guard ran at its physics, all of them (beside `evaluations`).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub checks: u64,
     /// The convergence history, one point per iteration.

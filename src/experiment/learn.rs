@@ -65,12 +65,16 @@ pub fn converged(value: f64, reference: f64) -> bool {
 
 /// The convergence guard of learning (docs/physics.md): an optimiser finds whatever solver
 /// error is left at the learning physics, so before a candidate becomes a primitive's new best
-/// it is re-simulated at `params` (the reference), and scored as the worst, counted
-/// `unconverged`, when the two progresses differ by more than the tolerance of [`converged`].
+/// it is re-simulated at each of `params` in turn (the reference, then the reference at half its
+/// step), and scored as the worst, counted `unconverged`, as soon as one of them gives a
+/// progress that differs from the learning physics' by more than the tolerance of
+/// [`converged`]. A candidate that fails one check is not asked at the next.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Guard {
-    /// The physics a new best is checked at. Default [`SimParams::reference`].
-    pub params: SimParams,
+    /// The physics a new best is checked at, in order. Default [`SimParams::reference`] and
+    /// [`SimParams::reference_half_step`]: one check alone let through a gait whose progress
+    /// flips with small changes of the step (docs/physics.md).
+    pub params: Vec<SimParams>,
     /// Candidates checked per round, best first. Default 2: a batch's leader is usually
     /// checked in the first round, and two checks keep two cores busy; a fixed number (not
     /// the thread count) keeps the result independent of the machine.
@@ -80,7 +84,7 @@ pub struct Guard {
 impl Default for Guard {
     fn default() -> Self {
         Guard {
-            params: SimParams::reference(),
+            params: vec![SimParams::reference(), SimParams::reference_half_step()],
             per_round: 2,
         }
     }
@@ -286,7 +290,7 @@ impl OptimizerChoice {
 pub struct LearnConfig {
     /// The primitives to learn (default: all the robot has).
     pub primitives: Vec<Primitive>,
-    /// The optimiser (default: PSO with SPEC §5's parameters).
+    /// The optimiser (default: PSO with method §5's parameters).
     pub optimizer: OptimizerChoice,
     /// Iterations per primitive. Default 200 (the thesis's).
     pub iterations: usize,
@@ -299,7 +303,7 @@ pub struct LearnConfig {
     /// The fitness's accuracy bar, metres (default [`ACCURACY_BAR_M`], 1 mm): runs whose
     /// hinges separate further score the worst value.
     pub max_hinge_separation_m: f64,
-    /// Gaits to warm-start from (SPEC §5): each primitive present there starts the swarm's best.
+    /// Gaits to warm-start from (method §5): each primitive present there starts the swarm's best.
     pub warm_start: Option<GaitFile>,
     /// The convergence guard (default: on, at [`SimParams::reference`]); `None` turns it off.
     pub guard: Option<Guard>,
@@ -343,12 +347,12 @@ pub struct LearnProgress {
 pub type BatchEvaluator<'a> = dyn FnMut(&FitnessProblem, &[Vec<f64>]) -> Vec<Fitness> + 'a;
 
 /// What a [`Learning`] waits for: the evaluation of a warm start, of an iteration's batch, or
-/// the guard's re-simulation of its leaders at the reference physics.
+/// the guard's re-simulation of its leaders at its `k`-th physics.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Waiting {
     WarmStart,
     Iteration,
-    Verify,
+    Verify(usize),
 }
 
 /// A scored batch held back from the optimiser while the guard checks its leaders.
@@ -369,8 +373,8 @@ struct Current {
     problem: FitnessProblem,
     /// Built once the warm start (if any) is scored.
     opt: Option<Box<dyn Optimizer>>,
-    /// The guard's problem: the same at the reference physics.
-    reference: Option<FitnessProblem>,
+    /// The guard's problems: the same at each of its physics (empty without a guard).
+    references: Vec<FitnessProblem>,
     waiting: Waiting,
     batch: Vec<Vec<f64>>,
     pending: Option<Pending>,
@@ -410,6 +414,17 @@ impl Learning {
             }
             .into());
         }
+        let s = config.seconds;
+        if !(s.is_finite() && s > 0.0 && s <= 600.0) {
+            // T_sim, as a plan's T_prim: a nan or an hour-long evaluation is a mistake, not a run.
+            return Err(crate::optimize::OptimizeError::InvalidParam {
+                name: "seconds",
+                value: s,
+                expected: "a duration in (0, 600] s per evaluation",
+            }
+            .into());
+        }
+        config.params.validate()?;
         let mut l = Learning {
             robot: robot.clone(),
             failures: failures.clone(),
@@ -440,15 +455,20 @@ impl Learning {
             .as_ref()
             .and_then(|w| w.primitives.get(&primitive))
             .map(|w| w.params.clone());
-        let reference = c.guard.as_ref().map(|g| {
-            FitnessProblem::new(&self.robot, &self.failures, &g.params, primitive, c.seconds)
-                .with_max_hinge_separation(c.max_hinge_separation_m)
-        });
+        let references = c
+            .guard
+            .iter()
+            .flat_map(|g| &g.params)
+            .map(|params| {
+                FitnessProblem::new(&self.robot, &self.failures, params, primitive, c.seconds)
+                    .with_max_hinge_separation(c.max_hinge_separation_m)
+            })
+            .collect();
         let mut cur = Current {
             primitive,
             problem,
             opt: None,
-            reference,
+            references,
             waiting: Waiting::WarmStart,
             batch: Vec::new(),
             pending: None,
@@ -499,8 +519,8 @@ impl Learning {
     /// The next batch to evaluate and its problem, or `None` when the run is done.
     pub fn ask(&self) -> Option<(&FitnessProblem, &[Vec<f64>])> {
         self.current.as_ref().map(|c| {
-            let problem = match (&c.waiting, &c.reference) {
-                (Waiting::Verify, Some(r)) => r,
+            let problem = match c.waiting {
+                Waiting::Verify(k) => &c.references[k],
                 _ => &c.problem,
             };
             (problem, c.batch.as_slice())
@@ -523,14 +543,17 @@ impl Learning {
             .into());
         }
         match cur.waiting {
-            Waiting::Verify => {
+            Waiting::Verify(k) => {
                 let Some(mut p) = cur.pending.take() else {
                     unreachable!("a check is asked only for a pending batch");
                 };
                 cur.checks += scores.len() as u64;
+                let mut kept = Vec::with_capacity(p.asked.len());
                 for (&i, r) in p.asked.iter().zip(scores) {
-                    // The reference run must stand on its own and give the same progress.
-                    if !(r.stands() && converged(p.scores[i].value, r.value)) {
+                    // The check must stand on its own and give the same progress.
+                    if r.stands() && converged(p.scores[i].value, r.value) {
+                        kept.push(i);
+                    } else {
                         p.scores[i] = Fitness {
                             value: DIVERGED_FITNESS,
                             diverged: false,
@@ -541,6 +564,15 @@ impl Learning {
                     }
                 }
                 p.asked.clear();
+                if k + 1 < cur.references.len() && !kept.is_empty() {
+                    // The survivors go on to the guard's next physics.
+                    cur.batch = kept.iter().map(|&i| p.candidates[i].clone()).collect();
+                    p.asked = kept;
+                    cur.pending = Some(p);
+                    cur.waiting = Waiting::Verify(k + 1);
+                    self.current = Some(cur);
+                    return Ok(None);
+                }
                 self.check_or_commit(cur, p)
             }
             w => {
@@ -566,14 +598,14 @@ impl Learning {
     }
 
     /// The guard: while the batch's best candidate above the primitive's best is unchecked,
-    /// ask for the next `per_round` such candidates at the reference physics; then hand the
-    /// batch to the optimiser.
+    /// ask for the next `per_round` such candidates at the guard's first physics (and the
+    /// survivors at the next, in [`Learning::tell`]); then hand the batch to the optimiser.
     fn check_or_commit(
         &mut self,
         mut cur: Current,
         mut p: Pending,
     ) -> Result<Option<LearnProgress>> {
-        if let (Some(guard), Some(_)) = (&self.config.guard, &cur.reference) {
+        if let (Some(guard), false) = (&self.config.guard, cur.references.is_empty()) {
             let best = cur
                 .opt
                 .as_ref()
@@ -595,7 +627,7 @@ impl Learning {
                 }
                 cur.batch = p.asked.iter().map(|&i| p.candidates[i].clone()).collect();
                 cur.pending = Some(p);
-                cur.waiting = Waiting::Verify;
+                cur.waiting = Waiting::Verify(0);
                 self.current = Some(cur);
                 return Ok(None);
             }
@@ -904,10 +936,10 @@ mod tests {
         // A "reference" on ice: nothing that moves holds there, so every best that moves more
         // than the tolerance is rejected and scored the worst.
         let ice = Guard {
-            params: SimParams {
+            params: vec![SimParams {
                 friction: 0.0,
                 ..SimParams::default()
-            },
+            }],
             per_round: 2,
         };
         let guarded = run(Some(ice));
@@ -920,7 +952,7 @@ mod tests {
         // A guard at the learning physics itself reproduces every best: nothing rejected, the
         // same gait as without a guard.
         let same = run(Some(Guard {
-            params: SimParams::default(),
+            params: vec![SimParams::default()],
             per_round: 2,
         }));
         assert_eq!(same.unconverged, 0);
@@ -930,30 +962,75 @@ mod tests {
     }
 
     #[test]
-    fn the_guard_asks_its_checks_at_the_reference_physics() {
+    fn the_guard_asks_its_checks_at_the_reference_then_at_half_its_step() {
         let robot = crate::robot::builtin("caterpillar").unwrap().unwrap();
         let config = guarded_config(&robot, Some(Guard::default()));
         let mut run = Learning::new(&robot, &FailureSet::healthy(), &config).unwrap();
-        let (mut plain, mut checks) = (0, 0);
+        let (mut plain, mut first, mut second) = (0, 0, 0);
+        // The candidates asked at the reference (and kept), to check the half step's.
+        let mut kept_at_reference: Vec<Vec<f64>> = Vec::new();
         while let Some((problem, batch)) = run.ask() {
             let spec = problem.spec();
+            let batch = batch.to_vec();
+            let scores = problem.evaluate_all(&batch);
             if spec.params == SimParams::reference() {
-                checks += 1;
+                first += batch.len();
                 assert!(batch.len() <= 2, "at most per_round candidates per check");
+                kept_at_reference = batch.clone();
+            } else if spec.params == SimParams::reference_half_step() {
+                second += batch.len();
+                // Only what the reference kept goes on, and it was just asked there.
+                assert!(batch.iter().all(|c| kept_at_reference.contains(c)));
             } else {
                 assert_eq!(spec.params, SimParams::default());
                 assert_eq!(batch.len(), 4);
                 plain += 1;
             }
-            let scores = problem.evaluate_all(batch);
             run.tell(&scores).unwrap();
         }
         assert_eq!(plain, 3);
         // The first iteration's leader is always checked.
-        assert!(checks >= 1);
+        assert!(first >= 1 && second <= first, "{first} {second}");
         let g = &run.finish().primitives[&Primitive::Forward];
         assert_eq!(g.evaluations, 12);
-        assert!(g.checks >= 1);
+        assert_eq!(g.checks, (first + second) as u64);
+    }
+
+    /// A second physics that nothing survives: every candidate the reference keeps is then
+    /// rejected at the second, so each check costs two re-simulations and nothing stands.
+    #[test]
+    fn a_candidate_must_hold_at_every_physics_of_the_guard() {
+        let robot = crate::robot::builtin("caterpillar").unwrap().unwrap();
+        let ice = SimParams {
+            friction: 0.0,
+            ..SimParams::default()
+        };
+        let guard = Guard {
+            params: vec![SimParams::default(), ice],
+            per_round: 2,
+        };
+        let g = learn(
+            &robot,
+            &FailureSet::healthy(),
+            &guarded_config(&robot, Some(guard)),
+            &mut |p, b| p.evaluate_all(b),
+            &mut |_| {},
+        )
+        .unwrap()
+        .primitives[&Primitive::Forward]
+            .clone();
+        // At the learning physics itself every check passes, so each candidate checked there is
+        // asked on ice too, where what moves is rejected.
+        assert!(g.unconverged > 0, "{g:?}");
+        assert!(
+            g.checks.is_multiple_of(2) && g.checks >= 2 * g.unconverged,
+            "{g:?}"
+        );
+        let best = g.fitness.unwrap();
+        assert!(
+            best <= GUARD_TOLERANCE_UNITS || best == DIVERGED_FITNESS,
+            "{best}"
+        );
     }
 
     #[test]

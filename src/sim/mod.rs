@@ -1,6 +1,6 @@
 //! The simulator: the only module that touches rapier. It turns a [`Robot`] into a physics scene
-//! (SPEC §2), steps it under a [`Controller`], injects failures (SPEC §7), snapshots and
-//! restores the full state (SPEC §6.3, E3.4–E3.5) and detects divergence.
+//! (method §2), steps it under a [`Controller`], injects failures (method §7), snapshots and
+//! restores the full state (method §6.3, E3.4–E3.5) and detects divergence.
 //!
 //! Docked halves are merged into one rigid body with a compound collider, so docks are exact;
 //! each module's hinge is a revolute impulse joint between the bodies of its two halves, driven
@@ -12,7 +12,7 @@ pub mod scene;
 #[cfg(feature = "planning")]
 mod wire;
 
-pub use params::{DivergenceParams, ServoParams, SimParams};
+pub use params::{DivergenceParams, ServoParams, SimParams, MIN_DT_S};
 
 use crate::cpg::{Controller, HINGE_RANGE};
 use crate::failure::{Failure, FailureKind, FailureSet};
@@ -138,7 +138,7 @@ pub enum HingeState {
 /// solver iterations"); the fitness of gait learning rejects runs that do not.
 pub const ACCURACY_BAR_M: f64 = 1e-3;
 
-/// Accuracy figures measured over a run (SPEC §2 accuracy bars).
+/// Accuracy figures measured over a run (method §2 accuracy bars).
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct Accuracy {
     /// The largest distance between a hinge's two anchors, in metres.
@@ -362,7 +362,7 @@ impl Simulation {
             .collect();
         let body_of_half: Vec<usize> = scene.halves.iter().map(|h| h.body).collect();
 
-        // Contact exclusions (SPEC §2): bodies holding halves of one module or of docked
+        // Contact exclusions (method §2): bodies holding halves of one module or of docked
         // neighbours never touch.
         let nb = bodies.len();
         if nb < 32 {
@@ -521,7 +521,7 @@ impl Simulation {
         Ok(())
     }
 
-    /// Break a module's hinge now (SPEC §7). A fix-joint locks at the current angle; a
+    /// Break a module's hinge now (method §7). A fix-joint locks at the current angle; a
     /// free-joint loses its motor. A hinge already broken or locked by a dock loop is unchanged.
     pub fn inject(&mut self, failure: Failure) {
         let m = failure.module.0;
@@ -620,7 +620,7 @@ impl Simulation {
         self.setpoints[m]
     }
 
-    /// The robot's position: the horizontal centre of mass of all modules, in units (SPEC §1).
+    /// The robot's position: the horizontal centre of mass of all modules, in units (method §1).
     pub fn position(&self) -> [f64; 2] {
         let (mut x, mut y, mut mass) = (0.0f64, 0.0f64, 0.0f64);
         for &h in &self.bodies {
@@ -672,7 +672,7 @@ impl Simulation {
         st
     }
 
-    /// The full state, to continue from later (SPEC §6.3).
+    /// The full state, to continue from later (method §6.3).
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
             physics: self.physics.clone(),

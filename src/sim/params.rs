@@ -4,12 +4,12 @@
 use super::BuildError;
 use std::f64::consts::PI;
 
-/// The hinge servo (SPEC §2): a position servo tracking the desired angle within a speed and a
+/// The hinge servo (method §2): a position servo tracking the desired angle within a speed and a
 /// torque limit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ServoParams {
     /// Fastest the setpoint may move, in rad/s. Default 2π/3 rad/s, the module's maximal
-    /// hinge speed (SPEC §2).
+    /// hinge speed (method §2).
     pub max_speed_rad_s: f64,
     /// Largest torque the motor gives, in N·m. Default 5 N·m: it lifts a two-module arm
     /// (2.5 kg at 0.16 m needs 3.9 N·m) with some margin, and it is the limit of the MuJoCo
@@ -36,7 +36,7 @@ impl Default for ServoParams {
     }
 }
 
-/// When a simulation counts as diverged (SPEC §5: NaN, a body far away, a torn joint).
+/// When a simulation counts as diverged (method §5: NaN, a body far away, a torn joint).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DivergenceParams {
     /// A body farther than this from the origin horizontally, in metres. Default 100 m: ten
@@ -103,9 +103,9 @@ pub struct SimParams {
     /// the dynamic one: bodies held firmly against fixed ones).
     #[serde(default = "default_ground_contact_hz")]
     pub ground_contact_natural_frequency_hz: f64,
-    /// Friction coefficient of module and ground surfaces (SPEC §1: about 1). Default 1.0.
+    /// Friction coefficient of module and ground surfaces (method §1: about 1). Default 1.0.
     pub friction: f64,
-    /// Gravity along −z, in m/s². Default 9.81 (SPEC §1).
+    /// Gravity along −z, in m/s². Default 9.81 (method §1).
     pub gravity_m_s2: f64,
     /// The hinge servo.
     pub servo: ServoParams,
@@ -150,6 +150,11 @@ fn default_ground_contact_hz() -> f64 {
     60.0
 }
 
+/// The finest step a simulation takes, in seconds (1/10 000 s): twelve times finer than the
+/// finest step measured (1/800 s, docs/physics.md), and already 150 000 steps for one 15 s
+/// evaluation; a smaller step only makes a run that never ends in practice.
+pub const MIN_DT_S: f64 = 1e-4;
+
 impl SimParams {
     /// The reference physics of the convergence study (docs/physics.md): dt = 1/240 s, 20
     /// solver iterations, 4 inner PGS passes, the rest as the default. Halving its step again
@@ -163,6 +168,18 @@ impl SimParams {
             pgs_iterations: 4,
             stabilization_iterations: 1,
             ..SimParams::default()
+        }
+    }
+
+    /// The reference at half its step (1/480 s, 20 solver iterations, 4 PGS passes): the
+    /// guard's second check. A gait whose outcome hangs on the timing of one contact (a tip-over,
+    /// a slip) can agree with the reference by chance and still flip at another step; the
+    /// shipped s-shape's forward of the first re-learning made 4.74 units at the reference and
+    /// 1.93 here. About twice the reference's cost.
+    pub fn reference_half_step() -> SimParams {
+        SimParams {
+            dt_s: 1.0 / 480.0,
+            ..SimParams::reference()
         }
     }
 
@@ -196,8 +213,8 @@ impl SimParams {
         check(
             "dt_s",
             self.dt_s,
-            self.dt_s > 0.0 && self.dt_s <= 0.05,
-            "a step in (0, 0.05] s",
+            (MIN_DT_S..=0.05).contains(&self.dt_s),
+            "a step in [0.0001, 0.05] s",
         )?;
         check(
             "solver_iterations",
@@ -212,10 +229,22 @@ impl SimParams {
             "1 to 100 iterations",
         )?;
         check(
+            "stabilization_iterations",
+            self.stabilization_iterations as f64,
+            self.stabilization_iterations <= 100,
+            "0 to 100 iterations",
+        )?;
+        check(
             "length_unit_m",
             self.length_unit_m,
-            self.length_unit_m > 0.0,
-            "a length > 0",
+            (1e-3..=1e3).contains(&self.length_unit_m),
+            "a length in [0.001, 1000] m",
+        )?;
+        check(
+            "contact_prediction_m",
+            self.contact_prediction_m,
+            (0.0..=1.0).contains(&self.contact_prediction_m),
+            "a distance in [0, 1] m",
         )?;
         check(
             "contact_natural_frequency_hz",

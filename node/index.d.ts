@@ -92,9 +92,11 @@ export interface PlanOptions {
   goal?: [number, number];
 }
 
-/** The report of `cosmo plan --json` (without its timings). */
+/** The plan file `cosmo plan --out` writes (without its timings), which `cosmo replay` replays. */
 export interface PlanReport {
   robot: string;
+  /** What it was planned from: the robot's text and its gait file. */
+  inputs: { robot_text: string; gait: Record<string, unknown> };
   coverage_percent: number;
   vertices: { x: number; y: number; parent: number | null; primitive: Primitive | null; iteration: number; pose_hash: string }[];
   edges: { from: number; to: number; primitive: Primitive }[];

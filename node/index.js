@@ -84,8 +84,8 @@ function learn(robot, options = {}, onProgress = () => {}) {
 }
 
 /**
- * Plan (the CoSMO RRT, A4): the plan `cosmo plan --json` reports for the same options (without
- * its timings), with the path to `goal` ([x, y]) if given. Primitives run one after the other
+ * Plan (the CoSMO RRT, A4): the plan file `cosmo plan --out` writes for the same options
+ * (without its timings; `cosmo replay` replays it), with the path to `goal` ([x, y]) if given. Primitives run one after the other
  * in this thread, each from its vertex's snapshot bytes as a browser worker runs them.
  */
 function plan(robot, gaitText, options = {}, onIteration = () => {}) {

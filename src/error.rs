@@ -33,6 +33,9 @@ pub enum Error {
     /// An experiment file could not be read (file, line, problem).
     #[error(transparent)]
     Experiment(#[from] crate::experiment::study::ExperimentError),
+    /// A plan file is malformed or not a plan (file, JSON path, problem).
+    #[error(transparent)]
+    PlanFile(#[from] crate::experiment::plan::PlanFileError),
     /// A JSON document (gait file, ...) could not be read.
     #[error("{what}: {message}")]
     Json {

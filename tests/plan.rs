@@ -121,6 +121,74 @@ fn a_tampered_plan_does_not_replay_to_its_vertex() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A malformed plan file is refused before anything is simulated, with status 2 and a message
+/// that names the file and the JSON path: no panic on an index out of range, no endless loop on
+/// a parent cycle, no defaults for a missing or wrongly typed field.
+#[test]
+fn a_malformed_plan_file_is_refused_with_its_json_path() {
+    let dir = std::env::temp_dir().join(format!("cosmo-malformed-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("p.json");
+    let plan = tiny_plan("1", "2", &path);
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(Edit, &str); 12] = [
+        (|p| p["path"]["vertex"] = 999.into(), "path.vertex: 999"),
+        (
+            |p| p["vertices"] = serde_json::json!([]),
+            "vertices: 0 vertices",
+        ),
+        (
+            |p| p["vertices"][1]["parent"] = 1.into(),
+            "vertices[1].parent: 1",
+        ),
+        (
+            |p| p["vertices"][0]["parent"] = 0.into(),
+            "vertices[0].parent",
+        ),
+        (
+            |p| p["primitive_seconds"] = 1e12.into(),
+            "primitive_seconds",
+        ),
+        (
+            |p| p["vertices"][1]["x"] = "a".into(),
+            "vertices[1].x: invalid type",
+        ),
+        (|p| p["surprise"] = 1.into(), "surprise: unknown field"),
+        (
+            |p| drop(p.as_object_mut().unwrap().remove("primitive_seconds")),
+            "missing field `primitive_seconds`",
+        ),
+        (|p| p["failures"] = 5.into(), "failures: invalid type"),
+        (
+            |p| p["physics"]["solver_iterations"] = (-1).into(),
+            "physics.solver_iterations",
+        ),
+        (|p| p["robot"] = "snake".into(), "robot: 'snake'"),
+        (|p| p["edges"][0]["to"] = 99.into(), "edges[0]"),
+    ];
+    for (edit, expected) in cases {
+        let mut bad = plan.clone();
+        edit(&mut bad);
+        std::fs::write(&path, bad.to_string()).unwrap();
+        let out = cosmo(&["replay", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{expected}: {err}");
+        assert!(
+            err.contains(path.to_str().unwrap()) && err.contains(expected),
+            "expected '{expected}' in: {err}"
+        );
+    }
+    // A byte-order mark is not malformed.
+    let mut text = b"\xEF\xBB\xBF".to_vec();
+    text.extend(plan.to_string().bytes());
+    std::fs::write(&path, text).unwrap();
+    assert_eq!(
+        cosmo(&["replay", path.to_str().unwrap()]).status.code(),
+        Some(0)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn plan_diff_reaches_the_goal_of_every_shipped_map_and_draws_it() {
     let svg = std::env::temp_dir().join(format!("cosmo-diff-{}.svg", std::process::id()));

@@ -36,6 +36,8 @@ test("a plan is the native one, tree bit for bit, and a recovery its report", ()
   assert.equal(iterations, 3);
   const native = JSON.parse(cli("plan", "cross", "--iterations", "3", "--max-expansions", "2", "--seconds", "2", "--seed", "6", "--goal", "2,1", "--json"));
   for (const k of ["vertices", "edges", "coverage_percent", "path", "stats"]) assert.deepEqual(report[k], native[k], k);
+  // It is the CLI's plan file: the same inputs, so `cosmo replay` replays it.
+  assert.deepEqual(report.inputs, native.inputs);
   const rec = cosmo.recover(cosmo.loadRobot("snake"), cosmo.shippedGaits("snake"), { failures: "2:fix", threshold: 99, planIterations: 2, seconds: 1, learnIterations: 1, particles: 2, rounds: 1 });
   const nativeRec = JSON.parse(cli("recover", "snake", "--fail", "2:fix", "--threshold", "99", "--iterations", "2", "--seconds", "1", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--json"));
   assert.deepEqual(rec.steps, nativeRec.steps);

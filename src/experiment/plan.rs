@@ -1,7 +1,7 @@
-//! Motion planning for a CoSMO robot (A4, SPEC §6.3): the RRT of `plan::rrt` over a problem
+//! Motion planning for a CoSMO robot (A4, method §6.3): the RRT of `plan::rrt` over a problem
 //! whose states are full simulation snapshots and whose controls are the robot's learned
 //! primitives, each simulated for T_prim = 15 s from the vertex it expands. Also the replay of a
-//! planned path, the coverage of a tree (SPEC §6.4) and the plain-data plan the CLI and the
+//! planned path, the coverage of a tree (method §6.4) and the plain-data plan the CLI and the
 //! browser read.
 //!
 //! The primitives of one expansion are independent simulations from one snapshot, so the
@@ -21,8 +21,10 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use std::sync::Mutex;
 
+mod file;
 #[cfg(feature = "planning")]
 mod remote;
+pub use file::{PlanFile, PlanFileError, PlanInputs, MAX_PLAN_VERTICES};
 #[cfg(feature = "planning")]
 pub use remote::{Propagator, RemotePlan};
 
@@ -120,7 +122,7 @@ impl Placed for WireState {
 /// native problem and the browser's coordinator both plan in it, so they grow the same tree.
 #[derive(Debug, Clone)]
 pub struct CosmoSpace<S> {
-    /// The planning area: 100 × 100 units centred on the start (SPEC §6.4).
+    /// The planning area: 100 × 100 units centred on the start (method §6.4).
     pub area: CoverageGrid,
     /// The primitives tried, in order.
     pub primitives: Vec<Primitive>,
@@ -392,7 +394,8 @@ impl Problem<2> for CosmoProblem<'_> {
 }
 
 /// A planned tree with everything needed to draw it, and the path to a goal.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanReport {
     /// The robot's name.
     pub robot: String,
@@ -416,7 +419,7 @@ pub struct PlanReport {
     pub stats: PlanStats,
     /// The planning area and its coverage grid.
     pub area: CoverageGrid,
-    /// Percentage of the area's cells holding a vertex (SPEC §6.4).
+    /// Percentage of the area's cells holding a vertex (method §6.4).
     pub coverage_percent: f64,
     /// Row-major visited flags of the grid's cells.
     pub cells: Vec<bool>,
@@ -429,7 +432,8 @@ pub struct PlanReport {
 }
 
 /// A vertex of a plan.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanVertex {
     /// Position, units.
     pub x: f64,
@@ -446,7 +450,8 @@ pub struct PlanVertex {
 }
 
 /// An edge of a plan.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanEdge {
     /// Parent vertex.
     pub from: usize,
@@ -457,7 +462,8 @@ pub struct PlanEdge {
 }
 
 /// The path to a goal: the vertex nearest it and the primitives from the root.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanPath {
     /// The goal point, units.
     pub goal: [f64; 2],

@@ -1,10 +1,11 @@
-//! Coverage (SPEC §6.4): the share of a square area's cells that hold at least one tree
+//! Coverage (method §6.4): the share of a square area's cells that hold at least one tree
 //! vertex, the thesis's measure of how well a robot, with its gaits, can explore.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A square area split into square cells. Default: 100 × 100 units in 5 × 5-unit cells (400).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CoverageGrid {
     /// The area's lower corner (x, y), in units.
     pub origin: [f64; 2],

@@ -74,7 +74,8 @@ pub trait Problem<const K: usize>: Space<K> {
 }
 
 /// The RRT's tunables.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RrtParams {
     /// Iterations (samples of q_rand). Default 300, the thesis's.
     pub max_iterations: usize,
@@ -108,8 +109,8 @@ pub struct Termination<'a> {
 }
 
 /// How a plan ended: normal outcomes, not errors.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(tag = "status", rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Status {
     /// A vertex reached the goal region (and the termination asked to stop there).
     Reached {
@@ -136,7 +137,8 @@ pub struct Vertex<S, C, const K: usize> {
 }
 
 /// What a plan did, for progress reports and benchmarks.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PlanStats {
     /// Iterations run.
     pub iterations: usize,

@@ -1,4 +1,4 @@
-//! Bindings of planning in the browser's worker pool (SPEC §6.3): a [`Planner`] on the page
+//! Bindings of planning in the browser's worker pool (method §6.3): a [`Planner`] on the page
 //! holds the tree (snapshots as bytes) and asks for propagations; [`PlanWorker`]s in the pool
 //! simulate primitives from those bytes (feature `planning`, the full browser build).
 
@@ -42,6 +42,8 @@ struct JsWire {
 pub struct Planner {
     plan: p::RemotePlan,
     spec_json: String,
+    /// What the plan file records it was planned from.
+    inputs: p::PlanInputs,
 }
 
 #[wasm_bindgen]
@@ -58,7 +60,15 @@ impl Planner {
         let (robot, gaits, failures, config) = setup(robot_text, file, gait_text, options)?;
         let plan = p::RemotePlan::new(&robot, &gaits, &failures, &config).map_err(js_err)?;
         let spec_json = serde_json::to_string(plan.spec()).map_err(js_err)?;
-        Ok(Planner { plan, spec_json })
+        let inputs = p::PlanInputs {
+            robot_text: robot.to_text(),
+            gait: gaits,
+        };
+        Ok(Planner {
+            plan,
+            spec_json,
+            inputs,
+        })
     }
 
     /// What the workers need ([`PlanWorker`]'s constructor), as JSON text.
@@ -174,7 +184,7 @@ impl Planner {
             .map(|v| format!("{:016x}", v.state.pose_hash()))
     }
 
-    /// Coverage of the tree so far (SPEC §6.4), percent.
+    /// Coverage of the tree so far (method §6.4), percent.
     pub fn coverage(&self) -> f64 {
         self.plan
             .area()
@@ -206,11 +216,19 @@ impl Planner {
         to_js(&p::path_to_goal(self.plan.tree(), [x, y]))
     }
 
-    /// The plan as the JSON `cosmo plan --json` writes (without its timings), with the path to
-    /// (x, y) when both are given.
+    /// The plan file, as `cosmo plan --out` writes it (without its timings) and `cosmo replay`
+    /// replays it, with the path to (x, y) when both are given.
     pub fn report(&self, x: Option<f64>, y: Option<f64>) -> Result<String, JsError> {
         let goal = x.zip(y);
-        serde_json::to_string_pretty(&self.plan.report(goal.map(|(x, y)| [x, y]))).map_err(js_err)
+        if goal.is_some_and(|(x, y)| !(x.is_finite() && y.is_finite())) {
+            return Err(JsError::new("report: the goal must be a finite point"));
+        }
+        let file = p::PlanFile {
+            report: self.plan.report(goal.map(|(x, y)| [x, y])),
+            inputs: self.inputs.clone(),
+            measured: None,
+        };
+        Ok(file.to_json())
     }
 }
 

@@ -61,6 +61,11 @@ test("a plan draws its tree and coverage, the tree cosmo plan grows", async ({ p
   expectPng(await download(page, "#plan-png", info.outputPath("top.png")), 400, 400);
   const json = JSON.parse((await download(page, "#plan-json", info.outputPath("plan.json"))).toString("utf8"));
   sameTree(json, browser);
+  // The downloaded plan is a plan file: `cosmo replay` replays it to its last vertex's state.
+  const last = json.vertices[json.vertices.length - 1];
+  const replayed = JSON.parse(execFileSync(COSMO, ["replay", info.outputPath("plan.json"), "--goal", `${last.x},${last.y}`, "--json"], { encoding: "utf8" }));
+  expect(replayed.vertex).toBe(json.vertices.length - 1);
+  expect(replayed.same_state).toBe(true);
   await page.screenshot({ path: info.outputPath("plan.png") });
   expect(errors).toEqual([]);
 });

@@ -4,7 +4,9 @@
 use super::svg::{top_view, TopView};
 use anyhow::{bail, Context, Result};
 use cosmo::cpg::{GaitFile, Primitive};
-use cosmo::experiment::plan::{plan_cosmo, replay, CosmoPlanConfig, CosmoState, PlanReport};
+use cosmo::experiment::plan::{
+    plan_cosmo, CosmoPlanConfig, CosmoState, PlanFile, PlanInputs, PlanReport,
+};
 use cosmo::failure::FailureSet;
 use cosmo::plan::diff::{DiffDriveParams, DiffDriveProblem};
 use cosmo::plan::polygon::{parse_map, ObstacleMap};
@@ -15,11 +17,23 @@ use serde::Serialize;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-/// A rayon pool of `threads` threads (default: all cores).
+/// The most worker threads a command takes, as a multiple of the machine's cores: more only
+/// queue for the same cores (and ten thousand exhaust what the OS gives a process).
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+/// A rayon pool of `threads` threads (default: all cores; from 1 to [`MAX_THREADS_PER_CORE`]
+/// times the cores).
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(t) = threads {
-        builder = builder.num_threads(t.max(1));
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let most = MAX_THREADS_PER_CORE * cores;
+        if t == 0 || t > most {
+            bail!(
+                "--threads {t}: expected 1 to {most} ({MAX_THREADS_PER_CORE} per core, {cores} cores)"
+            );
+        }
+        builder = builder.num_threads(t);
     }
     Ok(builder.build()?)
 }
@@ -61,9 +75,10 @@ pub fn parse_point(s: &str, what: &str) -> Result<[f64; 2]> {
 pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
     match path {
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("{p}: cannot read gait file"))?;
-            Ok(GaitFile::from_json(&text, &format!("gait file {p}"))?)
+            let text = super::cli::read_input(p, "gait file")?;
+            let file = GaitFile::from_json(&text, &format!("gait file {p}"))?;
+            gaits_for(&file, robot, p)?;
+            Ok(file)
         }
         None => match cosmo::experiment::shipped_gaits(&robot.name) {
             Some(g) => Ok(g?),
@@ -73,6 +88,19 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
             ),
         },
     }
+}
+
+/// A gait file must be for the robot it drives: its `robot` names it.
+pub fn gaits_for(file: &GaitFile, robot: &Robot, path: &str) -> Result<()> {
+    if file.robot != robot.name {
+        bail!(
+            "{path}: robot: '{}', but the gaits are to drive the robot '{}' (a gait file drives \
+             the robot it was learned for)",
+            file.robot,
+            robot.name
+        );
+    }
+    Ok(())
 }
 
 /// The physics a gait file was learned with, with the physics flags given over it.
@@ -95,22 +123,6 @@ struct Measured {
     physics_share: f64,
     /// Heap growth while planning, per vertex (snapshot, k-d tree, memo), bytes.
     bytes_per_vertex: f64,
-}
-
-/// The plan file: the report, what it was planned from (so `cosmo replay` needs nothing else),
-/// and what the run measured.
-#[derive(Serialize)]
-struct PlanFile<'a> {
-    #[serde(flatten)]
-    report: &'a PlanReport,
-    inputs: Inputs<'a>,
-    measured: Measured,
-}
-
-#[derive(Serialize)]
-struct Inputs<'a> {
-    robot_text: String,
-    gait: &'a GaitFile,
 }
 
 /// Options of `cosmo plan`.
@@ -222,36 +234,39 @@ pub fn plan_cmd(a: PlanArgs) -> Result<()> {
     let wall = started.elapsed().as_secs_f64();
     let heap_after = super::heap_bytes();
     bar.finish_and_clear();
-    let report = &result.report;
     let measured = Measured {
         threads,
         wall_s: wall,
-        expansions_per_s: report.stats.expansions as f64 / wall,
+        expansions_per_s: result.report.stats.expansions as f64 / wall,
         physics_share: physics_ns.load(Ordering::Relaxed) as f64 * 1e-9 / (wall * threads as f64),
         bytes_per_vertex: heap_after.saturating_sub(heap_before) as f64
-            / report.vertices.len().max(1) as f64,
+            / result.report.vertices.len().max(1) as f64,
     };
+    // The plan file (the core's): the report, what it was planned from (so `cosmo replay`
+    // needs nothing else), and what this run measured.
     let file = PlanFile {
-        report,
-        inputs: Inputs {
+        report: result.report,
+        inputs: PlanInputs {
             robot_text: robot.to_text(),
-            gait: &gaits,
+            gait: gaits,
         },
-        measured,
+        measured: Some(serde_json::to_value(&measured)?),
     };
-    let json = serde_json::to_string_pretty(&file)? + "\n";
+    let m = &measured;
+    let report = &file.report;
+    let json = file.to_json() + "\n";
     if let Some(path) = &a.out {
-        std::fs::write(path, &json).with_context(|| format!("{path}: cannot write"))?;
+        crate::cli::write_file(path, &json)?;
     }
     if let Some(path) = &a.svg {
         let svg = cosmo_svg(report)?;
-        std::fs::write(path, svg).with_context(|| format!("{path}: cannot write"))?;
+        crate::cli::write_file(path, svg)?;
     }
     if a.json {
-        print!("{json}");
+        out!("{json}");
     } else {
         let s = &report.stats;
-        println!(
+        outln!(
             "{}{}: {} iterations, {} vertices, coverage {:.2} % of {} cells ({:?})",
             report.robot,
             if report.failures.is_empty() {
@@ -265,12 +280,14 @@ pub fn plan_cmd(a: PlanArgs) -> Result<()> {
             report.cells.len(),
             report.status
         );
-        println!(
+        outln!(
             "  {} expansions, {} primitive simulations, {} revisits, {} invalid",
-            s.expansions, s.propagations, s.revisits, s.invalid
+            s.expansions,
+            s.propagations,
+            s.revisits,
+            s.invalid
         );
-        let m = &file.measured;
-        println!(
+        outln!(
             "  {:.1} s on {} threads, {:.2} expansions/s, {:.0} % of thread time in physics, {:.1} KB per vertex",
             m.wall_s,
             m.threads,
@@ -279,7 +296,7 @@ pub fn plan_cmd(a: PlanArgs) -> Result<()> {
             m.bytes_per_vertex / 1024.0
         );
         if let Some(p) = &report.path {
-            println!(
+            outln!(
                 "  path to ({:.1}, {:.1}): vertex {} at ({:.2}, {:.2}), {:.2} units away, {} primitives: {}",
                 p.goal[0],
                 p.goal[1],
@@ -341,84 +358,25 @@ fn cosmo_svg(r: &PlanReport) -> Result<String> {
 /// `cosmo replay PLAN.json [--goal X,Y]`: re-run the path from the start in one simulation and
 /// check it ends on the planned vertex, bit for bit.
 pub fn replay_cmd(path: &str, goal: Option<&str>, json: bool) -> Result<bool> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("{path}: cannot read plan"))?;
-    let plan: serde_json::Value =
-        serde_json::from_str(&text).with_context(|| format!("{path}: not a plan file (JSON)"))?;
-    let inputs = &plan["inputs"];
-    let robot_text = inputs["robot_text"].as_str().with_context(|| {
-        format!("{path}: no inputs.robot_text: not written by cosmo plan --out")
-    })?;
-    let robot = cosmo::experiment::load_robot(robot_text, &format!("{path} (robot)"))?;
-    let gaits: GaitFile = serde_json::from_value(inputs["gait"].clone())
-        .with_context(|| format!("{path}: inputs.gait is not a gait file"))?;
-    let failures = FailureSet::parse(plan["failures"].as_str().unwrap_or(""), &robot)
-        .with_context(|| format!("{path}: failures"))?;
-    let vertices = plan["vertices"]
-        .as_array()
-        .with_context(|| format!("{path}: no vertices"))?;
-    let point = |v: &serde_json::Value| {
-        [
-            v["x"].as_f64().unwrap_or(f64::NAN),
-            v["y"].as_f64().unwrap_or(f64::NAN),
-        ]
-    };
+    let text = super::cli::read_input(path, "plan file")?;
+    let plan = PlanFile::from_json(&text, path)?;
     // The vertex: the given goal's nearest, or the plan's own path's end.
     let target = match goal {
-        Some(g) => {
-            let g = parse_point(g, "--goal")?;
-            (0..vertices.len())
-                .min_by(|&a, &b| {
-                    let d = |i: usize| {
-                        let p = point(&vertices[i]);
-                        (p[0] - g[0]).powi(2) + (p[1] - g[1]).powi(2)
-                    };
-                    d(a).total_cmp(&d(b))
-                })
-                .context("the plan has no vertices")?
-        }
-        None => plan["path"]["vertex"]
-            .as_u64()
-            .with_context(|| format!("{path}: the plan has no path: give --goal X,Y"))?
-            as usize,
-    };
-    let mut primitives = Vec::new();
-    let mut v = target;
-    while let Some(parent) = vertices.get(v).and_then(|x| x["parent"].as_u64()) {
-        let p: Primitive = vertices[v]["primitive"]
-            .as_str()
-            .unwrap_or("")
-            .parse()
-            .map_err(anyhow::Error::msg)?;
-        primitives.push(p);
-        v = parent as usize;
-    }
-    primitives.reverse();
-    let config = CosmoPlanConfig {
-        primitive_seconds: plan["primitive_seconds"].as_f64().unwrap_or(15.0),
-        params: match plan.get("physics") {
-            Some(p) => {
-                let p: SimParams = serde_json::from_value(p.clone())
-                    .with_context(|| format!("{path}: physics"))?;
-                p.validate().with_context(|| format!("{path}: physics"))?;
-                p
-            }
-            // Plans written before the whole physics was recorded.
-            None => SimParams::recorded_before_physics(
-                plan["dt_s"].as_f64().unwrap_or(1.0 / 60.0),
-                plan["solver_iterations"].as_u64().map_or(9, |n| n as usize),
-            ),
+        Some(g) => plan.nearest(parse_point(g, "--goal")?),
+        None => match &plan.report.path {
+            Some(p) => p.vertex,
+            None => bail!("{path}: the plan was planned without a goal (no path): give --goal X,Y"),
         },
-        ..CosmoPlanConfig::default()
     };
-    let r = replay(&robot, &gaits, &failures, &config, &primitives)?;
-    let planned_hash = vertices[target]["pose_hash"].as_str().unwrap_or("");
-    let planned = point(&vertices[target]);
-    let same = r.pose_hash == planned_hash
-        && r.position[0].to_bits() == planned[0].to_bits()
-        && r.position[1].to_bits() == planned[1].to_bits();
+    let (r, same) = plan.replay(target)?;
+    let planned_hash = &plan.report.vertices[target].pose_hash;
+    let planned = [
+        plan.report.vertices[target].x,
+        plan.report.vertices[target].y,
+    ];
+    let primitives = &r.primitives;
     if json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "vertex": target,
@@ -428,7 +386,7 @@ pub fn replay_cmd(path: &str, goal: Option<&str>, json: bool) -> Result<bool> {
             }))?
         );
     } else {
-        println!(
+        outln!(
             "replayed {} primitives to vertex {target}: ({:.4}, {:.4}), planned ({:.4}, {:.4}); {}",
             primitives.len(),
             r.position[0],
@@ -473,8 +431,8 @@ fn load_map(arg: &str) -> Result<ObstacleMap> {
             return Ok(m?);
         }
     }
-    let text = std::fs::read_to_string(arg)
-        .with_context(|| format!("{arg}: cannot read map file (nor is it a shipped map)"))?;
+    let text = super::cli::read_input(arg, "map file")
+        .with_context(|| format!("{arg}: not a readable map file (nor is it a shipped map)"))?;
     Ok(parse_map(&text, arg)?)
 }
 
@@ -498,6 +456,12 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
             problem.map.start[1]
         );
     }
+    if a.iterations == 0 || a.iterations > 100_000 {
+        bail!(
+            "--iterations {}: expected 1 to 100000 (as cosmo plan)",
+            a.iterations
+        );
+    }
     let params = RrtParams {
         max_iterations: a.iterations,
         max_expansions: 1,
@@ -511,7 +475,7 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
     let started = Instant::now();
     let tree = plan(&problem, problem.map.start, &params, t, &mut |_| {});
     let wall = started.elapsed().as_secs_f64();
-    // Coverage (SPEC §6.4) over the space: the thesis's 20 × 20 grid (5-unit cells on 100 × 100).
+    // Coverage (method §6.4) over the space: the thesis's 20 × 20 grid (5-unit cells on 100 × 100).
     let grid = CoverageGrid {
         origin: [0.0, 0.0],
         size: problem.map.size[0].max(problem.map.size[1]),
@@ -555,10 +519,10 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
             start: [problem.map.start[0], problem.map.start[1]],
             goal: Some((problem.map.goal, s / 2.0)),
         })?;
-        std::fs::write(out, svg).with_context(|| format!("{out}: cannot write"))?;
+        crate::cli::write_file(out, svg)?;
     }
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "map": problem.map,
@@ -576,7 +540,7 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
             }))?
         );
     } else {
-        println!(
+        outln!(
             "{}: {} after {} iterations, {} vertices; path of {} controls ending at ({:.2}, {:.2}), goal ({}, {}); {:.3} s",
             problem.map.name,
             if reached { "goal reached" } else { "goal NOT reached" },
@@ -709,19 +673,19 @@ pub fn bench_planning(
         "same_tree": same,
     });
     if json {
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!("{}: planning costs", robot.name);
-        println!(
+        outln!("{}: planning costs", robot.name);
+        outln!(
             "  snapshot: {:.1} KB; {reused_us:.1} µs to take into reused memory, {snapshot_us:.1} µs into fresh memory (kept, as a tree keeps them); {restore_us:.1} µs to restore",
             snapshot_bytes / 1024.0
         );
-        println!(
+        outln!(
             "  nearest neighbour among {} vertices: k-d tree {kd_us:.2} µs, brute force {brute_us:.2} µs",
             points.len()
         );
         for r in &runs {
-            println!(
+            outln!(
                 "  {} iterations on {} thread(s): {:.1} s, {} vertices, {:.2} expansions/s, {:.1} simulations/s, coverage {:.2} %, nearest neighbours {:.4} % of the time",
                 iterations,
                 r["threads"],
@@ -733,7 +697,7 @@ pub fn bench_planning(
                 100.0 * r["nearest_neighbour_share"].as_f64().unwrap_or(0.0)
             );
         }
-        println!("  same tree on both: {}", if same { "yes" } else { "NO" });
+        outln!("  same tree on both: {}", if same { "yes" } else { "NO" });
     }
     if !same {
         bail!("the tree depends on the thread count");
@@ -851,12 +815,12 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
         },
     )?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
     }
     let r = &report.recovery;
     if !report.healthy_coverage_percent.is_empty() {
-        println!(
+        outln!(
             "threshold {:.2} % (healthy plans: {})",
             r.threshold_percent,
             report
@@ -873,7 +837,7 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
                 detached,
                 round,
                 coverage_percent,
-            } => println!(
+            } => outln!(
                 "  plan{}{}: coverage {coverage_percent:.2} %",
                 if *detached { " (detached)" } else { "" },
                 if *round > 0 {
@@ -882,7 +846,7 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
                     String::new()
                 }
             ),
-            RecoveryStep::Relearn { detached, round } => println!(
+            RecoveryStep::Relearn { detached, round } => outln!(
                 "  re-learn round {round}{}",
                 if *detached { " (detached)" } else { "" }
             ),
@@ -890,10 +854,10 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
                 modules_before,
                 modules_after,
                 ..
-            } => println!("  detach: {modules_before} → {modules_after} modules"),
+            } => outln!("  detach: {modules_before} → {modules_after} modules"),
         }
     }
-    println!(
+    outln!(
         "{} with {}: {:?} (threshold {:.2} %) in {:.0} s",
         robot.name,
         failures,

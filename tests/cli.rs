@@ -102,6 +102,26 @@ fn simulate_rejects_bad_failures_and_gaits_clearly() {
     assert!(String::from_utf8(out.stderr)
         .unwrap()
         .contains("no 'left' primitive"));
+    // Another robot's gaits (or none named) do not drive the cross.
+    for other in ["snake", ""] {
+        let wave = cosmo::cpg::Gait::travelling_wave(
+            &cosmo::robot::builtin("cross").unwrap().unwrap(),
+            cosmo::cpg::Primitive::Forward,
+        );
+        let params: Vec<String> = wave.params().iter().map(|x| x.to_string()).collect();
+        std::fs::write(
+            &gait,
+            format!(
+                r#"{{"robot":"{other}","primitives":{{"forward":{{"params":[{}]}}}}}}"#,
+                params.join(",")
+            ),
+        )
+        .unwrap();
+        let out = cosmo(&["simulate", "cross", "--gait", gait.to_str().unwrap()]);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("robot: '{other}'")), "{err}");
+    }
 }
 
 #[test]
@@ -273,4 +293,186 @@ fn export_writes_a_mujoco_model_or_says_why_not() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("do not form a tree"));
     // No format: a usage error.
     assert_eq!(cosmo(&["export", "cross"]).status.code(), Some(2));
+}
+
+/// Physics flags out of their range are refused before anything runs (status 2, naming the
+/// value): before they were checked, a huge length unit or a NaN contact distance panicked inside
+/// the collision library, a step of 1e-9 s never ended.
+#[test]
+fn physics_flags_out_of_range_are_refused() {
+    let cases: [(&str, &str, &str); 9] = [
+        ("--length-unit", "1e300", "length_unit_m"),
+        ("--length-unit", "1e-300", "length_unit_m"),
+        ("--contact-prediction", "nan", "contact_prediction_m"),
+        ("--contact-prediction", "-1", "contact_prediction_m"),
+        ("--contact-prediction", "inf", "contact_prediction_m"),
+        ("--dt", "1e-9", "dt_s"),
+        (
+            "--stabilization-iterations",
+            "1000000",
+            "stabilization_iterations",
+        ),
+        ("--solver-iterations", "0", "solver_iterations"),
+        ("--pgs-iterations", "1000", "pgs_iterations"),
+    ];
+    for (flag, value, name) in cases {
+        let arg = format!("{flag}={value}");
+        let out = cosmo(&["simulate", "cross", "--seconds", "0.1", &arg]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{arg}: {err}");
+        assert!(err.contains(name), "{arg}: {err}");
+    }
+}
+
+/// Input files are read with a size cap and as UTF-8 text: a runaway file is refused once past
+/// the cap, a stray byte is reported at its line and column, and a byte-order mark is accepted.
+#[test]
+fn input_files_are_capped_and_read_as_utf8_text() {
+    let out = cosmo(&["check", "/dev/zero"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("larger than 256 MiB"));
+    let dir = std::env::temp_dir().join(format!("cosmo-utf8-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cross = cosmo::robot::builtin("cross").unwrap().unwrap().to_text();
+    let bad = dir.join("bad.robot");
+    let mut bytes = cross.clone().into_bytes();
+    let second_line = bytes.iter().position(|&b| b == b'\n').unwrap() + 1;
+    bytes.insert(second_line + 2, 0xff);
+    std::fs::write(&bad, &bytes).unwrap();
+    let out = cosmo(&["check", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("{}:2:3: robot file is not UTF-8", bad.display())),
+        "{err}"
+    );
+    let bom = dir.join("bom.robot");
+    std::fs::write(&bom, format!("\u{feff}{cross}")).unwrap();
+    assert!(cosmo(&["check", bom.to_str().unwrap()]).status.success());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Numbers out of range are refused before anything runs, with status 2 and the name of what is
+/// wrong: before, `learn --seconds nan` exited 0 with every evaluation scored the worst,
+/// `optimize-bench --dim 1000000` tried to allocate terabytes, `--threads 100000` ran out of
+/// the OS's threads and `plan-diff --iterations 1000000000` had no cap.
+#[test]
+fn out_of_range_numbers_are_refused_before_anything_runs() {
+    let cases: [(&[&str], &str); 11] = [
+        (&["learn", "cross", "--seconds", "nan"], "seconds"),
+        (&["learn", "cross", "--seconds", "0"], "seconds"),
+        (&["learn", "cross", "--seconds=-5"], "seconds"),
+        (&["learn", "cross", "--seconds", "1e12"], "seconds"),
+        (
+            &["learn", "cross", "--threads", "100000"],
+            "--threads 100000",
+        ),
+        (
+            &["plan", "cross", "--threads", "100000"],
+            "--threads 100000",
+        ),
+        (
+            &[
+                "experiment",
+                "robots/experiments/tiny.experiment",
+                "--threads",
+                "0",
+            ],
+            "--threads 0",
+        ),
+        (
+            &["plan-diff", "open", "--iterations", "1000000000"],
+            "--iterations 1000000000",
+        ),
+        (&["optimize-bench", "--dim", "1000000"], "--dim 1000000"),
+        (&["optimize-bench", "--evaluations", "0"], "--evaluations 0"),
+        (&["simulate", "cross", "--fail", ","], "fail"),
+    ];
+    for (args, expected) in cases {
+        let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(expected),
+            "{args:?}: expected '{expected}' in {err}"
+        );
+    }
+}
+
+/// Output errors: a closed pipe ends quietly with status 0, a full disk is a message and status
+/// 1 (never a panic), and an output file that cannot be written whole is not left behind.
+#[test]
+fn a_closed_pipe_is_quiet_and_a_full_disk_is_an_error() {
+    use std::io::Read;
+    use std::process::Stdio;
+    // The reader takes a few bytes of a long listing and closes the pipe.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args(["failures", "lizard", "--list"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    if std::path::Path::new("/dev/full").exists() {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+            .args(["check", "cross"])
+            .stdout(full)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("cannot write the output") && !err.contains("panicked"),
+            "{err}"
+        );
+    }
+    // An output into a folder that does not exist: an error, and no file.
+    let dir = std::env::temp_dir().join(format!("cosmo-out-{}", std::process::id()));
+    let target = dir.join("missing").join("x.xml");
+    let out = cosmo(&[
+        "export",
+        "cross",
+        "--mjcf",
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!target.exists());
+    // Written whole, with no temporary file left beside it.
+    std::fs::create_dir_all(&dir).unwrap();
+    let target = dir.join("x.xml");
+    let out = cosmo(&[
+        "export",
+        "cross",
+        "--mjcf",
+        "--out",
+        target.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(names, ["x.xml"]);
+    std::fs::remove_dir_all(&dir).ok();
 }

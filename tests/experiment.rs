@@ -95,6 +95,72 @@ fn merged_shards_are_the_unsharded_run_bit_for_bit() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("shard 2/3 is missing"));
     let o = cosmo(&["merge", &p("s0.json"), &p("s0.json"), &p("s1.json")]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("given twice"));
+
+    // A tampered shard is refused, naming the file and the unit (shard 0 of 3 holds run 0 of
+    // the first case and run 1 of the second).
+    type Edit = fn(&mut serde_json::Value);
+    let tampered: [(Edit, &str); 12] = [
+        (
+            |s| s["cases"][0]["runs"] = serde_json::json!([]),
+            "case 'middle-free': runs [], expected [0]",
+        ),
+        (
+            |s| {
+                let r = s["cases"][1]["runs"][0].clone();
+                s["cases"][1]["runs"].as_array_mut().unwrap().push(r)
+            },
+            "extra or repeated",
+        ),
+        (
+            |s| s["cases"][0]["runs"][0]["run"] = 99.into(),
+            "runs [99], expected [0]",
+        ),
+        (
+            |s| s["cases"][0]["name"] = "renamed".into(),
+            "case 0: 'renamed'",
+        ),
+        (
+            |s| s["cases"][0]["failures"] = "1:fix".into(),
+            "case 0: 'middle-free' (1:fix)",
+        ),
+        (
+            |s| s["cases"][0]["runs"][0]["modules_after_detaching"] = 99.into(),
+            "modules_after_detaching 99",
+        ),
+        (
+            |s| s["cases"][0]["runs"][0]["initial_percent"] = (-50.0).into(),
+            "initial_percent: -50 %",
+        ),
+        (
+            |s| s["cases"][1]["runs"][0]["before_detaching_percent"] = 1000.0.into(),
+            "before_detaching_percent: 1000 %",
+        ),
+        (
+            |s| s["shard"] = serde_json::json!({"index": 5, "count": 2}),
+            "shard 5/2",
+        ),
+        (
+            |s| s["shard"] = serde_json::json!({"index": 0, "count": 0}),
+            "shard 0/0",
+        ),
+        (
+            |s| s["shard"]["count"] = u64::MAX.into(),
+            "shard 0/18446744073709551615",
+        ),
+        (|s| s["modules"] = 99.into(), "its robot differs"),
+    ];
+    for (edit, expected) in tampered {
+        let mut bad = shard0.clone();
+        edit(&mut bad);
+        std::fs::write(p("bad.json"), bad.to_string()).unwrap();
+        let o = cosmo(&["merge", &p("bad.json"), &p("s1.json"), &p("s2.json")]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{expected}: {err}");
+        assert!(err.contains(expected), "expected '{expected}' in: {err}");
+        if expected != "its robot differs" {
+            assert!(err.contains(&p("bad.json")), "{err}");
+        }
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

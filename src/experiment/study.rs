@@ -1,4 +1,4 @@
-//! Failure experiments (SPEC §9): an experiment file names a robot, failure cases and budgets;
+//! Failure experiments (method §9): an experiment file names a robot, failure cases and budgets;
 //! running it recovers the robot (A5) from every case, several runs each, and records every
 //! run's coverage before and after detaching and its outcome, with the healthy robot's runs
 //! first. Runs are independent work units, so an experiment splits into disjoint shards
@@ -758,21 +758,37 @@ impl ExperimentRun {
 /// of one split exactly once, runs back in order.
 pub fn merge(parts: &[ExperimentResults]) -> std::result::Result<ExperimentResults, String> {
     let first = parts.first().ok_or("nothing to merge")?;
+    for (i, p) in parts.iter().enumerate() {
+        check_whole(p).map_err(|e| format!("part {}: {e}", i + 1))?;
+    }
     let count = first.shard.map_or(1, |s| s.count);
     let mut seen = vec![false; count];
     for p in parts {
-        if p.experiment != first.experiment
-            || p.threshold_percent.to_bits() != first.threshold_percent.to_bits()
-            || p.healthy != first.healthy
-            || p.robot != first.robot
-            || p.physics != first.physics
-        {
-            return Err(format!(
-                "shard {:?} is of another experiment, or ran with other settings",
-                p.shard
-            ));
-        }
         let s = p.shard.unwrap_or(Shard::ALL);
+        let what = |field: &str| {
+            format!(
+                "shard {}/{} is of another experiment than shard {}: its {field} differs",
+                s.index,
+                s.count,
+                first
+                    .shard
+                    .map_or("0/1".into(), |f| format!("{}/{}", f.index, f.count))
+            )
+        };
+        if p.experiment != first.experiment {
+            return Err(what("experiment"));
+        }
+        if p.robot != first.robot || p.modules != first.modules {
+            return Err(what("robot"));
+        }
+        if p.physics != first.physics {
+            return Err(what("physics"));
+        }
+        if p.threshold_percent.to_bits() != first.threshold_percent.to_bits()
+            || p.healthy != first.healthy
+        {
+            return Err(what("healthy runs or threshold"));
+        }
         if s.count != count {
             return Err(format!("shards of {} and {} parts mixed", count, s.count));
         }
@@ -789,7 +805,113 @@ pub fn merge(parts: &[ExperimentResults]) -> std::result::Result<ExperimentResul
         case.runs = parts.iter().flat_map(|p| p.cases[c].runs.clone()).collect();
         case.runs.sort_by_key(|r| r.run);
     }
+    check_whole(&merged).map_err(|e| format!("merged: {e}"))?;
     Ok(merged)
+}
+
+/// The most shards an experiment may be split into (a cluster's job array is far smaller).
+pub const MAX_SHARDS: usize = 100_000;
+
+/// Check that a results file (whole, merged or one shard) is exactly what its experiment says it
+/// holds: a valid shard, every case of the experiment in order with its failures, every healthy
+/// run once, every run of this shard once and no other (by run index and seed), coverages within
+/// 0–100 % and module counts within the robot's. The message names the unit that is wrong.
+pub fn check_whole(r: &ExperimentResults) -> std::result::Result<(), String> {
+    let e = &r.experiment;
+    let shard = r.shard.unwrap_or(Shard::ALL);
+    if shard.count == 0 || shard.count > MAX_SHARDS || shard.index >= shard.count {
+        return Err(format!(
+            "shard {}/{}: expected I/N with 1 ≤ N ≤ {MAX_SHARDS} and I < N",
+            shard.index, shard.count
+        ));
+    }
+    if e.runs == 0 {
+        return Err("experiment.runs: 0, expected at least 1".into());
+    }
+    let percent = |what: String, p: f64| {
+        if (0.0..=100.0).contains(&p) {
+            Ok(())
+        } else {
+            Err(format!("{what}: {p} %, expected 0–100"))
+        }
+    };
+    percent("threshold_percent".into(), r.threshold_percent)?;
+    if r.modules == 0 {
+        return Err("modules: 0".into());
+    }
+    if r.healthy.len() != e.runs {
+        return Err(format!(
+            "healthy: {} runs, the experiment has {}",
+            r.healthy.len(),
+            e.runs
+        ));
+    }
+    for (i, h) in r.healthy.iter().enumerate() {
+        if h.run != i || h.seed != e.seed.wrapping_add(i as u64) {
+            return Err(format!(
+                "healthy run {i}: holds run {} with seed {}, expected run {i} with seed {}",
+                h.run,
+                h.seed,
+                e.seed.wrapping_add(i as u64)
+            ));
+        }
+        percent(format!("healthy run {i}"), h.coverage_percent)?;
+    }
+    if r.cases.len() != e.cases.len() {
+        return Err(format!(
+            "cases: {} cases, the experiment has {}",
+            r.cases.len(),
+            e.cases.len()
+        ));
+    }
+    for (c, (got, want)) in r.cases.iter().zip(&e.cases).enumerate() {
+        if got.name != want.name || got.failures != want.failures {
+            return Err(format!(
+                "case {c}: '{}' ({}), the experiment's is '{}' ({})",
+                got.name, got.failures, want.name, want.failures
+            ));
+        }
+        let owned: Vec<usize> = (0..e.runs)
+            .filter(|&run| shard.owns(c * e.runs + run))
+            .collect();
+        let held: Vec<usize> = got.runs.iter().map(|x| x.run).collect();
+        if held != owned {
+            let missing: Vec<_> = owned.iter().filter(|r| !held.contains(r)).collect();
+            let extra: Vec<_> = held.iter().filter(|r| !owned.contains(r)).collect();
+            return Err(format!(
+                "case '{}': runs {held:?}, expected {owned:?} (missing {missing:?}, extra or \
+                 repeated {extra:?})",
+                got.name
+            ));
+        }
+        for run in &got.runs {
+            let at = |what: &str| format!("case '{}' run {}: {what}", got.name, run.run);
+            if run.seed != e.seed.wrapping_add(run.run as u64) {
+                return Err(at(&format!(
+                    "seed {}, expected {}",
+                    run.seed,
+                    e.seed.wrapping_add(run.run as u64)
+                )));
+            }
+            percent(at("initial_percent"), run.initial_percent)?;
+            percent(at("before_detaching_percent"), run.before_detaching_percent)?;
+            if let Some(p) = run.after_detaching_percent {
+                percent(at("after_detaching_percent"), p)?;
+            }
+            for (k, &p) in run.step_coverages.iter().enumerate() {
+                percent(at(&format!("step_coverages[{k}]")), p)?;
+            }
+            if let Some(m) = run.modules_after_detaching {
+                if m == 0 || m > r.modules {
+                    return Err(at(&format!(
+                        "modules_after_detaching {m}, the robot has {}",
+                        r.modules
+                    )));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The results as CSV: one row per run (healthy runs first, case "healthy").

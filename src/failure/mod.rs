@@ -1,4 +1,4 @@
-//! Joint failures (SPEC §7): fix-joint (the hinge locks where it is) and free-joint (the motor
+//! Joint failures (method §7): fix-joint (the hinge locks where it is) and free-joint (the motor
 //! gives no torque), for any set of modules, from the start or injected at a given time; and
 //! the space of all failure states of a robot ([`space`], E2.2).
 
@@ -101,7 +101,11 @@ impl FailureSet {
     /// Parse "3:fix,5:free" (an empty string is the healthy robot).
     pub fn parse(spec: &str, robot: &Robot) -> Result<FailureSet, FailureError> {
         let mut v = Vec::new();
-        for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        if spec.trim().is_empty() {
+            return FailureSet::new(v, robot);
+        }
+        // Every item counts: "3:fix," or "," is a mistake, not the healthy robot.
+        for item in spec.split(',').map(str::trim) {
             let bad = || FailureError::Malformed(item.to_string());
             let (m, k) = item.split_once(':').ok_or_else(bad)?;
             let module = m.trim().parse::<usize>().map_err(|_| bad())?;

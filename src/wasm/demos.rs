@@ -187,5 +187,6 @@ pub fn ackley_grid(n: usize, r: f64) -> Vec<f64> {
 pub fn results_csv(json: &str, file: &str) -> Result<String, JsError> {
     let r: crate::experiment::study::ExperimentResults = serde_json::from_str(json)
         .map_err(|e| JsError::new(&format!("{file}: not an experiment results file: {e}")))?;
+    crate::experiment::study::check_whole(&r).map_err(|e| JsError::new(&format!("{file}: {e}")))?;
     Ok(crate::experiment::study::to_csv(&r))
 }

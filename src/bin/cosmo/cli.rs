@@ -1,6 +1,6 @@
 //! The CLI: subcommands, argument parsing, reading files, printing reports.
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use cosmo::cpg::{GaitFile, Primitive};
 use cosmo::experiment::learn::OptimizerChoice;
@@ -103,7 +103,7 @@ enum Command {
         /// Broken modules, e.g. 3:fix,5:free (present from the start).
         #[arg(long, default_value = "")]
         fail: String,
-        /// A gait file to warm-start from (SPEC §5).
+        /// A gait file to warm-start from (method §5).
         #[arg(long)]
         warm_start: Option<String>,
         /// Seed of every random choice.
@@ -123,7 +123,7 @@ enum Command {
         #[arg(long)]
         out: Option<String>,
         /// Turn off the convergence guard (every new best re-simulated at the reference
-        /// physics, docs/physics.md).
+        /// physics and at half its step, docs/physics.md).
         #[arg(long)]
         no_guard: bool,
         #[command(flatten)]
@@ -392,14 +392,81 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// The largest input file cosmo reads, in bytes (256 MiB): a plan of the largest tree a plan may
+/// grow (about a million vertices) fits; `/dev/zero` or a runaway file is refused once it passes
+/// this, instead of filling memory.
+pub(crate) const MAX_INPUT_BYTES: u64 = 256 << 20;
+
+/// Read a user's input file (`what`: "plan file", "gait file", ...) as text: at most
+/// [`MAX_INPUT_BYTES`], a UTF-8 byte-order mark dropped, invalid UTF-8 refused with its line and
+/// column.
+pub(crate) fn read_input(path: &str, what: &str) -> Result<String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).with_context(|| format!("{path}: cannot read {what}"))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("{path}: cannot read {what}"))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        bail!(
+            "{path}: {what} is larger than {} MiB, the most cosmo reads",
+            MAX_INPUT_BYTES >> 20
+        );
+    }
+    let body = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    match std::str::from_utf8(body) {
+        Ok(s) => Ok(s.to_string()),
+        Err(e) => {
+            let before = &body[..e.valid_up_to()];
+            let line = before.iter().filter(|&&b| b == b'\n').count() + 1;
+            let column = before.len()
+                - before
+                    .iter()
+                    .rposition(|&b| b == b'\n')
+                    .map_or(0, |i| i + 1)
+                + 1;
+            bail!(
+                "{path}:{line}:{column}: {what} is not UTF-8 text (byte {:#04x})",
+                body[e.valid_up_to()]
+            )
+        }
+    }
+}
+
+/// Write an output file whole or not at all: into a temporary file beside it, then renamed over
+/// it, so a full disk or a killed run never leaves a partial file that looks whole.
+pub(crate) fn write_file(path: &str, contents: impl AsRef<[u8]>) -> Result<()> {
+    let target = std::path::Path::new(path);
+    if target.exists() && !target.is_file() {
+        // A device or a pipe (/dev/stdout, /dev/null): written in place, never replaced.
+        return std::fs::write(target, contents).with_context(|| format!("{path}: cannot write"));
+    }
+    let name = target
+        .file_name()
+        .with_context(|| format!("{path}: not a file name"))?;
+    let tmp = target.with_file_name(format!(
+        ".{}.{}.partial",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let written = std::fs::write(&tmp, contents).and_then(|()| std::fs::rename(&tmp, target));
+    if let Err(e) = written {
+        std::fs::remove_file(&tmp).ok();
+        return Err(anyhow::Error::new(e).context(format!("{path}: cannot write")));
+    }
+    Ok(())
+}
+
 pub(crate) fn load_robot(arg: &str) -> Result<Robot> {
     if let Some(r) = experiment::shipped_robot(arg) {
         if !std::path::Path::new(arg).exists() {
             return Ok(r?);
         }
     }
-    let text = std::fs::read_to_string(arg)
-        .with_context(|| format!("{arg}: cannot read robot file (nor is it a shipped robot)"))?;
+    if !std::path::Path::new(arg).exists() {
+        bail!("{arg}: no such robot file, nor is it a shipped robot");
+    }
+    let text = read_input(arg, "robot file")?;
     Ok(experiment::load_robot(&text, arg)?)
 }
 
@@ -417,9 +484,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
                     "line_shaped": r.is_line(),
                     "primitives": Primitive::for_robot(&r),
                 });
-                println!("{}", serde_json::to_string_pretty(&v)?);
+                outln!("{}", serde_json::to_string_pretty(&v)?);
             } else {
-                println!(
+                outln!(
                     "{}: {} modules, {} docks, {} rigid bodies, primitives {}",
                     r.name,
                     r.len(),
@@ -488,17 +555,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 config.guard = None;
             }
             if let Some(path) = &warm_start {
-                let text = std::fs::read_to_string(path)
-                    .with_context(|| format!("{path}: cannot read gait file"))?;
+                let text = read_input(path, "gait file")?;
                 config.warm_start = Some(GaitFile::from_json(&text, &format!("gait file {path}"))?);
             }
             let file = learn(&r, &failures, &config, threads, true)?;
             let json = serde_json::to_string_pretty(&file)? + "\n";
             match out {
-                Some(path) => {
-                    std::fs::write(&path, json).with_context(|| format!("{path}: cannot write"))?
-                }
-                None => print!("{json}"),
+                Some(path) => crate::cli::write_file(&path, json)?,
+                None => out!("{json}"),
             }
         }
         Command::Plan(a) => crate::plan::plan_cmd(a)?,
@@ -537,10 +601,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let d = cosmo::recovery::detach(&r, &failures)?;
             let text = d.robot.to_text();
             if let Some(path) = &out {
-                std::fs::write(path, &text).with_context(|| format!("{path}: cannot write"))?;
+                crate::cli::write_file(path, &text)?;
             }
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::to_string_pretty(&serde_json::json!({
                         "robot": d.robot.name,
@@ -553,7 +617,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 );
             } else {
                 use cosmo::recovery::ModuleFate;
-                println!(
+                outln!(
                     "{}: {} of {} modules left{}",
                     d.robot.name,
                     d.robot.len(),
@@ -576,10 +640,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                         }
                         ModuleFate::KeptBroken => "kept (broken)".to_string(),
                     };
-                    println!("  module {m} ({}): {what}", r.modules[m].label);
+                    outln!("  module {m} ({}): {what}", r.modules[m].label);
                 }
                 if out.is_none() {
-                    print!("{text}");
+                    out!("{text}");
                 }
             }
         }
@@ -605,7 +669,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         } => crate::export::export_cmd(&load_robot(&robot)?, out.as_deref(), &physics.params())?,
         Command::Scene { robot } => {
             let r = load_robot(&robot)?;
-            println!(
+            outln!(
                 "{}",
                 serde_json::to_string_pretty(&cosmo::sim::scene::scene(&r))?
             );
@@ -629,9 +693,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             req.failures = failures;
             req.fail_at_s = fail_at;
             if let Some(path) = gait {
-                let text = std::fs::read_to_string(&path)
-                    .with_context(|| format!("{path}: cannot read gait file"))?;
+                let text = read_input(&path, "gait file")?;
                 let file = GaitFile::from_json(&text, &format!("gait file {path}"))?;
+                crate::plan::gaits_for(&file, &req.robot, &path)?;
                 // The file's physics, then the flags over it.
                 req = req
                     .with_gait_file(&file, primitive)
@@ -641,7 +705,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             req.params.track_penetration = penetration;
             let report = experiment::simulate(&req)?;
             if json {
-                println!("{}", serde_json::to_string_pretty(&report)?);
+                outln!("{}", serde_json::to_string_pretty(&report)?);
             } else {
                 print_report(&report);
             }
@@ -722,7 +786,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
 }
 
 fn print_report(r: &SimulationReport) {
-    println!(
+    outln!(
         "{} {}{} for {:.2} s ({} steps of {:.4} s){}",
         r.robot,
         r.primitive,
@@ -740,20 +804,24 @@ fn print_report(r: &SimulationReport) {
             format!(", failures {} at {} s", r.failures, r.fail_at_s)
         }
     );
-    println!(
+    outln!(
         "  displacement ({:+.3}, {:+.3}) units, progress {:+.3} units, position ({:.3}, {:.3})",
-        r.displacement[0], r.displacement[1], r.progress, r.position[0], r.position[1]
+        r.displacement[0],
+        r.displacement[1],
+        r.progress,
+        r.position[0],
+        r.position[1]
     );
     let a = &r.accuracy;
-    println!(
+    outln!(
         "  hinge separation max {:.3} mm; servo tracking error max {:.3} rad, rms {:.3} rad",
         a.max_hinge_separation_m * 1e3,
         a.max_tracking_error_rad,
         a.rms_tracking_error_rad
     );
     match &r.divergence {
-        Some(d) => println!("  DIVERGED: {d}"),
-        None => println!("  stable"),
+        Some(d) => outln!("  DIVERGED: {d}"),
+        None => outln!("  stable"),
     }
 }
 
@@ -795,9 +863,9 @@ fn bench(robot: &Robot, repeats: usize, params: SimParams, json: bool) -> Result
             "progress_units": r.progress,
             "diverged": r.diverged,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
     } else {
-        println!(
+        outln!(
             "{}: {} bodies, dt = {:.4} s, {} solver iterations, {} steps per {:.0} s evaluation",
             robot.name,
             groups.bodies,
@@ -806,22 +874,22 @@ fn bench(robot: &Robot, repeats: usize, params: SimParams, json: bool) -> Result
             r.steps,
             req.seconds
         );
-        println!(
+        outln!(
             "  wall time per evaluation: median {:.2} ms (min {:.2}, max {:.2}) over {} runs",
             median * 1e3,
             times[0] * 1e3,
             times[times.len() - 1] * 1e3,
             repeats
         );
-        println!(
+        outln!(
             "  throughput: {:.0} simulated seconds per wall second ({:.1} µs per step)",
             throughput,
             median / r.steps as f64 * 1e6
         );
-        println!(
+        outln!(
             "  contacts per step: {pairs:.1} collider pairs, {touching:.1} touching, {manifolds:.1} manifolds, {points:.1} points"
         );
-        println!(
+        outln!(
             "  accuracy: hinge separation max {:.3} mm; tracking error max {:.3} rad, rms {:.3} rad; progress {:+.3} units{}",
             r.accuracy.max_hinge_separation_m * 1e3,
             r.accuracy.max_tracking_error_rad,
@@ -866,18 +934,18 @@ fn accuracy_matrix(params: SimParams, json: bool) -> Result<()> {
             "wall_s": wall,
             "cases": cases,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "dt = {:.5} s, {} solver iterations, contact prediction {} mm: every shipped robot, every primitive, 15 s",
         params.dt_s,
         params.solver_iterations,
         params.contact_prediction_m * 1e3
     );
-    println!("  robot        primitive  progress  hinge sep  penetration  tracking rms/max");
+    outln!("  robot        primitive  progress  hinge sep  penetration  tracking rms/max");
     for (n, p, r) in &rows {
-        println!(
+        outln!(
             "  {:<12} {:<9} {:>+8.3}  {:>6.3} mm  {:>8.3} mm  {:.3}/{:.3} rad{}",
             n,
             p.name(),
@@ -889,7 +957,7 @@ fn accuracy_matrix(params: SimParams, json: bool) -> Result<()> {
             if r.diverged { "  DIVERGED" } else { "" }
         );
     }
-    println!(
+    outln!(
         "  worst: hinge separation {:.3} mm, penetration {:.3} mm; {:.1} s wall for {} runs",
         max_sep * 1e3,
         max_pen * 1e3,
@@ -998,13 +1066,13 @@ fn failures(
                 v["seed"] = seed.into();
             }
         }
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        outln!("{}", serde_json::to_string_pretty(&v)?);
     } else if let Some(s) = states {
         for (i, f) in s {
-            println!("{i}\t{}", if f.is_empty() { "healthy" } else { &f });
+            outln!("{i}\t{}", if f.is_empty() { "healthy" } else { &f });
         }
     } else {
-        println!(
+        outln!(
             "{}: {} modules, kinds {}, at most {max_broken} broken: {} failure states (E2.2)",
             robot.name,
             robot.len(),
@@ -1017,7 +1085,7 @@ fn failures(
             space.count()
         );
         for (i, c) in per_size.iter().enumerate() {
-            println!("  {i} broken: {c}");
+            outln!("  {i} broken: {c}");
         }
     }
     Ok(())
@@ -1059,21 +1127,21 @@ fn bench_learning(
                     "evaluations_per_s": r})
             })
             .collect();
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&serde_json::json!({
                 "robot": robot.name, "runs": runs, "speedup": speedup, "same_gait_file": same,
             }))?
         );
     } else {
-        println!(
+        outln!(
             "{}: PSO, 20 particles × {iterations} iterations of the forward gait (15 s evaluations)",
             robot.name
         );
         for &(t, e, w, r) in &rows {
-            println!("  {t} thread(s): {e} evaluations in {w:.2} s, {r:.2} evaluations/s");
+            outln!("  {t} thread(s): {e} evaluations in {w:.2} s, {r:.2} evaluations/s");
         }
-        println!(
+        outln!(
             "  speedup {speedup:.2}× with {threads} threads; same gait file: {}",
             if same { "yes" } else { "NO" }
         );
@@ -1084,15 +1152,28 @@ fn bench_learning(
     Ok(())
 }
 
+/// The most dimensions `optimize-bench` takes: the thesis's benchmark has 32, and CMA-ES keeps a
+/// dim × dim covariance (8 MB at 1000).
+const MAX_BENCH_DIM: usize = 1000;
+
 fn optimize_bench(function: &str, dim: usize, evaluations: usize, runs: u64) -> Result<()> {
     use cosmo::optimize::functions::{ackley, rastrigin, sphere};
+    if dim > MAX_BENCH_DIM {
+        bail!("--dim {dim}: at most {MAX_BENCH_DIM} dimensions");
+    }
+    if evaluations < 20 {
+        bail!("--evaluations {evaluations}: at least 20 (one iteration of 20 candidates)");
+    }
+    if runs > 10_000 {
+        bail!("--runs {runs}: at most 10000 seeds");
+    }
     let (f, r): (fn(&[f64]) -> f64, f64) = match function {
         "sphere" => (sphere, 5.12),
         "rastrigin" => (rastrigin, 5.12),
         _ => (ackley, 32.768),
     };
     let iterations = evaluations / 20;
-    println!(
+    outln!(
         "{function} in {dim} dimensions on [-{r}, {r}], {} evaluations per run (20 per iteration), {runs} seeds",
         iterations * 20
     );
@@ -1114,7 +1195,7 @@ fn optimize_bench(function: &str, dim: usize, evaluations: usize, runs: u64) -> 
         }
         finals.sort_by(f64::total_cmp);
         let mean = finals.iter().sum::<f64>() / finals.len() as f64;
-        println!(
+        outln!(
             "  {:<6} best value: median {:.3e}, mean {:.3e}, best {:.3e}, worst {:.3e}",
             choice.name(),
             finals[finals.len() / 2],

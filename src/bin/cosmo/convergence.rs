@@ -499,8 +499,7 @@ pub fn convergence(o: &Options) -> Result<()> {
         );
         saved.settings.insert(key, v.clone());
         if let Some(path) = &o.out {
-            std::fs::write(path, serde_json::to_string(&saved)? + "\n")
-                .with_context(|| format!("{path}: cannot write"))?;
+            crate::cli::write_file(path, serde_json::to_string(&saved)? + "\n")?;
         }
         Ok(v)
     };
@@ -520,7 +519,7 @@ pub fn convergence(o: &Options) -> Result<()> {
             })
             .collect()
     };
-    println!(
+    outln!(
         "Convergence study: {} runs ({} robots: default wave and shipped gait per primitive, {} random gaits each), 15 s each",
         runs.len(),
         robots.len(),
@@ -529,15 +528,22 @@ pub fn convergence(o: &Options) -> Result<()> {
     let reference = get(o.reference, &all, &mut saved)?;
     let kinds = [GaitKind::Default, GaitKind::Shipped, GaitKind::Random];
     let count = |k: GaitKind| runs.iter().filter(|r| r.kind == k).count();
-    println!(
+    outln!(
         "Per setting: runs within max(0.3 units, 10 %) of the reference (default waves of {}, shipped gaits of {}, random gaits of {}), median |error| (units), worst hinge separation and penetration (mm), ms per evaluation (mean over the runs, one thread each)",
         count(GaitKind::Default),
         count(GaitKind::Shipped),
         count(GaitKind::Random)
     );
-    println!(
+    outln!(
         "  {:<32} {:>7} {:>7} {:>9} {:>7} {:>8} {:>8} {:>8}",
-        "setting", "default", "shipped", "random", "median", "sep mm", "pen mm", "ms/eval"
+        "setting",
+        "default",
+        "shipped",
+        "random",
+        "median",
+        "sep mm",
+        "pen mm",
+        "ms/eval"
     );
     let mut ladder = o.ladder.clone();
     if !ladder.contains(&o.reference) {
@@ -561,7 +567,7 @@ pub fn convergence(o: &Options) -> Result<()> {
         let worst = |f: &dyn Fn(&Outcome) -> f64| v.iter().map(f).fold(0.0, f64::max);
         let ms = v.iter().map(|a| a.ms).sum::<f64>() / v.len().max(1) as f64;
         let random = count(GaitKind::Random);
-        println!(
+        outln!(
             "  {:<32} {:>3}/{:<3} {:>3}/{:<3} {:>4}/{:<4} {:>7.3} {:>8.3} {:>8.2} {:>8.1}{}",
             s.label(),
             ok(kinds[0]),
@@ -598,7 +604,7 @@ pub fn convergence(o: &Options) -> Result<()> {
             .count();
         let mut sorted = changes.clone();
         sorted.sort_by(f64::total_cmp);
-        println!(
+        outln!(
             "Reference {} against half its step ({}): |Δ progress| median {:.3}, 95th percentile {:.3}, max {:.3} units; within 2 % (of max(|progress|, 1 unit)): {} of {}",
             o.reference.label(),
             half.label(),
@@ -610,7 +616,7 @@ pub fn convergence(o: &Options) -> Result<()> {
         );
     }
     // Per-robot detail for the default waves and shipped gaits at every setting.
-    println!("Default waves and shipped gaits, progress per setting (units):");
+    outln!("Default waves and shipped gaits, progress per setting (units):");
     let played: Vec<(String, Vec<Outcome>)> = saved
         .settings
         .iter()
@@ -625,7 +631,7 @@ pub fn convergence(o: &Options) -> Result<()> {
             .iter()
             .map(|(_, v)| format!("{:+.2}", v[i].progress))
             .collect();
-        println!(
+        outln!(
             "  {:<12} {:<8} {:<8} ref {:+.2} | {}",
             robots[r.robot].name,
             format!("{:?}", r.kind).to_lowercase(),
@@ -634,7 +640,7 @@ pub fn convergence(o: &Options) -> Result<()> {
             line.join(" ")
         );
     }
-    println!(
+    outln!(
         "  (columns: {})",
         played
             .iter()

@@ -1,7 +1,7 @@
 //! `cosmo export`: a robot as a model file for another simulator (MuJoCo's MJCF, built by
 //! [`cosmo::sim::mjcf`]).
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use cosmo::robot::Robot;
 use cosmo::sim::SimParams;
 
@@ -9,8 +9,8 @@ use cosmo::sim::SimParams;
 pub fn export_cmd(robot: &Robot, out: Option<&str>, params: &SimParams) -> Result<()> {
     let xml = cosmo::sim::mjcf::mjcf(robot, params)?;
     match out {
-        Some(path) => std::fs::write(path, xml).with_context(|| format!("{path}: cannot write"))?,
-        None => print!("{xml}"),
+        Some(path) => crate::cli::write_file(path, xml)?,
+        None => out!("{xml}"),
     }
     Ok(())
 }

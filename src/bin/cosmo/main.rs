@@ -1,6 +1,33 @@
 //! `cosmo`: the command-line adapter over the core (arguments, files, output formats).
 //! Native only: in the browser the same core is driven through `src/wasm.rs`.
 
+/// `print!` to standard output where a closed pipe ends the program quietly with status 0, as
+/// Unix tools do (`cosmo failures lizard --list | head -1`), and any other write error (a full
+/// disk) with a message and status 1: never a panic.
+macro_rules! out {
+    ($($t:tt)*) => { crate::write_stdout(format_args!($($t)*)) };
+}
+
+/// `println!` as [`out!`].
+macro_rules! outln {
+    () => { crate::write_stdout(format_args!("\n")) };
+    ($($t:tt)*) => { crate::write_stdout(format_args!("{}\n", format_args!($($t)*))) };
+}
+
+/// Write to standard output and flush (so a full disk is seen here, not lost at exit).
+#[cfg(not(target_arch = "wasm32"))]
+fn write_stdout(args: std::fmt::Arguments<'_>) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_fmt(args).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("cannot write the output: {e}");
+        std::process::exit(1);
+    }
+}
+
 #[cfg(not(target_arch = "wasm32"))]
 mod cli;
 #[cfg(not(target_arch = "wasm32"))]

@@ -76,11 +76,11 @@ fn write_outputs(
 ) -> Result<()> {
     let json = serde_json::to_string_pretty(r)? + "\n";
     match out {
-        Some(p) => std::fs::write(p, &json).with_context(|| format!("{p}: cannot write"))?,
-        None => print!("{json}"),
+        Some(p) => crate::cli::write_file(p, &json)?,
+        None => out!("{json}"),
     }
     if let Some(p) = csv {
-        std::fs::write(p, to_csv(r)).with_context(|| format!("{p}: cannot write"))?;
+        crate::cli::write_file(p, to_csv(r))?;
     }
     if let Some(p) = svg {
         let mut groups = vec![BoxGroup {
@@ -109,14 +109,13 @@ fn write_outputs(
             ))
         );
         let drawing = box_plot(&title, &groups, r.threshold_percent)?;
-        std::fs::write(p, drawing).with_context(|| format!("{p}: cannot write"))?;
+        crate::cli::write_file(p, drawing)?;
     }
     Ok(())
 }
 
 pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
-    let text = std::fs::read_to_string(&a.file)
-        .with_context(|| format!("{}: cannot read experiment file", a.file))?;
+    let text = crate::cli::read_input(&a.file, "experiment file")?;
     let mut exp = parse_experiment(&text, &a.file)?;
     if let Some(r) = a.runs {
         if r == 0 {
@@ -169,7 +168,7 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
         .unwrap_or(Path::new("."))
         .join(&exp.robot);
     let robot = if beside.is_file() {
-        let t = std::fs::read_to_string(&beside)?;
+        let t = crate::cli::read_input(&beside.to_string_lossy(), "robot file")?;
         cosmo::experiment::load_robot(&t, &beside.to_string_lossy())?
     } else {
         match cosmo::experiment::shipped_robot(&exp.robot) {
@@ -255,9 +254,10 @@ pub fn merge_cmd(
 ) -> Result<()> {
     let mut parts = Vec::new();
     for f in files {
-        let t = std::fs::read_to_string(f).with_context(|| format!("{f}: cannot read"))?;
+        let t = crate::cli::read_input(f, "results file")?;
         let r: ExperimentResults = serde_json::from_str(&t)
             .with_context(|| format!("{f}: not an experiment results file"))?;
+        cosmo::experiment::study::check_whole(&r).map_err(|e| anyhow::anyhow!("{f}: {e}"))?;
         parts.push(r);
     }
     let merged = merge(&parts).map_err(anyhow::Error::msg)?;

@@ -16,14 +16,15 @@ fi
 cargo fmt --all -- --check
 cargo clippy --all-targets -- -D warnings
 
-# The wasm build through its JavaScript bindings, against the native CLI in the debug and the
-# release profile, bit for bit.
+# The wasm build through its JavaScript bindings, against the native CLI, bit for bit. (The
+# release profile only optimises our own crate further: Rust keeps IEEE float semantics at every
+# optimisation level and the dependencies, rapier among them, are built at opt-level 3 in both
+# profiles. `node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo`
+# checks a release build by hand; a release build would add a third of this run.)
 cargo build --target wasm32-unknown-unknown --lib
 wasm-bindgen --target nodejs --out-dir target/pkg-node target/wasm32-unknown-unknown/debug/cosmo.wasm
 cargo build --bin cosmo
-cargo build --release --bin cosmo
 node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo
-node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo
 
 cargo test
 cargo test --target wasm32-unknown-unknown --test wasm

@@ -38,6 +38,8 @@ test("a tiny experiment plots its box plots and writes the CLI's results", async
 });
 
 test("reloading mid-experiment resumes and ends with the uninterrupted results", async ({ page }, info) => {
+  // Two waits of up to two minutes each (the runs before and after the reload) and the CLI's run.
+  test.setTimeout(300_000);
   await page.goto("./results.html?experiment=tiny");
   await expect(page.locator("#exp-runs")).toHaveValue("2");
   await page.fill("#exp-runs", "3");

@@ -1,4 +1,4 @@
-# The cross: a centre module and four arms of two modules (SPEC §3).
+# The cross: a centre module and four arms of two modules (method §3).
 # Cells are x y (x is forward). pitch-y bends arms that leave along ±x, pitch-x along ±y.
 # The centre is pitch-y: its ±y arms ride on its half A, its -x arm too, its +x arm on half B.
 name cross

@@ -1,4 +1,4 @@
-# The dog: a spine of five modules from tail (-2,0) to head (2,0), and four legs (SPEC §3).
+# The dog: a spine of five modules from tail (-2,0) to head (2,0), and four legs (method §3).
 name dog
 module tail  -2  0 pitch-y
 module hip   -1  0 pitch-y

@@ -1,5 +1,5 @@
 # The lizard: a spine of eight modules along x from (-4,0) to (3,0), and four legs of two
-# modules each at x = -2 (hind) and x = 1 (fore) (SPEC §3). 16 modules.
+# modules each at x = -2 (hind) and x = 1 (fore) (method §3). 16 modules.
 name lizard
 module sp0 -4 0 pitch-y
 module sp1 -3 0 pitch-y

@@ -1,4 +1,4 @@
-# The S: nine modules in an S (SPEC §3). Straight runs pitch across their run (a run along x
+# The S: nine modules in an S (method §3). Straight runs pitch across their run (a run along x
 # is pitch-y, a run along y pitch-x); the corners (0,0), (0,2) and (2,2) are pitch-y.
 name s-shape
 module s0 2 0 pitch-y

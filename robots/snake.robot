@@ -1,5 +1,5 @@
 # The snake: six modules in a line along x, alternating pitch (hinge along y) and rolled
-# (hinge vertical, a yaw joint), so it can both lift and swing (SPEC §3). Line-shaped: it
+# (hinge vertical, a yaw joint), so it can both lift and swing (method §3). Line-shaped: it
 # has forward and backward primitives only.
 name snake
 module n0 0 0 pitch-y

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The failure experiments of docs/results.md at its reduced budget (SPEC §9; the full budget of
+# The failure experiments of docs/results.md at its reduced budget (method §9; the full budget of
 # the experiment files takes days on this 2-core machine, see docs/results.md).
 # Usage: scripts/results.sh [OUTDIR] [COSMO]   (default docs/results, target/release/cosmo)
 set -euo pipefail

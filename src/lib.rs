@@ -1,11 +1,13 @@
 //! CoSMO Lab's core: simulation, control and (later) learning and planning of CoSMO modular
-//! robots. See SPEC.md for the method; this crate has no IO and no platform code.
+//! robots. docs/method.md is the method (its sections and the thesis's A/E labels are what the
+//! "method §N", "A4", "E2.1" citations in the code point at); this crate has no IO and no
+//! platform code.
 //!
-//! - [`robot`]: robot descriptions and the robot file format (SPEC §2–§3)
-//! - [`cpg`]: the CPG of E2.1, gaits and motion primitives (SPEC §4)
-//! - [`failure`]: joint failures (SPEC §7)
+//! - [`robot`]: robot descriptions and the robot file format (method §2–§3)
+//! - [`cpg`]: the CPG of E2.1, gaits and motion primitives (method §4)
+//! - [`failure`]: joint failures (method §7)
 //! - [`sim`]: the physics simulation (the only module that touches rapier)
-//! - [`optimize`]: ask/tell optimisers (PSO, A1) and benchmark functions (SPEC §5)
+//! - [`optimize`]: ask/tell optimisers (PSO, A1) and benchmark functions (method §5)
 //! - [`plan`]: motion planning: the RRT (A2, A4), the differential-drive robot (E2.9), coverage
 //! - [`recovery`]: recovering from failures: detaching broken modules (A5 step 3)
 //! - [`experiment`]: the facade the CLI and the WebAssembly bindings drive

@@ -37,7 +37,7 @@ fn healthy_cross_walks_with_the_default_gait_within_the_accuracy_bars() {
         r.progress
     );
     assert_eq!(r.steps, (15.0 / req.params.dt_s).round() as u64);
-    // SPEC §2 accuracy bars.
+    // method §2 accuracy bars.
     assert!(r.accuracy.max_hinge_separation_m < 1e-3, "{:?}", r.accuracy);
     assert!(r.accuracy.max_penetration_m < 3e-3, "{:?}", r.accuracy);
     // The servo tracks: reported, and small on average.

@@ -1,5 +1,5 @@
-//! The teaching demos as plain data for a viewer: the basic RRT (A2, SPEC §6.1) in 2D and 3D
-//! boxes and bowls, the differential-drive robot among polygons (E2.9, SPEC §6.2), and PSO (A1)
+//! The teaching demos as plain data for a viewer: the basic RRT (A2, method §6.1) in 2D and 3D
+//! boxes and bowls, the differential-drive robot among polygons (E2.9, method §6.2), and PSO (A1)
 //! on Ackley's function (E2.8): 2D with every particle's position per iteration, and the best
 //! value per iteration in any dimension. Each is seeded: same inputs, same drawing.
 
@@ -92,7 +92,7 @@ pub struct DiffDrawing {
     /// Per vertex, the motion from its parent sampled every 0.2 s as x, y pairs (empty for
     /// the root): the arcs the robot drives, not chords.
     pub motions: Vec<Vec<f64>>,
-    /// Coverage of the map's 20 × 20 grid (SPEC §6.4), percent.
+    /// Coverage of the map's 20 × 20 grid (method §6.4), percent.
     pub coverage_percent: f64,
     /// The robot's side, units.
     pub robot_size: f64,

@@ -149,7 +149,7 @@ pub struct SimulationReport {
     pub steps: u64,
     /// Step size, in seconds.
     pub dt_s: f64,
-    /// Start position (units, SPEC §1).
+    /// Start position (units, method §1).
     pub start: [f64; 2],
     /// End position (units).
     pub position: [f64; 2],
@@ -170,7 +170,7 @@ pub struct SimulationReport {
     /// Each module's hinge state at the end.
     pub hinge_states: Vec<HingeState>,
     /// FNV-1a hash of the bits of every body pose at every step: equal hashes mean equal
-    /// trajectories, bit for bit (SPEC §10).
+    /// trajectories, bit for bit (method §10).
     pub trajectory_hash: String,
 }
 

@@ -1,4 +1,4 @@
-//! Recovery of a broken CoSMO robot (A5, SPEC §8) with the real planner and learner: the
+//! Recovery of a broken CoSMO robot (A5, method §8) with the real planner and learner: the
 //! procedure of `recovery::procedure`, planning with the CoSMO RRT (coverage) and re-learning
 //! with warm-started PSO, and the threshold computed from healthy plans when not given.
 

@@ -1,4 +1,4 @@
-//! Failure spaces (E2.2, SPEC §7): every failure state of an m-module robot with at most r
+//! Failure spaces (E2.2, method §7): every failure state of an m-module robot with at most r
 //! broken modules, each broken in one of k ways, in a stable order, counted, ranked and sampled.
 //!
 //! The count is E2.2's Σ_{i=0}^{r} C(m, i)·k^i (the healthy robot included). The order: by the

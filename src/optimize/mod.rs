@@ -1,4 +1,4 @@
-//! Optimisers behind one ask/tell interface (SPEC §5): the optimiser proposes a batch of
+//! Optimisers behind one ask/tell interface (method §5): the optimiser proposes a batch of
 //! candidate vectors, the caller evaluates them however it likes (in parallel natively, farmed
 //! out to Web Workers in the browser) and tells it their fitness. Optimisers maximise, own
 //! their seeded generator and serialise their whole state.

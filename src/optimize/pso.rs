@@ -1,7 +1,7 @@
 //! Particle swarm optimisation (A1, E2.7) as an ask/tell optimiser that maximises.
 //!
 //! Per particle and dimension: v ← ω·v + φ_p·r_p·(p_i − x) + φ_g·r_g·(p_g − x), r ~ U[0, 1],
-//! v clamped to ±V_d, x ← x + v, x clamped to the bounds (SPEC §5).
+//! v clamped to ±V_d, x ← x + v, x clamped to the bounds (method §5).
 
 use super::{Best, OptimizeError, Optimizer, Search};
 use rand::{Rng, SeedableRng};
@@ -128,7 +128,7 @@ impl Pso {
         })
     }
 
-    /// Warm start (SPEC §5): the swarm's best starts as `x` (clamped to the bounds) with
+    /// Warm start (method §5): the swarm's best starts as `x` (clamped to the bounds) with
     /// `fitness`, and particle 0 starts there, so the first batch re-evaluates it.
     pub fn with_warm_start(mut self, x: &[f64], fitness: f64) -> Result<Pso, OptimizeError> {
         let start = self.search.warm_start(x, fitness)?;
@@ -247,7 +247,7 @@ mod tests {
 
     #[test]
     fn reaches_the_optimum_region_of_ackley_in_32d() {
-        // E2.8 in full. The global-best swarm of SPEC §5 needs room here: with the thesis's 20
+        // E2.8 in full. The global-best swarm of method §5 needs room here: with the thesis's 20
         // particles it stalls in a local minimum (2–3 at 2000 iterations, six seeds; see
         // README), with 100 particles × 1000 iterations five seeds of six reach the optimum.
         let v = minimise(ackley, 32, 32.768, 100, 1000, 0);

@@ -1,4 +1,4 @@
-//! The basic RRT (A2, SPEC §6.1) in 2D and 3D: a box or a bowl, optional ball-shaped
+//! The basic RRT (A2, method §6.1) in 2D and 3D: a box or a bowl, optional ball-shaped
 //! obstacles, an optional goal ball. Each expansion steps from q_near toward q_rand by at most
 //! `step` and keeps the new point only if the segment to it stays in free space.
 

@@ -1,4 +1,4 @@
-//! The differential-drive robot of E2.9 (SPEC §6.2): a square robot on two wheels among polygon
+//! The differential-drive robot of E2.9 (method §6.2): a square robot on two wheels among polygon
 //! obstacles. ẋ = R/2·cos φ·(u1 + u2), ẏ = R/2·sin φ·(u1 + u2), φ̇ = R/L·(u1 − u2), u1 the
 //! right wheel's speed and u2 the left's (u1 > u2 turns left). Each expansion applies every
 //! control of a small discrete set for a fixed time and keeps the collision-free result nearest

@@ -1,4 +1,4 @@
-//! Motion planning (SPEC §6): the RRT and what it plans in. The RRT loop ([`rrt`]) sees a
+//! Motion planning (method §6): the RRT and what it plans in. The RRT loop ([`rrt`]) sees a
 //! problem through a trait (sampling, projection, controls, propagator, validity) and never the
 //! physics engine; the CoSMO robot's problem, which simulates primitives, lives in
 //! `experiment::plan`.
@@ -8,7 +8,7 @@
 //! - [`basic`]: the basic RRT in 2D and 3D boxes and bowls (A2)
 //! - [`polygon`]: polygons, obstacle maps and their file format
 //! - [`diff`]: the differential-drive robot among polygons (E2.9)
-//! - [`coverage`]: the 400-cell coverage grid (SPEC §6.4)
+//! - [`coverage`]: the 400-cell coverage grid (method §6.4)
 
 pub mod basic;
 pub mod coverage;

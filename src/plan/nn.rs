@@ -1,4 +1,4 @@
-//! Nearest neighbours for the RRT (SPEC §6.1: "a KD-tree, O(log n)"): kiddo's k-d tree over the
+//! Nearest neighbours for the RRT (method §6.1: "a KD-tree, O(log n)"): kiddo's k-d tree over the
 //! projected vertex positions, and the brute-force search every such structure is tested
 //! against.
 

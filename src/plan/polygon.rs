@@ -1,4 +1,4 @@
-//! Polygons and obstacle maps (SPEC §6.2): simple polygons with a point-in-polygon test, and
+//! Polygons and obstacle maps (method §6.2): simple polygons with a point-in-polygon test, and
 //! the map file format the differential-drive planner reads (maps/README.md).
 //!
 //! ```text

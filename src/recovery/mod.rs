@@ -1,4 +1,4 @@
-//! Recovery from joint failures (A5, SPEC §8): the procedure ([`procedure`]) and detaching
+//! Recovery from joint failures (A5, method §8): the procedure ([`procedure`]) and detaching
 //! broken modules, with self-reconfiguration where a broken module holds the robot together
 //! ([`reconfigure`]).
 

@@ -1,6 +1,6 @@
-//! The recovery procedure (A5, SPEC §8), as control flow over two capabilities the caller
-//! provides: *plan* (coverage of a robot with its gaits and failures, SPEC §6.3–6.4) and
-//! *re-learn* (new gaits by warm-started PSO, SPEC §5). Kept apart from the simulator so the
+//! The recovery procedure (A5, method §8), as control flow over two capabilities the caller
+//! provides: *plan* (coverage of a robot with its gaits and failures, method §6.3–6.4) and
+//! *re-learn* (new gaits by warm-started PSO, method §5). Kept apart from the simulator so the
 //! procedure is tested step by step with scripted coverages; `experiment::recover` wires in the
 //! real planner and learner.
 //!
@@ -21,7 +21,7 @@ use crate::robot::Robot;
 use crate::Result;
 use serde::Serialize;
 
-/// How recovery ended (SPEC §8, point 4).
+/// How recovery ended (method §8, point 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RecoveryOutcome {
@@ -138,7 +138,7 @@ impl RecoveryReport {
     }
 }
 
-/// SPEC §8: "a little under the lowest coverage its healthy version reaches over repeated
+/// method §8: "a little under the lowest coverage its healthy version reaches over repeated
 /// plans": the lowest of `healthy` minus `margin` percentage points. `None` without runs.
 pub fn threshold_from_healthy(healthy: &[f64], margin: f64) -> Option<f64> {
     healthy

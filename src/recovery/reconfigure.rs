@@ -1,4 +1,4 @@
-//! Detaching broken modules (A5 step 3, SPEC §8): the robot sheds its broken modules; where
+//! Detaching broken modules (A5 step 3, method §8): the robot sheds its broken modules; where
 //! shedding one would split the robot, a healthy module of the body takes its place
 //! (self-reconfiguration), and where no healthy module can, the broken one is kept. The result
 //! is a valid robot (connected, on the grid, every dock between facing docking faces), written

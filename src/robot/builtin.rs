@@ -1,8 +1,8 @@
-//! The robots shipped in robots/ (SPEC §3), compiled in so the CLI and the browser can name them.
+//! The robots shipped in robots/ (method §3), compiled in so the CLI and the browser can name them.
 
 use super::{parse_robot, ParseError, Robot};
 
-/// (name, file text) of every shipped robot, in the order of SPEC §3.
+/// (name, file text) of every shipped robot, in the order of method §3.
 pub const BUILTIN_ROBOTS: [(&str, &str); 6] = [
     ("cross", include_str!("../../robots/cross.robot")),
     ("dog", include_str!("../../robots/dog.robot")),

@@ -1,4 +1,4 @@
-//! Robot descriptions: modules on an integer grid, their orientations and docks (SPEC §2, §3).
+//! Robot descriptions: modules on an integer grid, their orientations and docks (method §2, §3).
 //!
 //! This is the robot's *body*, independent of any physics engine: [`crate::sim`] turns it into
 //! a scene. Modules are numbered in file order from 0 ([`ModuleId`]); every output uses those
@@ -13,9 +13,9 @@ pub use parse::{parse_robot, ParseError, ParseErrorKind, MAX_MODULES};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// Edge of a module, in metres: one **unit** (SPEC §1).
+/// Edge of a module, in metres: one **unit** (method §1).
 pub const MODULE_SIZE_M: f64 = 0.105;
-/// Mass of one module, in kilograms (SPEC §2).
+/// Mass of one module, in kilograms (method §2).
 pub const MODULE_MASS_KG: f64 = 1.25;
 
 /// The index of a module in its robot, in file order from 0.
@@ -141,7 +141,7 @@ impl fmt::Display for Dir {
     }
 }
 
-/// One of a module's two rigid L-shaped halves (SPEC §2).
+/// One of a module's two rigid L-shaped halves (method §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub enum Half {
     /// The half holding the local −x face and both ±y faces (pierced by the hinge axis).
@@ -151,7 +151,7 @@ pub enum Half {
 }
 
 /// How a module lies. In its local frame the hinge axis is y, half A holds the −x and ±y faces,
-/// half B the +x face, and ±z (top and bottom) carry no dock (SPEC §2).
+/// half B the +x face, and ±z (top and bottom) carry no dock (method §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Orientation {
     /// Flat, hinge along world y: bends arms that leave it along ±x. Local frame = world frame.
@@ -227,7 +227,7 @@ impl Orientation {
     }
 
     /// Which half carries the docking face pointing along world direction `world`, or `None`
-    /// when that face carries no dock (top and bottom of the module, SPEC §2).
+    /// when that face carries no dock (top and bottom of the module, method §2).
     pub fn face_half(self, world: Dir) -> Option<Half> {
         match self.to_local(world) {
             Dir::NegX | Dir::PosY | Dir::NegY => Some(Half::A),
@@ -294,7 +294,7 @@ pub struct Robot {
     pub docks: Vec<Dock>,
 }
 
-/// The rigid bodies a robot falls into once docked halves are merged (SPEC §2: a dock is rigid).
+/// The rigid bodies a robot falls into once docked halves are merged (method §2: a dock is rigid).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct RigidGroups {
     /// For each half (index `2·module + half`), the body it belongs to.
@@ -340,7 +340,7 @@ impl Robot {
     }
 
     /// True when every module of the robot lies on one grid line (snake, caterpillar): such a
-    /// robot has forward and backward primitives only (SPEC §4).
+    /// robot has forward and backward primitives only (method §4).
     pub fn is_line(&self) -> bool {
         let first = self.modules[0].cell;
         let same_y = self

@@ -1,4 +1,4 @@
-//! The robot file format (SPEC §3, documented in robots/README.md) and its parser.
+//! The robot file format (method §3, documented in robots/README.md) and its parser.
 //!
 //! One statement per line, `#` starts a comment:
 //!

@@ -1,4 +1,4 @@
-//! The physical scene of a robot as plain data (SPEC §2): rigid bodies of merged docked halves,
+//! The physical scene of a robot as plain data (method §2): rigid bodies of merged docked halves,
 //! their boxes, the hinges between them and the body pairs that never collide. The simulator
 //! builds its rapier world from this; the MuJoCo comparison (bench/mujoco_cross.py) and the
 //! renderer read the same description (`cosmo scene ROBOT`).
@@ -83,13 +83,13 @@ pub struct Scene {
     /// Every half (module order, A then B).
     pub halves: Vec<SceneHalf>,
     /// Body pairs (smaller first) that never collide: they hold halves of one module or of
-    /// docked neighbours (SPEC §2), not counting the two bodies of a hinge, which the hinge
+    /// docked neighbours (method §2), not counting the two bodies of a hinge, which the hinge
     /// keeps apart anyway.
     pub excluded_pairs: Vec<[usize; 2]>,
 }
 
 /// The two boxes of each half's L in the module's local frame: (centre, half extents). Half A is
-/// the −x half of the floor plus the upper part of the −x face plate; B mirrors it (SPEC §2: two
+/// the −x half of the floor plus the upper part of the −x face plate; B mirrors it (method §2: two
 /// boxes per half). The top centre is the notch where the hinge mechanism sits. Only the floor
 /// box of a lying half touches the ground, half the ground contacts of a plate-plus-foot split
 /// of the same L.

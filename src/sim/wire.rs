@@ -1,5 +1,5 @@
 //! Snapshots as bytes (feature `planning`): what travels between the browser's workers when
-//! they plan together (SPEC §6.3). postcard over rapier's serde for the physics, and wire types
+//! they plan together (method §6.3). postcard over rapier's serde for the physics, and wire types
 //! of our own for the rest.
 
 use super::*;

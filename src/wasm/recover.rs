@@ -316,7 +316,7 @@ pub fn shipped_experiment_text(name: &str) -> Option<String> {
         .map(|(_, t)| t.to_string())
 }
 
-/// An experiment (SPEC §9) run unit by unit from JavaScript: the healthy plans first
+/// An experiment (method §9) run unit by unit from JavaScript: the healthy plans first
 /// (`healthyRequest`, `tellHealthy`), then each recovery run (`recoverer(u)`, driven like any
 /// [`Recoverer`], then `tellRecovery(u, it)`); stored unit results come back with
 /// `tellHealthy`/`restoreRecovery`. `results()` is the file `cosmo experiment --out` writes.

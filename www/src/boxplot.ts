@@ -1,4 +1,4 @@
-// Box plots of failure experiments (SPEC §9): the healthy runs first, then per case the
+// Box plots of failure experiments (method §9): the healthy runs first, then per case the
 // coverage keeping the broken modules and after detaching them side by side, the threshold as a
 // line. Built as SVG with the DOM (createElementNS, attributes, textContent): plotting
 // libraries that draw box plots (Observable Plot, Vega) style through an inline <style> or

@@ -1,4 +1,4 @@
-// Experiments in the browser (SPEC §9): the core's `ExperimentRunner` says what each work unit
+// Experiments in the browser (method §9): the core's `ExperimentRunner` says what each work unit
 // is (the healthy plans, then every case's recovery runs); plans and learning run in the pool.
 // Every finished unit is stored in IndexedDB at once, so a reload (or a crash of the tab) resumes
 // where the experiment was: units are deterministic, so the results are those of an

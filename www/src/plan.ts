@@ -1,4 +1,4 @@
-// Planning in the browser (A4, SPEC §6.3): the RRT (the core's `Planner`, the same search as
+// Planning in the browser (A4, method §6.3): the RRT (the core's `Planner`, the same search as
 // `cosmo plan`) runs here and holds the tree, its snapshots as bytes; the primitives of every
 // expansion go to the worker pool, each worker simulating one from the vertex's bytes. Only
 // bookkeeping happens on this thread.

@@ -1,5 +1,5 @@
 // The results viewer: a results file made by the CLI (`cosmo experiment --out`, or merged
-// shards from a cluster) loads here and plots as SPEC §9 box plots, with its table; the plot
+// shards from a cluster) loads here and plots as method §9 box plots, with its table; the plot
 // exports as SVG and PNG and the results as the CLI's CSV. The core checks the file.
 // Experiments also run here (shipped or uploaded files), in a pool of workers, plotted as their
 // runs finish, kept in IndexedDB as they go and resumed after a reload.

@@ -1,4 +1,4 @@
-// The recovery timeline (A5, SPEC §8): one bar per plan, its coverage against the threshold
+// The recovery timeline (A5, method §8): one bar per plan, its coverage against the threshold
 // (dashed), re-learning rounds and the detaching between them, the step under way greyed. An
 // SVG built element by element (attributes only: the page's CSP forbids inline styles), so
 // it exports as it is (SVG) or rasterised (PNG).

@@ -1,4 +1,4 @@
-// The planning tree seen from above (SPEC §6.4): the 100 × 100-unit area as its 20 × 20
+// The planning tree seen from above (method §6.4): the 100 × 100-unit area as its 20 × 20
 // coverage cells, shaded by how many vertices each holds (white: none), the tree's edges coloured
 // by primitive, the root, the goal and the path to it. Drawn on a canvas; the same drawing
 // exports as SVG (vector) and PNG. Hand-drawn rather than a plotting library's heatmap: the

@@ -162,7 +162,7 @@ pub fn five_numbers(values: &[f64]) -> Option<[f64; 5]> {
     (n > 0).then(|| [v[0], at(0.25), at(0.5), at(0.75), v[n - 1]])
 }
 
-/// SPEC §9's box plot: coverage per case, healthy first, before and after detaching side by
+/// method §9's box plot: coverage per case, healthy first, before and after detaching side by
 /// side, the threshold as a line. Boxes span the quartiles, whiskers the whole range.
 pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<String> {
     let mut buf = String::new();

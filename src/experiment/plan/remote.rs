@@ -1,6 +1,6 @@
 //! Planning with propagations done elsewhere (feature `planning`): the browser's coordinator
 //! ([`RemotePlan`]) holds the tree with every snapshot as bytes, and pool workers
-//! ([`Propagator`]) simulate primitives from those bytes (SPEC §6.3, A4 lines 6–8 in parallel
+//! ([`Propagator`]) simulate primitives from those bytes (method §6.3, A4 lines 6–8 in parallel
 //! without shared memory).
 
 use super::*;

@@ -1,0 +1,119 @@
+//! The repository explains itself: every relative link in its Markdown resolves to a file in the
+//! repository, and nothing points outside it (to notes a clone does not have).
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use std::path::{Path, PathBuf};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// The Markdown files of the repository (not the build's or the packages' folders).
+fn markdown() -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut dirs = vec![PathBuf::from(ROOT)];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            if path.is_dir() {
+                let skip = name.starts_with('.')
+                    || [
+                        "target",
+                        "node_modules",
+                        "dist",
+                        "test-results",
+                        "pkg",
+                        "pkg-full",
+                    ]
+                    .contains(&name.as_str());
+                if !skip {
+                    dirs.push(path);
+                }
+            } else if name.ends_with(".md") {
+                out.push(path);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// The targets of the inline links `[text](target)` of a Markdown text.
+fn links(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut rest = text;
+    while let Some(i) = rest.find("](") {
+        rest = &rest[i + 2..];
+        if let Some(end) = rest.find(')') {
+            out.push(rest[..end].to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn every_relative_link_resolves_inside_the_repository() {
+    let files = markdown();
+    assert!(files.iter().any(|f| f.ends_with("docs/method.md")));
+    let root = Path::new(ROOT).canonicalize().unwrap();
+    let mut broken = Vec::new();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        for link in links(&text) {
+            let target = link.split('#').next().unwrap().trim();
+            if target.is_empty() || target.contains("://") || target.starts_with("mailto:") {
+                continue;
+            }
+            let path = file.parent().unwrap().join(target);
+            match path.canonicalize() {
+                Ok(p) if p.starts_with(&root) => {}
+                _ => broken.push(format!("{}: {link}", file.display())),
+            }
+        }
+    }
+    assert!(broken.is_empty(), "links that do not resolve: {broken:#?}");
+}
+
+#[test]
+fn nothing_points_at_the_working_notes_outside_the_repository() {
+    let mut found = Vec::new();
+    let mut dirs = vec![PathBuf::from(ROOT)];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().to_string();
+            if path.is_dir() {
+                if !(name.starts_with('.')
+                    || [
+                        "target",
+                        "node_modules",
+                        "dist",
+                        "test-results",
+                        "pkg",
+                        "pkg-full",
+                    ]
+                    .contains(&name.as_str()))
+                {
+                    dirs.push(path);
+                }
+                continue;
+            }
+            let text_file = [
+                ".md", ".rs", ".ts", ".sh", ".html", ".toml", ".mjs", ".js", ".py",
+            ]
+            .iter()
+            .any(|e| name.ends_with(e));
+            if !text_file || path.ends_with("tests/docs.rs") {
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap_or_default();
+            if text.contains("../shared") || text.contains("SPEC.md") || text.contains("STYLE.md") {
+                found.push(path.display().to_string());
+            }
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "files that point outside the repository: {found:#?}"
+    );
+}

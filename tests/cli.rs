@@ -358,7 +358,15 @@ fn input_files_are_capped_and_read_as_utf8_text() {
 /// the OS's threads and `plan-diff --iterations 1000000000` had no cap.
 #[test]
 fn out_of_range_numbers_are_refused_before_anything_runs() {
-    let cases: [(&[&str], &str); 11] = [
+    let cases: [(&[&str], &str); 13] = [
+        (
+            &["failures", "lizard", "--max-broken", "1000"],
+            "--max-broken/--kinds: at most 1000 broken",
+        ),
+        (
+            &["plan", "cross", "--max-expansions", "0"],
+            "max_expansions",
+        ),
         (&["learn", "cross", "--seconds", "nan"], "seconds"),
         (&["learn", "cross", "--seconds", "0"], "seconds"),
         (&["learn", "cross", "--seconds=-5"], "seconds"),

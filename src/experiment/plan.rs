@@ -211,11 +211,19 @@ fn setup(
             .into());
         }
     }
-    if config.rrt.max_iterations > 100_000 || config.rrt.max_expansions == 0 {
+    if config.rrt.max_iterations > 100_000 {
         return Err(BuildError::InvalidParam {
-            name: "iterations / max_expansions",
+            name: "iterations",
             value: config.rrt.max_iterations as f64,
-            expected: "at most 100000 iterations and at least 1 expansion",
+            expected: "at most 100000 iterations",
+        }
+        .into());
+    }
+    if !(1..=100).contains(&config.rrt.max_expansions) {
+        return Err(BuildError::InvalidParam {
+            name: "max_expansions",
+            value: config.rrt.max_expansions as f64,
+            expected: "1 to 100 chained expansions per iteration",
         }
         .into());
     }

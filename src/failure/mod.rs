@@ -62,6 +62,9 @@ pub enum FailureError {
     /// The same module twice.
     #[error("module {0} is listed twice in the failures")]
     Duplicate(usize),
+    /// A failure space that cannot be built (method §7): its kinds, size or bound.
+    #[error("{0}")]
+    Space(String),
 }
 
 /// A failure state: a set of broken modules, sorted by module, each at most once.
@@ -172,5 +175,14 @@ mod tests {
             FailureSet::parse("1:stuck", &r),
             Err(FailureError::Malformed(_))
         ));
+        // An empty item is a mistake, not the healthy robot.
+        for spec in [",", "1:fix,", ",1:fix", "1:fix,,2:free"] {
+            assert_eq!(
+                FailureSet::parse(spec, &r),
+                Err(FailureError::Malformed(String::new())),
+                "{spec}"
+            );
+        }
+        assert!(FailureSet::parse("  ", &r).unwrap().is_empty());
     }
 }

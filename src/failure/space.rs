@@ -44,17 +44,17 @@ impl FailureSpace {
         k.sort();
         k.dedup();
         if k.is_empty() || k.len() != kinds.len() {
-            return Err(FailureError::Malformed(format!(
+            return Err(FailureError::Space(format!(
                 "failure kinds {kinds:?}: expected one or more distinct kinds (fix, free)"
             )));
         }
         if modules > MAX_MODULES {
-            return Err(FailureError::Malformed(format!(
+            return Err(FailureError::Space(format!(
                 "a failure space of {modules} modules: at most {MAX_MODULES} are supported"
             )));
         }
         if max_broken > modules {
-            return Err(FailureError::Malformed(format!(
+            return Err(FailureError::Space(format!(
                 "at most {max_broken} broken modules, but the robot has {modules}"
             )));
         }

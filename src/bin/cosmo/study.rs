@@ -162,7 +162,20 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
             .with_context(|| format!("--shard '{s}': expected I/N with 0 ≤ I < N"))?,
         None => Shard::ALL,
     };
-    // The robot: a file beside the experiment, else a shipped robot.
+    // The robot: a file beside the experiment (or in a folder under it), else a shipped robot.
+    // Never a path out of the experiment's folder: an experiment file someone sends must not
+    // read (and echo in its errors) other files of the machine.
+    let inside = Path::new(&exp.robot)
+        .components()
+        .all(|c| matches!(c, std::path::Component::Normal(_)));
+    if !inside {
+        bail!(
+            "{}: robot '{}': expected a shipped robot's name or a robot file beside the \
+             experiment (no absolute path, no '..')",
+            a.file,
+            exp.robot
+        );
+    }
     let beside = Path::new(&a.file)
         .parent()
         .unwrap_or(Path::new("."))

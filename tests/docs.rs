@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// The Markdown files of the repository (not the build's or the packages' folders).
-fn markdown() -> Vec<PathBuf> {
+/// The repository's files whose names end in one of `endings` (not the build's or the
+/// packages' folders).
+fn files(endings: &[&str]) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut dirs = vec![PathBuf::from(ROOT)];
     while let Some(dir) = dirs.pop() {
@@ -29,7 +30,7 @@ fn markdown() -> Vec<PathBuf> {
                 if !skip {
                     dirs.push(path);
                 }
-            } else if name.ends_with(".md") {
+            } else if endings.iter().any(|e| name.ends_with(e)) {
                 out.push(path);
             }
         }
@@ -53,7 +54,7 @@ fn links(text: &str) -> Vec<String> {
 
 #[test]
 fn every_relative_link_resolves_inside_the_repository() {
-    let files = markdown();
+    let files = files(&[".md"]);
     assert!(files.iter().any(|f| f.ends_with("docs/method.md")));
     let root = Path::new(ROOT).canonicalize().unwrap();
     let mut broken = Vec::new();
@@ -77,39 +78,15 @@ fn every_relative_link_resolves_inside_the_repository() {
 #[test]
 fn nothing_points_at_the_working_notes_outside_the_repository() {
     let mut found = Vec::new();
-    let mut dirs = vec![PathBuf::from(ROOT)];
-    while let Some(dir) = dirs.pop() {
-        for entry in std::fs::read_dir(&dir).unwrap() {
-            let path = entry.unwrap().path();
-            let name = path.file_name().unwrap().to_string_lossy().to_string();
-            if path.is_dir() {
-                if !(name.starts_with('.')
-                    || [
-                        "target",
-                        "node_modules",
-                        "dist",
-                        "test-results",
-                        "pkg",
-                        "pkg-full",
-                    ]
-                    .contains(&name.as_str()))
-                {
-                    dirs.push(path);
-                }
-                continue;
-            }
-            let text_file = [
-                ".md", ".rs", ".ts", ".sh", ".html", ".toml", ".mjs", ".js", ".py",
-            ]
-            .iter()
-            .any(|e| name.ends_with(e));
-            if !text_file || path.ends_with("tests/docs.rs") {
-                continue;
-            }
-            let text = std::fs::read_to_string(&path).unwrap_or_default();
-            if text.contains("../shared") || text.contains("SPEC.md") || text.contains("STYLE.md") {
-                found.push(path.display().to_string());
-            }
+    for path in files(&[
+        ".md", ".rs", ".ts", ".sh", ".html", ".toml", ".mjs", ".js", ".py",
+    ]) {
+        if path.ends_with("tests/docs.rs") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap_or_default();
+        if text.contains("../shared") || text.contains("SPEC.md") || text.contains("STYLE.md") {
+            found.push(path.display().to_string());
         }
     }
     assert!(

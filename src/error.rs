@@ -33,17 +33,16 @@ pub enum Error {
     /// An experiment file could not be read (file, line, problem).
     #[error(transparent)]
     Experiment(#[from] crate::experiment::study::ExperimentError),
+    /// The healthy robot's plans cover too little to set a recovery threshold.
+    #[error(transparent)]
+    Threshold(#[from] crate::recovery::ThresholdError),
     /// A plan file is malformed or not a plan (file, JSON path, problem).
     #[error(transparent)]
     PlanFile(#[from] crate::experiment::plan::PlanFileError),
-    /// A JSON document (gait file, ...) could not be read.
-    #[error("{what}: {message}")]
-    Json {
-        /// What was being read ("gait file cross.json").
-        what: String,
-        /// The serde_json message, with its line and column.
-        message: String,
-    },
+    /// A JSON file (gait file, results, ...) is malformed or out of range (file, JSON path,
+    /// problem).
+    #[error(transparent)]
+    Json(#[from] crate::json::JsonError),
 }
 
 /// The crate's result type.

@@ -18,6 +18,7 @@ pub mod cpg;
 mod error;
 pub mod experiment;
 pub mod failure;
+pub mod json;
 pub mod optimize;
 pub mod plan;
 pub mod recovery;

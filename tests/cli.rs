@@ -90,7 +90,27 @@ fn simulate_rejects_bad_failures_and_gaits_clearly() {
     let out = cosmo(&["simulate", "cross", "--gait", gait.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
-    assert!(err.contains("gait has 1 parameters"), "{err}");
+    assert!(
+        err.contains("g.json: primitives.forward.params: 1 numbers, expected 4 per module"),
+        "{err}"
+    );
+    // A gait of the cross's length but another robot's (or none named) does not drive it.
+    let wave = cosmo::cpg::Gait::travelling_wave(
+        &cosmo::robot::builtin("cross").unwrap().unwrap(),
+        cosmo::cpg::Primitive::Forward,
+    );
+    let params: Vec<String> = wave.params().iter().map(|x| x.to_string()).collect();
+    let file = |robot: &str| {
+        std::fs::write(
+            &gait,
+            format!(
+                r#"{{"robot":"{robot}","primitives":{{"forward":{{"params":[{}]}}}}}}"#,
+                params.join(",")
+            ),
+        )
+        .unwrap();
+    };
+    file("cross");
     let out = cosmo(&[
         "simulate",
         "cross",
@@ -102,25 +122,18 @@ fn simulate_rejects_bad_failures_and_gaits_clearly() {
     assert!(String::from_utf8(out.stderr)
         .unwrap()
         .contains("no 'left' primitive"));
-    // Another robot's gaits (or none named) do not drive the cross.
-    for other in ["snake", ""] {
-        let wave = cosmo::cpg::Gait::travelling_wave(
-            &cosmo::robot::builtin("cross").unwrap().unwrap(),
-            cosmo::cpg::Primitive::Forward,
-        );
-        let params: Vec<String> = wave.params().iter().map(|x| x.to_string()).collect();
-        std::fs::write(
-            &gait,
-            format!(
-                r#"{{"robot":"{other}","primitives":{{"forward":{{"params":[{}]}}}}}}"#,
-                params.join(",")
-            ),
-        )
-        .unwrap();
+    for (other, expected) in [
+        (
+            "snake",
+            "robot: 'snake', but the gaits are to drive the robot 'cross'",
+        ),
+        ("", "robot: empty"),
+    ] {
+        file(other);
         let out = cosmo(&["simulate", "cross", "--gait", gait.to_str().unwrap()]);
         let err = String::from_utf8(out.stderr).unwrap();
         assert_eq!(out.status.code(), Some(2), "{err}");
-        assert!(err.contains(&format!("robot: '{other}'")), "{err}");
+        assert!(err.contains(expected), "{err}");
     }
 }
 

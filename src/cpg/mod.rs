@@ -255,6 +255,7 @@ impl std::str::FromStr for Primitive {
 
 /// The best and mean fitness of one optimiser iteration (units).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HistoryPoint {
     /// Best fitness found so far.
     pub best: f64,
@@ -264,6 +265,7 @@ pub struct HistoryPoint {
 
 /// One primitive's entry in a gait file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PrimitiveGait {
     /// The gait vector (E3.2).
     pub params: Vec<f64>,
@@ -314,6 +316,7 @@ fn is_zero(v: &u64) -> bool {
 
 /// How a gait file was learned: everything needed to learn it again.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LearningRecord {
     /// The optimiser ("pso").
     pub optimizer: String,
@@ -349,6 +352,7 @@ pub struct LearningRecord {
 
 /// A gait file: per primitive, a gait for one robot; learned files also say how.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct GaitFile {
     /// The robot's name.
     pub robot: String,
@@ -363,12 +367,115 @@ pub struct GaitFile {
 }
 
 impl GaitFile {
-    /// Read a gait file; `what` names it in errors.
-    pub fn from_json(text: &str, what: &str) -> crate::Result<GaitFile> {
-        serde_json::from_str(text).map_err(|e| crate::Error::Json {
-            what: what.to_string(),
-            message: e.to_string(),
-        })
+    /// Read a gait file strictly (`file` names it in errors): no unknown field, every number
+    /// finite and in range, at least one primitive, each gait 4 numbers per module. Errors name
+    /// the file and the JSON path. Whether it fits a robot is [`GaitFile::check_for`]'s.
+    pub fn from_json(text: &str, file: &str) -> crate::Result<GaitFile> {
+        let g: GaitFile = crate::json::read(text, file)?;
+        g.validate(file)?;
+        Ok(g)
+    }
+
+    /// Read a gait file for `robot`: [`GaitFile::from_json`], then [`GaitFile::check_for`].
+    pub fn read_for(
+        text: &str,
+        file: &str,
+        robot: &crate::robot::Robot,
+    ) -> crate::Result<GaitFile> {
+        let g = GaitFile::from_json(text, file)?;
+        g.check_for(robot, file)?;
+        Ok(g)
+    }
+
+    /// Check the numbers of a gait file read from JSON (see [`GaitFile::from_json`]).
+    pub fn validate(&self, file: &str) -> Result<(), crate::json::JsonError> {
+        use crate::json::{finite, JsonError};
+        if self.robot.trim().is_empty() {
+            return Err(JsonError::at(
+                file,
+                "robot",
+                "empty, expected the robot's name",
+            ));
+        }
+        if self.primitives.is_empty() {
+            return Err(JsonError::at(
+                file,
+                "primitives",
+                "no primitive, expected at least one of forward, backward, left, right",
+            ));
+        }
+        for (p, g) in &self.primitives {
+            let at = |what: &str| format!("primitives.{p}.{what}");
+            if g.params.is_empty() || g.params.len() % 4 != 0 {
+                return Err(JsonError::at(
+                    file,
+                    at("params"),
+                    format!(
+                        "{} numbers, expected 4 per module (A, ω, φ, B)",
+                        g.params.len()
+                    ),
+                ));
+            }
+            for (i, &x) in g.params.iter().enumerate() {
+                finite(x, file, &at(&format!("params[{i}]")))?;
+            }
+            if let Some(f) = g.fitness {
+                finite(f, file, &at("fitness"))?;
+            }
+            for (i, h) in g.history.iter().enumerate() {
+                finite(h.best, file, &at(&format!("history[{i}].best")))?;
+                finite(h.mean, file, &at(&format!("history[{i}].mean")))?;
+            }
+        }
+        if let Some(l) = &self.learning {
+            if !(l.seconds > 0.0 && l.seconds <= 600.0) {
+                return Err(JsonError::at(
+                    file,
+                    "learning.seconds",
+                    format!("{}, expected more than 0 and at most 600 s", l.seconds),
+                ));
+            }
+            if let Some(m) = l.max_hinge_separation_m {
+                if !(m.is_finite() && m >= 0.0) {
+                    return Err(JsonError::at(
+                        file,
+                        "learning.max_hinge_separation_m",
+                        format!("{m}, expected a distance of at least 0 m"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Check that the gaits drive `robot`: the file's robot is its name, its failures name
+    /// its modules, and every gait has the robot's length within the CPG's bounds. Errors name
+    /// the file and the JSON path.
+    pub fn check_for(&self, robot: &crate::robot::Robot, file: &str) -> crate::Result<()> {
+        use crate::json::JsonError;
+        if self.robot != robot.name {
+            return Err(JsonError::at(
+                file,
+                "robot",
+                format!(
+                    "'{}', but the gaits are to drive the robot '{}' (a gait file drives the \
+                     robot it was learned for)",
+                    self.robot, robot.name
+                ),
+            )
+            .into());
+        }
+        if let Err(e) = crate::failure::FailureSet::parse(&self.failures, robot) {
+            return Err(JsonError::at(file, "failures", e.to_string()).into());
+        }
+        for (p, g) in &self.primitives {
+            if let Err(e) = Gait::new(g.params.clone(), robot.len()) {
+                return Err(
+                    JsonError::at(file, format!("primitives.{p}.params"), e.to_string()).into(),
+                );
+            }
+        }
+        Ok(())
     }
 
     /// The validated gait of a primitive for a robot of `modules` modules.
@@ -432,7 +539,8 @@ mod tests {
 
     #[test]
     fn gait_file_round_trips() {
-        let text = r#"{"robot":"x","primitives":{"forward":{"params":[0.1,0.5,0,0],"fitness":1.5}},"seed":3}"#;
+        let text =
+            r#"{"robot":"x","primitives":{"forward":{"params":[0.1,0.5,0,0],"fitness":1.5}}}"#;
         let f = GaitFile::from_json(text, "t").unwrap();
         assert_eq!(f.gait(Primitive::Forward, 1).unwrap().params()[0], 0.1);
         assert!(matches!(

@@ -220,12 +220,7 @@ pub fn recorded_physics(file: &GaitFile, what: &str) -> Result<SimParams> {
         return Ok(SimParams::default());
     };
     let params = match &l.physics {
-        Some(v) => {
-            serde_json::from_value::<SimParams>(v.clone()).map_err(|e| crate::Error::Json {
-                what: format!("{what}: learning.physics"),
-                message: e.to_string(),
-            })?
-        }
+        Some(v) => crate::json::read_value::<SimParams>(v, what, "learning.physics")?,
         None => SimParams::recorded_before_physics(l.dt_s, l.solver_iterations),
     };
     params.validate()?;

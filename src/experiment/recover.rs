@@ -244,6 +244,7 @@ impl RecoverRun {
             (self.healthy.len() >= self.config.healthy_runs)
                 .then(|| threshold_from_healthy(&self.healthy, self.config.margin_percent))
                 .flatten()
+                .and_then(|t| t.ok())
         })
     }
 
@@ -324,10 +325,16 @@ impl RecoverRun {
             Some(r) => r.tell_plan(coverage),
             None => {
                 self.healthy.push(coverage);
-                if let Some(t) = self.threshold() {
+                if let Some(t) = self.config.threshold_percent {
                     self.start(t);
                 } else if self.healthy.len() >= self.config.healthy_runs {
-                    self.start(0.0);
+                    let t = threshold_from_healthy(&self.healthy, self.config.margin_percent)
+                        .ok_or(BuildError::InvalidParam {
+                            name: "healthy_runs",
+                            value: 0.0,
+                            expected: "at least 1",
+                        })??;
+                    self.start(t);
                 }
                 Ok(())
             }

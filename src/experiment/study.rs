@@ -28,7 +28,9 @@ use super::recover::{recover_robot, Memo, RecoverConfig, RecoverPhase, RecoverRu
 use crate::cpg::GaitFile;
 use crate::failure::FailureSet;
 use crate::plan::{RrtParams, Termination};
-use crate::recovery::{threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep};
+use crate::recovery::{
+    threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep, ThresholdError,
+};
 use crate::robot::Robot;
 use crate::sim::BuildError;
 use crate::sim::SimParams;
@@ -59,6 +61,10 @@ pub struct Experiment {
     /// by the command line's physics flags; experiment files have no such statement).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub physics: Option<SimParams>,
+    /// The line of the file that names the robot (errors about the robot name it); not kept in
+    /// results files.
+    #[serde(skip)]
+    pub robot_line: usize,
 }
 
 /// What every run may spend.
@@ -131,8 +137,12 @@ pub fn parse_experiment(text: &str, file: &str) -> Result<Experiment, Experiment
         margin_percent: 2.0,
         cases: Vec::new(),
         physics: None,
+        robot_line: 0,
     };
     let mut last = 1;
+    // The line each single statement was first given on: a statement given twice is an error
+    // (the last one winning silently hid typos).
+    let mut given: Vec<(&str, usize)> = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         last = line;
@@ -178,9 +188,21 @@ pub fn parse_experiment(text: &str, file: &str) -> Result<Experiment, Experiment
                     )
                 })
         };
+        if key != "case" {
+            if let Some(&(_, first)) = given.iter().find(|(k, _)| *k == key) {
+                return Err(err(
+                    line,
+                    format!("{key} is given twice (first on line {first})"),
+                ));
+            }
+            given.push((key, line));
+        }
         match key {
             "name" => e.name = one("word")?.to_string(),
-            "robot" => e.robot = one("robot name or file")?.to_string(),
+            "robot" => {
+                e.robot = one("robot name or file")?.to_string();
+                e.robot_line = line;
+            }
             "runs" => e.runs = count(1, 10_000)?,
             "seed" => {
                 let v = one("number")?;
@@ -451,7 +473,7 @@ pub fn run_experiment(
             healthy.push(h);
         }
     }
-    let threshold = threshold_of(exp, &healthy);
+    let threshold = threshold_of(exp, &healthy)?;
     let recovery_job = |i: usize| -> Result<UnitResult> {
         let u = mine[i];
         let (c, run) = (u / exp.runs, u % exp.runs);
@@ -529,12 +551,13 @@ fn plan_config(exp: &Experiment, params: &SimParams, seed: u64) -> CosmoPlanConf
 }
 
 /// The threshold: the file's, else under the healthy runs' lowest coverage.
-fn threshold_of(exp: &Experiment, healthy: &[HealthyRun]) -> f64 {
+fn threshold_of(exp: &Experiment, healthy: &[HealthyRun]) -> Result<f64, ThresholdError> {
     match exp.threshold_percent {
-        Some(t) => t,
+        Some(t) => Ok(t),
         None => {
             let c: Vec<f64> = healthy.iter().map(|h| h.coverage_percent).collect();
-            threshold_from_healthy(&c, exp.margin_percent).unwrap_or(0.0)
+            // Experiments have at least one run (the parser's and check_whole's rule).
+            threshold_from_healthy(&c, exp.margin_percent).unwrap_or(Ok(0.0))
         }
     }
 }
@@ -665,8 +688,9 @@ impl ExperimentRun {
         }
     }
 
-    /// The threshold, once every healthy run is done.
-    pub fn threshold(&self) -> Option<f64> {
+    /// The threshold, once every healthy run is done (an error if they cover too little to
+    /// set one).
+    pub fn threshold(&self) -> Option<Result<f64, ThresholdError>> {
         let healthy: Option<Vec<HealthyRun>> = self.healthy.iter().cloned().collect();
         healthy.map(|h| threshold_of(&self.exp, &h))
     }
@@ -689,7 +713,7 @@ impl ExperimentRun {
             .ok_or(bad("a recovery unit (after the healthy runs)"))?;
         let threshold = self
             .threshold()
-            .ok_or(bad("the healthy runs done first (they set the threshold)"))?;
+            .ok_or(bad("the healthy runs done first (they set the threshold)"))??;
         let seed = self.exp.seed + run as u64;
         RecoverRun::new(
             &self.robot,
@@ -731,7 +755,7 @@ impl ExperimentRun {
             experiment: self.exp.clone(),
             robot: self.robot.name.clone(),
             modules: self.robot.len(),
-            threshold_percent: self.threshold().unwrap_or(0.0),
+            threshold_percent: self.threshold().and_then(|t| t.ok()).unwrap_or(0.0),
             healthy: self.healthy.iter().flatten().cloned().collect(),
             cases: self
                 .exp
@@ -977,6 +1001,21 @@ mod tests {
                 "whole number from 1",
             ),
             ("robot cross\ncase a 0:fix\ncase a 1:fix\n", 3, "twice"),
+            (
+                "robot cross\nruns 2\nrobot dog\ncase a 0:fix\n",
+                3,
+                "robot is given twice (first on line 1)",
+            ),
+            (
+                "name a\nrobot cross\nname b\ncase a 0:fix\n",
+                3,
+                "name is given twice",
+            ),
+            (
+                "robot cross\nruns 2\nruns 3\ncase a 0:fix\n",
+                3,
+                "runs is given twice",
+            ),
             ("case a 0:fix\n", 1, "no robot"),
             ("robot cross\n", 1, "no case"),
             (
@@ -1024,8 +1063,10 @@ mod tests {
         use crate::experiment::recover::RecoverNeed;
         let text = include_str!("../../robots/experiments/tiny.experiment");
         let mut exp = parse_experiment(text, "tiny.experiment").unwrap();
-        // No threshold: it comes from the healthy runs.
+        // No threshold: it comes from the healthy runs (which cover little at this budget: a
+        // margin under their lowest coverage).
         exp.threshold_percent = None;
+        exp.margin_percent = 0.1;
         let robot = crate::experiment::shipped_robot(&exp.robot)
             .unwrap()
             .unwrap();
@@ -1068,7 +1109,7 @@ mod tests {
             let c = plan(&robot, &FailureSet::healthy(), &gaits, &run.healthy_plan(h));
             run.tell_healthy(h, c);
         }
-        assert_eq!(run.threshold(), Some(whole.threshold_percent));
+        assert_eq!(run.threshold(), Some(Ok(whole.threshold_percent)));
         // Units in another order, and one of them "stored" and restored in a fresh run.
         let mut stored = None;
         for u in [5, 2, 4, 3] {

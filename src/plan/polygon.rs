@@ -127,6 +127,9 @@ pub struct ObstacleMap {
     pub goal: [f64; 2],
     /// The obstacles.
     pub obstacles: Vec<Polygon>,
+    /// The line of the file that gives the start (errors about it name it); 0 if none.
+    #[serde(skip)]
+    pub start_line: usize,
 }
 
 /// What is wrong in a map file.
@@ -201,7 +204,7 @@ pub fn parse_map(text: &str, file: &str) -> Result<ObstacleMap, MapError> {
         line,
         kind,
     };
-    let mut name: Option<String> = None;
+    let mut name: Option<(String, usize)> = None;
     let mut size: Option<([f64; 2], usize)> = None;
     let mut start: Option<([f64; 3], usize)> = None;
     let mut goal: Option<([f64; 2], usize)> = None;
@@ -214,7 +217,8 @@ pub fn parse_map(text: &str, file: &str) -> Result<ObstacleMap, MapError> {
             .split('#')
             .next()
             .unwrap_or("")
-            .split_whitespace()
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .filter(|w| !w.is_empty())
             .collect();
         let Some((&keyword, args)) = words.split_first() else {
             continue;
@@ -222,8 +226,7 @@ pub fn parse_map(text: &str, file: &str) -> Result<ObstacleMap, MapError> {
         let numbers = || -> Result<Vec<f64>, MapError> {
             args.iter()
                 .map(|a| {
-                    a.trim_end_matches(',')
-                        .parse::<f64>()
+                    a.parse::<f64>()
                         .ok()
                         .filter(|v| v.is_finite())
                         .ok_or_else(|| err(line, MapErrorKind::BadNumber(a.to_string())))
@@ -247,7 +250,10 @@ pub fn parse_map(text: &str, file: &str) -> Result<ObstacleMap, MapError> {
         match keyword {
             "name" => {
                 count("name", "one word", args.len() == 1, args.len())?;
-                name = Some(args[0].to_string());
+                if let Some((_, first)) = name {
+                    return Err(err(line, MapErrorKind::Duplicate("name", first)));
+                }
+                name = Some((args[0].to_string(), line));
             }
             "size" => {
                 let v = numbers()?;
@@ -334,11 +340,12 @@ pub fn parse_map(text: &str, file: &str) -> Result<ObstacleMap, MapError> {
         .trim_end_matches(".map")
         .to_string();
     Ok(ObstacleMap {
-        name: name.unwrap_or(stem),
+        name: name.map_or(stem, |n| n.0),
         size: [w, h],
         start,
         goal,
         obstacles: obstacles.into_iter().map(|(p, _)| p).collect(),
+        start_line,
     })
 }
 
@@ -393,6 +400,14 @@ mod tests {
         assert_eq!(m.obstacles[0].vertices.len(), 4);
         let unnamed = parse_map("start 1 1\ngoal 2 2\n", "dir/open.map").unwrap();
         assert_eq!(unnamed.name, "open");
+        // Commas separate coordinates, with or without spaces (the README's rule).
+        let commas = parse_map(
+            "start 1,1\ngoal 90,90\nobstacle 45,0,55,0,55,70,45,70\n",
+            "c.map",
+        )
+        .unwrap();
+        assert_eq!(commas.obstacles[0].vertices[2], [55.0, 70.0]);
+        assert_eq!(commas.start_line, 1);
     }
 
     #[test]
@@ -420,6 +435,11 @@ mod tests {
                 "'x' is not a number",
             ),
             ("start 1 1\nstart 2 2\n", 2, "twice (first on line 1)"),
+            (
+                "name a\nstart 1 1\nname b\ngoal 2 2\n",
+                3,
+                "name is given twice (first on line 1)",
+            ),
             ("start 1 1\n", 1, "no goal"),
             ("start -1 1\ngoal 2 2\n", 1, "start (-1, 1) is outside"),
             (

@@ -7,6 +7,6 @@ pub mod reconfigure;
 
 pub use procedure::{
     map_gaits, recover, threshold_from_healthy, Need, Recovery, RecoveryOutcome, RecoveryParams,
-    RecoveryReport, RecoveryStep, Round,
+    RecoveryReport, RecoveryStep, Round, ThresholdError,
 };
 pub use reconfigure::{detach, ModuleFate, Reconfiguration};

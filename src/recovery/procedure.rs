@@ -139,13 +139,34 @@ impl RecoveryReport {
 }
 
 /// method §8: "a little under the lowest coverage its healthy version reaches over repeated
-/// plans": the lowest of `healthy` minus `margin` percentage points. `None` without runs.
-pub fn threshold_from_healthy(healthy: &[f64], margin: f64) -> Option<f64> {
-    healthy
-        .iter()
-        .copied()
-        .reduce(f64::min)
-        .map(|low| (low - margin).max(0.0))
+/// plans": the lowest of `healthy` minus `margin` percentage points. `None` without runs. A
+/// threshold at or under 0 % would call any robot, however broken, healthy enough (a budget too
+/// small for the healthy robot to cover more than the margin): that is an error, not a result.
+pub fn threshold_from_healthy(healthy: &[f64], margin: f64) -> Option<Result<f64, ThresholdError>> {
+    let low = healthy.iter().copied().reduce(f64::min)?;
+    let t = low - margin;
+    Some(if t > 0.0 {
+        Ok(t)
+    } else {
+        Err(ThresholdError {
+            lowest_percent: low,
+            margin_percent: margin,
+        })
+    })
+}
+
+/// The healthy robot's plans cover too little for a threshold (see [`threshold_from_healthy`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error(
+    "no recovery threshold: the healthy robot's lowest coverage, {lowest_percent:.2} %, is not \
+     above the margin of {margin_percent} points, so any robot would count as healthy enough; \
+     give the plans a larger budget (iterations, expansions, primitive seconds) or a threshold"
+)]
+pub struct ThresholdError {
+    /// The lowest healthy coverage, percent.
+    pub lowest_percent: f64,
+    /// The margin under it, percentage points.
+    pub margin_percent: f64,
 }
 
 /// The gaits of a robot carried onto its reconfigured self: each remaining module keeps its
@@ -712,8 +733,17 @@ mod tests {
 
     #[test]
     fn the_threshold_sits_under_the_healthy_minimum() {
-        assert_eq!(threshold_from_healthy(&[40.0, 35.5, 38.0], 2.0), Some(33.5));
+        assert_eq!(
+            threshold_from_healthy(&[40.0, 35.5, 38.0], 2.0),
+            Some(Ok(33.5))
+        );
         assert_eq!(threshold_from_healthy(&[], 2.0), None);
-        assert_eq!(threshold_from_healthy(&[1.0], 2.0), Some(0.0));
+        // A healthy robot that covers no more than the margin gives no threshold.
+        let e = threshold_from_healthy(&[1.0, 5.0], 2.0)
+            .unwrap()
+            .unwrap_err();
+        assert_eq!((e.lowest_percent, e.margin_percent), (1.0, 2.0));
+        assert!(e.to_string().contains("1.00 %"), "{e}");
+        assert!(threshold_from_healthy(&[2.0], 2.0).unwrap().is_err());
     }
 }

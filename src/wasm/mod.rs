@@ -114,7 +114,7 @@ fn request(robot_text: &str, file: &str, options: JsValue) -> Result<SimulateReq
     req.failures = failures;
     req.fail_at_s = o.fail_at_s;
     if !o.gait.trim().is_empty() {
-        let gf = GaitFile::from_json(&o.gait, "gait").map_err(js_err)?;
+        let gf = GaitFile::read_for(&o.gait, "gait", &req.robot).map_err(js_err)?;
         req = req.with_gait_file(&gf, primitive).map_err(js_err)?;
     }
     Ok(req)
@@ -189,7 +189,7 @@ impl LiveSim {
         let gaits = if gait_text.trim().is_empty() {
             None
         } else {
-            Some(GaitFile::from_json(&gait_text, "gait").map_err(js_err)?)
+            Some(GaitFile::read_for(&gait_text, "gait", run.robot()).map_err(js_err)?)
         };
         let poses = vec![0.0; run.pose_floats()];
         Ok(LiveSim { run, gaits, poses })
@@ -457,7 +457,7 @@ impl Learner {
         }
         if !o.warm_start.trim().is_empty() {
             config.warm_start =
-                Some(GaitFile::from_json(&o.warm_start, "warm start").map_err(js_err)?);
+                Some(GaitFile::read_for(&o.warm_start, "warm start", &robot).map_err(js_err)?);
         }
         let run = experiment::learn::Learning::new(&robot, &failures, &config).map_err(js_err)?;
         Ok(Learner { run: Some(run) })

@@ -97,7 +97,7 @@ impl Recoverer {
             "recover options",
         )?;
         let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
-        let gaits = GaitFile::from_json(gait_text, "gait").map_err(js_err)?;
+        let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
         let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
         if failures.is_empty() {
             return Err(JsError::new(
@@ -507,9 +507,10 @@ impl ExperimentRunner {
         Ok(())
     }
 
-    /// The threshold once the healthy runs are done, else null.
-    pub fn threshold(&self) -> Option<f64> {
-        self.run.threshold()
+    /// The threshold once the healthy runs are done, else null; an error if they cover too
+    /// little to set one.
+    pub fn threshold(&self) -> Result<Option<f64>, JsError> {
+        self.run.threshold().transpose().map_err(js_err)
     }
 
     /// The recovery of unit `u`, to drive like any [`Recoverer`].

@@ -69,7 +69,7 @@ pub(super) fn setup(
         "plan options",
     )?;
     let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
-    let gaits = GaitFile::from_json(gait_text, "gait").map_err(js_err)?;
+    let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
     let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
     let params = match o.physics {
         Some(physics) => {

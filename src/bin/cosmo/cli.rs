@@ -556,7 +556,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             if let Some(path) = &warm_start {
                 let text = read_input(path, "gait file")?;
-                config.warm_start = Some(GaitFile::from_json(&text, &format!("gait file {path}"))?);
+                config.warm_start = Some(GaitFile::read_for(&text, path, &r)?);
             }
             let file = learn(&r, &failures, &config, threads, true)?;
             let json = serde_json::to_string_pretty(&file)? + "\n";
@@ -694,8 +694,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             req.fail_at_s = fail_at;
             if let Some(path) = gait {
                 let text = read_input(&path, "gait file")?;
-                let file = GaitFile::from_json(&text, &format!("gait file {path}"))?;
-                crate::plan::gaits_for(&file, &req.robot, &path)?;
+                let file = GaitFile::read_for(&text, &path, &req.robot)?;
                 // The file's physics, then the flags over it.
                 req = req
                     .with_gait_file(&file, primitive)

@@ -76,9 +76,7 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
     match path {
         Some(p) => {
             let text = super::cli::read_input(p, "gait file")?;
-            let file = GaitFile::from_json(&text, &format!("gait file {p}"))?;
-            gaits_for(&file, robot, p)?;
-            Ok(file)
+            Ok(GaitFile::read_for(&text, p, robot)?)
         }
         None => match cosmo::experiment::shipped_gaits(&robot.name) {
             Some(g) => Ok(g?),
@@ -88,19 +86,6 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
             ),
         },
     }
-}
-
-/// A gait file must be for the robot it drives: its `robot` names it.
-pub fn gaits_for(file: &GaitFile, robot: &Robot, path: &str) -> Result<()> {
-    if file.robot != robot.name {
-        bail!(
-            "{path}: robot: '{}', but the gaits are to drive the robot '{}' (a gait file drives \
-             the robot it was learned for)",
-            file.robot,
-            robot.name
-        );
-    }
-    Ok(())
 }
 
 /// The physics a gait file was learned with, with the physics flags given over it.
@@ -450,8 +435,9 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
     };
     if !problem.is_free(&problem.map.start) {
         bail!(
-            "{}: the robot does not fit at the start ({}, {}): it overlaps an obstacle or the edge",
+            "{}:{}: the robot does not fit at the start ({}, {}): it overlaps an obstacle or the edge",
             a.map,
+            problem.map.start_line,
             problem.map.start[0],
             problem.map.start[1]
         );

@@ -170,9 +170,10 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
         .all(|c| matches!(c, std::path::Component::Normal(_)));
     if !inside {
         bail!(
-            "{}: robot '{}': expected a shipped robot's name or a robot file beside the \
+            "{}:{}: robot '{}': expected a shipped robot's name or a robot file beside the \
              experiment (no absolute path, no '..')",
             a.file,
+            exp.robot_line,
             exp.robot
         );
     }
@@ -187,8 +188,9 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
         match cosmo::experiment::shipped_robot(&exp.robot) {
             Some(r) => r?,
             None => bail!(
-                "{}: robot '{}' is neither a file beside the experiment nor a shipped robot",
+                "{}:{}: robot '{}' is neither a file beside the experiment nor a shipped robot",
                 a.file,
+                exp.robot_line,
                 exp.robot
             ),
         }

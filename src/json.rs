@@ -7,11 +7,12 @@ use serde::de::DeserializeOwned;
 
 /// A JSON file that is not what it should be.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{file}: {path}: {message}")]
+#[error("{file}: {}{message}", if path.is_empty() { String::new() } else { format!("{path}: ") })]
 pub struct JsonError {
     /// The file (or what is being read, "gait").
     pub file: String,
-    /// Where in it: a JSON path (`vertices[6].parent`), "." for the whole document.
+    /// Where in it: a JSON path (`vertices[6].parent`), "." for the whole document, empty when
+    /// the message names the place itself.
     pub path: String,
     /// What is wrong and what was expected.
     pub message: String,

@@ -99,7 +99,7 @@ fn merged_shards_are_the_unsharded_run_bit_for_bit() {
     // A tampered shard is refused, naming the file and the unit (shard 0 of 3 holds run 0 of
     // the first case and run 1 of the second).
     type Edit = fn(&mut serde_json::Value);
-    let tampered: [(Edit, &str); 12] = [
+    let tampered: [(Edit, &str); 17] = [
         (
             |s| s["cases"][0]["runs"] = serde_json::json!([]),
             "case 'middle-free': runs [], expected [0]",
@@ -147,7 +147,35 @@ fn merged_shards_are_the_unsharded_run_bit_for_bit() {
             |s| s["shard"]["count"] = u64::MAX.into(),
             "shard 0/18446744073709551615",
         ),
-        (|s| s["modules"] = 99.into(), "its robot differs"),
+        (|s| s["modules"] = 99.into(), "healthy run 0: digest"),
+        // A number edited by hand within its range: the unit's digest no longer matches.
+        (
+            |s| {
+                let x = s["cases"][0]["runs"][0]["initial_percent"]
+                    .as_f64()
+                    .unwrap();
+                s["cases"][0]["runs"][0]["initial_percent"] = (x + 1.0).into()
+            },
+            "case 'middle-free' run 0: digest",
+        ),
+        (
+            |s| s["threshold_percent"] = 40.0.into(),
+            "threshold_percent: 40 %, but the experiment and its healthy runs give 50 %",
+        ),
+        (
+            |s| {
+                s["cases"][1]["runs"][0]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("digest");
+            },
+            "case 'end-fix' run 1: no digest",
+        ),
+        (|s| s["extra"] = 1.into(), "unknown field `extra`"),
+        (
+            |s| s["healthy"][0]["coverage_percent"] = "x".into(),
+            "healthy[0].coverage_percent: invalid type",
+        ),
     ];
     for (edit, expected) in tampered {
         let mut bad = shard0.clone();
@@ -157,10 +185,32 @@ fn merged_shards_are_the_unsharded_run_bit_for_bit() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{expected}: {err}");
         assert!(err.contains(expected), "expected '{expected}' in: {err}");
-        if expected != "its robot differs" {
-            assert!(err.contains(&p("bad.json")), "{err}");
+        assert!(err.contains(&p("bad.json")), "{err}");
+    }
+    // Runs swapped between cases (same run index and seed): only the digests can tell.
+    let mut swapped: serde_json::Value = serde_json::from_str(&a).unwrap();
+    let first = swapped["cases"][0]["runs"][0].take();
+    let second = std::mem::replace(&mut swapped["cases"][1]["runs"][0], first);
+    swapped["cases"][0]["runs"][0] = second;
+    std::fs::write(p("swapped.json"), swapped.to_string()).unwrap();
+    let o = cosmo(&["merge", &p("swapped.json")]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("case 'middle-free' run 0: digest"), "{err}");
+    // A file written before digests (none anywhere) is read, with a warning that says so.
+    let mut old: serde_json::Value = serde_json::from_str(&a).unwrap();
+    for h in old["healthy"].as_array_mut().unwrap() {
+        h.as_object_mut().unwrap().remove("digest");
+    }
+    for c in old["cases"].as_array_mut().unwrap() {
+        for r in c["runs"].as_array_mut().unwrap() {
+            r.as_object_mut().unwrap().remove("digest");
         }
     }
+    std::fs::write(p("old.json"), old.to_string()).unwrap();
+    let o = cosmo(&["merge", &p("old.json")]);
+    ok(&o);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("written before results carried digests"));
     std::fs::remove_dir_all(&dir).ok();
 }
 

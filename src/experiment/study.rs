@@ -40,6 +40,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// An experiment, as read from its file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Experiment {
     /// Its name.
     pub name: String,
@@ -69,6 +70,7 @@ pub struct Experiment {
 
 /// What every run may spend.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Budget {
     /// RRT iterations per plan. Default 300.
     pub plan_iterations: usize,
@@ -99,6 +101,7 @@ impl Default for Budget {
 
 /// A failure case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Case {
     /// Its name.
     pub name: String,
@@ -280,6 +283,7 @@ impl Experiment {
 
 /// Which part of an experiment to run: the `index`-th of `count` disjoint shards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Shard {
     /// From 0.
     pub index: usize,
@@ -306,6 +310,7 @@ impl Shard {
 
 /// One healthy run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct HealthyRun {
     /// Run index.
     pub run: usize,
@@ -313,10 +318,15 @@ pub struct HealthyRun {
     pub seed: u64,
     /// Coverage, percent.
     pub coverage_percent: f64,
+    /// Its digest ([`seal`]); empty until the results are sealed, absent in files written
+    /// before digests.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub digest: String,
 }
 
 /// One recovery run of a case.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RunResult {
     /// Run index.
     pub run: usize,
@@ -334,10 +344,15 @@ pub struct RunResult {
     pub modules_after_detaching: Option<usize>,
     /// Every step's coverage, in order (percent).
     pub step_coverages: Vec<f64>,
+    /// Its digest ([`seal`]); empty until the results are sealed, absent in files written
+    /// before digests.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub digest: String,
 }
 
 /// One case's runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CaseResult {
     /// The case's name.
     pub name: String,
@@ -349,6 +364,7 @@ pub struct CaseResult {
 
 /// An experiment's results (or one shard's).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ExperimentResults {
     /// The experiment as run (runs and seed after command-line overrides).
     pub experiment: Experiment,
@@ -465,6 +481,7 @@ pub fn run_experiment(
             run,
             seed,
             coverage_percent: p.report.coverage_percent,
+            digest: String::new(),
         }))
     };
     let mut healthy = Vec::new();
@@ -511,7 +528,7 @@ pub fn run_experiment(
             results[case].runs.push(run);
         }
     }
-    Ok(ExperimentResults {
+    let mut r = ExperimentResults {
         experiment: exp.clone(),
         robot: robot.name.clone(),
         modules: robot.len(),
@@ -520,7 +537,9 @@ pub fn run_experiment(
         cases: results,
         shard: (shard.count > 1).then_some(shard),
         physics: Some(params),
-    })
+    };
+    seal(&mut r);
+    Ok(r)
 }
 
 /// The experiment's physics: its override, else what its gaits were learned with.
@@ -598,6 +617,7 @@ fn run_result(r: &RecoveryReport, run: usize, seed: u64) -> RunResult {
         outcome: r.outcome,
         modules_after_detaching: modules_after,
         step_coverages: r.plan_coverages(),
+        digest: String::new(),
     }
 }
 
@@ -684,6 +704,7 @@ impl ExperimentRun {
                 run,
                 seed: self.exp.seed + run as u64,
                 coverage_percent,
+                digest: String::new(),
             });
         }
     }
@@ -751,7 +772,7 @@ impl ExperimentRun {
     /// The results so far: every healthy run done and every recovery run done (by case, in run
     /// order); complete, they equal [`run_experiment`]'s.
     pub fn results(&self) -> ExperimentResults {
-        ExperimentResults {
+        let mut r = ExperimentResults {
             experiment: self.exp.clone(),
             robot: self.robot.name.clone(),
             modules: self.robot.len(),
@@ -774,7 +795,9 @@ impl ExperimentRun {
                 .collect(),
             shard: None,
             physics: Some(self.params.clone()),
-        }
+        };
+        seal(&mut r);
+        r
     }
 }
 
@@ -833,14 +856,154 @@ pub fn merge(parts: &[ExperimentResults]) -> std::result::Result<ExperimentResul
     Ok(merged)
 }
 
+impl ExperimentResults {
+    /// Read a results file (whole, merged or one shard) strictly: unknown fields refused,
+    /// errors naming the file and the JSON path, then [`check_whole`] (the message naming the
+    /// unit). Says whether its units carry digests.
+    pub fn from_json(text: &str, file: &str) -> Result<(ExperimentResults, Sealed)> {
+        let r: ExperimentResults = crate::json::read(text, file)?;
+        let sealed = check_whole(&r).map_err(|m| crate::json::JsonError::at(file, "", m))?;
+        Ok((r, sealed))
+    }
+}
+
+/// Whether a results file's units carry digests (see [`seal`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sealed {
+    /// Every unit has its digest, and each matches the unit's content.
+    Yes,
+    /// No unit has one: a file written before digests. Everything else is checked; its
+    /// numbers cannot be checked against hand edits.
+    BeforeDigests,
+}
+
+/// What a unit's digest covers beside the unit itself: everything that says what it is a
+/// result of, so a run moved to another case or experiment no longer matches.
+#[derive(Serialize)]
+struct DigestInput<'a, T> {
+    format: &'static str,
+    experiment: &'a Experiment,
+    robot: &'a str,
+    modules: usize,
+    physics: &'a Option<SimParams>,
+    case: Option<(&'a str, &'a str)>,
+    unit: &'a T,
+}
+
+/// The digest of a unit (its `digest` field emptied) of results `r`, for case `case` (name
+/// and failures; `None` for a healthy run): SHA-256 over the JSON of the unit and its context,
+/// the first 16 bytes in hex. It is not a signature (anyone can compute it); it catches a
+/// number edited by hand, a run moved between cases, a unit of another experiment.
+fn unit_digest<T: Serialize>(
+    r: &ExperimentResults,
+    case: Option<(&str, &str)>,
+    unit: &T,
+) -> String {
+    use sha2::Digest;
+    let input = DigestInput {
+        format: "cosmo-lab results unit 1",
+        experiment: &r.experiment,
+        robot: &r.robot,
+        modules: r.modules,
+        physics: &r.physics,
+        case,
+        unit,
+    };
+    let json = serde_json::to_vec(&input).expect("results serialise");
+    sha2::Sha256::digest(&json)[..16]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+fn healthy_digest(r: &ExperimentResults, h: &HealthyRun) -> String {
+    let unit = HealthyRun {
+        digest: String::new(),
+        ..h.clone()
+    };
+    unit_digest(r, None, &unit)
+}
+
+fn run_digest(r: &ExperimentResults, case: &CaseResult, run: &RunResult) -> String {
+    let unit = RunResult {
+        digest: String::new(),
+        ..run.clone()
+    };
+    unit_digest(r, Some((&case.name, &case.failures)), &unit)
+}
+
+/// Give every unit of `r` its digest (what [`check_whole`] checks). Results are sealed where
+/// they are made ([`run_experiment`], [`ExperimentRun::results`]); merging keeps the shards'
+/// digests and never seals, so a file written before digests stays one.
+pub fn seal(r: &mut ExperimentResults) {
+    let healthy: Vec<String> = r.healthy.iter().map(|h| healthy_digest(r, h)).collect();
+    let runs: Vec<Vec<String>> = r
+        .cases
+        .iter()
+        .map(|c| c.runs.iter().map(|x| run_digest(r, c, x)).collect())
+        .collect();
+    for (h, d) in r.healthy.iter_mut().zip(healthy) {
+        h.digest = d;
+    }
+    for (c, ds) in r.cases.iter_mut().zip(runs) {
+        for (x, d) in c.runs.iter_mut().zip(ds) {
+            x.digest = d;
+        }
+    }
+}
+
+/// Check the units' digests: all present and matching, or none present (a file written before
+/// digests). The message names the unit.
+fn check_digests(r: &ExperimentResults) -> std::result::Result<Sealed, String> {
+    let mut units: Vec<(String, &str, String)> = r
+        .healthy
+        .iter()
+        .map(|h| {
+            (
+                format!("healthy run {}", h.run),
+                h.digest.as_str(),
+                healthy_digest(r, h),
+            )
+        })
+        .collect();
+    for c in &r.cases {
+        for x in &c.runs {
+            units.push((
+                format!("case '{}' run {}", c.name, x.run),
+                x.digest.as_str(),
+                run_digest(r, c, x),
+            ));
+        }
+    }
+    if units.iter().all(|(_, d, _)| d.is_empty()) {
+        return Ok(Sealed::BeforeDigests);
+    }
+    for (what, got, want) in &units {
+        if got.is_empty() {
+            return Err(format!(
+                "{what}: no digest, though the file's other units have one (a unit added by hand?)"
+            ));
+        }
+        if got != want {
+            return Err(format!(
+                "{what}: digest {got} does not match its content ({want}): the unit was edited \
+                 after it was written, or belongs to another case or experiment"
+            ));
+        }
+    }
+    Ok(Sealed::Yes)
+}
+
 /// The most shards an experiment may be split into (a cluster's job array is far smaller).
 pub const MAX_SHARDS: usize = 100_000;
 
 /// Check that a results file (whole, merged or one shard) is exactly what its experiment says it
 /// holds: a valid shard, every case of the experiment in order with its failures, every healthy
 /// run once, every run of this shard once and no other (by run index and seed), coverages within
-/// 0–100 % and module counts within the robot's. The message names the unit that is wrong.
-pub fn check_whole(r: &ExperimentResults) -> std::result::Result<(), String> {
+/// 0–100 %, module counts within the robot's, the threshold the one the experiment and its
+/// healthy runs give, and every unit's digest its content's (or none: a file written before
+/// digests, which the answer says). The message names the unit that is wrong.
+pub fn check_whole(r: &ExperimentResults) -> std::result::Result<Sealed, String> {
     let e = &r.experiment;
     let shard = r.shard.unwrap_or(Shard::ALL);
     if shard.count == 0 || shard.count > MAX_SHARDS || shard.index >= shard.count {
@@ -935,7 +1098,18 @@ pub fn check_whole(r: &ExperimentResults) -> std::result::Result<(), String> {
             }
         }
     }
-    Ok(())
+    // The threshold is the experiment's, or follows from the healthy runs.
+    match threshold_of(e, &r.healthy) {
+        Ok(t) if t.to_bits() == r.threshold_percent.to_bits() => {}
+        Ok(t) => {
+            return Err(format!(
+                "threshold_percent: {} %, but the experiment and its healthy runs give {t} %",
+                r.threshold_percent
+            ))
+        }
+        Err(err) => return Err(format!("threshold_percent: {err}")),
+    }
+    check_digests(r)
 }
 
 /// The results as CSV: one row per run (healthy runs first, case "healthy").

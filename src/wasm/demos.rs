@@ -181,12 +181,21 @@ pub fn ackley_grid(n: usize, r: f64) -> Vec<f64> {
         .collect()
 }
 
-/// An experiment results file (`cosmo experiment --out`, or `cosmo merge`) checked and turned
-/// into the CSV the CLI writes (`--csv`). A file that is not one is an error naming where.
+/// An experiment results file (`cosmo experiment --out`, or `cosmo merge`) checked as `cosmo
+/// merge` checks it and turned into the CSV the CLI writes (`--csv`). A file that is not one,
+/// or whose units do not match their digests, is an error naming where.
 #[wasm_bindgen(js_name = resultsCsv)]
 pub fn results_csv(json: &str, file: &str) -> Result<String, JsError> {
-    let r: crate::experiment::study::ExperimentResults = serde_json::from_str(json)
-        .map_err(|e| JsError::new(&format!("{file}: not an experiment results file: {e}")))?;
-    crate::experiment::study::check_whole(&r).map_err(|e| JsError::new(&format!("{file}: {e}")))?;
+    let (r, _) =
+        crate::experiment::study::ExperimentResults::from_json(json, file).map_err(js_err)?;
     Ok(crate::experiment::study::to_csv(&r))
+}
+
+/// Whether a results file's units carry digests (false: written before them, its numbers
+/// not checkable against hand edits). The file is checked as [`results_csv`] checks it.
+#[wasm_bindgen(js_name = resultsDigested)]
+pub fn results_digested(json: &str, file: &str) -> Result<bool, JsError> {
+    let (_, sealed) =
+        crate::experiment::study::ExperimentResults::from_json(json, file).map_err(js_err)?;
+    Ok(sealed == crate::experiment::study::Sealed::Yes)
 }

@@ -4,7 +4,7 @@
 // Experiments also run here (shipped or uploaded files), in a pool of workers, plotted as their
 // runs finish, kept in IndexedDB as they go and resumed after a reload.
 // The full build: results, experiments (the page opens on them, so it loads it at once).
-import init, { resultsCsv } from "../pkg-full/cosmo.js";
+import init, { resultsCsv, resultsDigested } from "../pkg-full/cosmo.js";
 import { boxPlot, downloadPng, downloadSvg, save, type BoxGroup } from "./boxplot";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
@@ -29,8 +29,10 @@ const ready = init();
 async function show(text: string, file: string) {
   await ready;
   $("error").textContent = "";
+  let digested = true;
   try {
     csv = resultsCsv(text, file); // the core's check: a file that is not results says where
+    digested = resultsDigested(text, file); // a unit edited by hand fails the check above
   } catch (e) {
     $("error").textContent = e instanceof Error ? e.message : String(e);
     return;
@@ -67,7 +69,7 @@ async function show(text: string, file: string) {
     ),
   );
   for (const id of ["svg", "png", "csv"]) ($(id) as HTMLButtonElement).disabled = false;
-  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${r.threshold_percent.toFixed(1)} %`;
+  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${r.threshold_percent.toFixed(1)} %${digested ? "" : " (written before results carried digests: its numbers are not checked against hand edits)"}`;
 }
 
 $<HTMLInputElement>("load").addEventListener("change", async (e) => {

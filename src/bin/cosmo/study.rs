@@ -7,8 +7,8 @@ use anyhow::{bail, Context, Result};
 use cosmo::experiment::plan::CosmoState;
 use cosmo::experiment::recover::{Memo, RecoverPhase};
 use cosmo::experiment::study::{
-    merge, parse_experiment, run_experiment, to_csv, units_in_order, ExperimentResults, Shard,
-    UnitResult,
+    merge, parse_experiment, run_experiment, to_csv, units_in_order, ExperimentResults, Sealed,
+    Shard, UnitResult,
 };
 use std::path::Path;
 use std::time::Instant;
@@ -270,9 +270,13 @@ pub fn merge_cmd(
     let mut parts = Vec::new();
     for f in files {
         let t = crate::cli::read_input(f, "results file")?;
-        let r: ExperimentResults = serde_json::from_str(&t)
-            .with_context(|| format!("{f}: not an experiment results file"))?;
-        cosmo::experiment::study::check_whole(&r).map_err(|e| anyhow::anyhow!("{f}: {e}"))?;
+        let (r, sealed) = ExperimentResults::from_json(&t, f)?;
+        if sealed == Sealed::BeforeDigests {
+            eprintln!(
+                "{f}: written before results carried digests: its numbers cannot be checked \
+                 against hand edits (everything else is checked)"
+            );
+        }
         parts.push(r);
     }
     let merged = merge(&parts).map_err(anyhow::Error::msg)?;

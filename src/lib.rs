@@ -18,6 +18,8 @@ pub mod cpg;
 mod error;
 pub mod experiment;
 pub mod failure;
+#[doc(hidden)]
+pub mod fuzz;
 pub mod json;
 pub mod optimize;
 pub mod plan;

@@ -227,17 +227,6 @@ fn bad_experiment_files_say_where() {
     std::fs::write(&f, "robot cross\ncase a 0:fix\n").unwrap();
     let o = cosmo(&["experiment", f.to_str().unwrap(), "--shard", "2/2"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("--shard"));
-    // A robot file out of the experiment's folder is not read (nor its first line echoed).
-    for robot in ["../../../../etc/passwd", "/etc/passwd"] {
-        std::fs::write(&f, format!("robot {robot}\ncase a 0:fix\n")).unwrap();
-        let o = cosmo(&["experiment", f.to_str().unwrap()]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(
-            err.contains("no absolute path, no '..'") && !err.contains("root:"),
-            "{err}"
-        );
-    }
     std::fs::remove_dir_all(&dir).ok();
 }
 

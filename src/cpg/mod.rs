@@ -182,7 +182,7 @@ impl Controller for SineCpg {
 }
 
 /// A motion primitive: a gait learned for one direction (method §1, §4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Primitive {
     /// +x.
@@ -238,6 +238,16 @@ impl Primitive {
 impl fmt::Display for Primitive {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+/// Read from its name as a string (not as a serde enum), so errors in a gait file's
+/// `primitives` map name the key (`primitives.forward.params[0]`, not `primitives.?...`).
+impl<'de> Deserialize<'de> for Primitive {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d)?
+            .parse()
+            .map_err(serde::de::Error::custom)
     }
 }
 

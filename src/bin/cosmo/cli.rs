@@ -382,7 +382,15 @@ impl PhysicsArgs {
 const EXIT_INVALID: u8 = 2;
 
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // Negative numbers are values, not flags, in every subcommand (`--seconds -5` reaches the
+    // range check that names it; clap's own hint, "use '-- -5'", would not work). clap does not
+    // propagate the setting to subcommands, so it is set on each.
+    use clap::{CommandFactory, FromArgMatches};
+    let command = Cli::command().mut_subcommands(|c| c.allow_negative_numbers(true));
+    let cli = match Cli::from_arg_matches(&command.get_matches()) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     match run(cli) {
         Ok(code) => code,
         Err(e) => {

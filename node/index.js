@@ -132,6 +132,12 @@ function recover(robot, gaitText, options) {
 
 /** Size of the failure space (E2.2), as a BigInt. */
 function failureSpaceSize(modules, maxBroken, kinds = ["fix", "free"]) {
+  // Whole numbers only: WebAssembly would wrap -1 to 4294967295 and read NaN as 0.
+  for (const [name, v] of [["modules", modules], ["maxBroken", maxBroken]])
+    if (!Number.isSafeInteger(v) || v < 0) throw new Error(`failureSpaceSize: ${name} must be a whole number ≥ 0, not ${v}`);
+  const known = new Set(["fix", "free"]);
+  if (!Array.isArray(kinds) || kinds.length === 0 || kinds.some((k) => !known.has(k)) || new Set(kinds).size !== kinds.length)
+    throw new Error(`failureSpaceSize: kinds must be distinct "fix" and "free", not ${JSON.stringify(kinds)}`);
   return BigInt(core.failureSpaceSize(modules, maxBroken, kinds.length > 1));
 }
 

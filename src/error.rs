@@ -33,6 +33,9 @@ pub enum Error {
     /// An experiment file could not be read (file, line, problem).
     #[error(transparent)]
     Experiment(#[from] crate::experiment::study::ExperimentError),
+    /// A number outside its limit ([`crate::limits`]).
+    #[error(transparent)]
+    Limit(#[from] crate::limits::OutOfRange),
     /// The healthy robot's plans cover too little to set a recovery threshold.
     #[error(transparent)]
     Threshold(#[from] crate::recovery::ThresholdError),

@@ -21,6 +21,7 @@ pub mod failure;
 #[doc(hidden)]
 pub mod fuzz;
 pub mod json;
+pub mod limits;
 pub mod optimize;
 pub mod plan;
 pub mod recovery;

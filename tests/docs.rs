@@ -94,3 +94,42 @@ fn nothing_points_at_the_working_notes_outside_the_repository() {
         "files that point outside the repository: {found:#?}"
     );
 }
+
+/// docs/limits.md is the code's table: every limit of `cosmo::limits` is a row with its words
+/// and range, and every physics range of `cosmo::limits::PHYSICS` too, so the document cannot
+/// drift from what the CLI, node and the browser check.
+#[test]
+fn the_limits_document_is_the_codes_table() {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/limits.md"))
+            .unwrap();
+    let rows: Vec<Vec<String>> = text
+        .lines()
+        .filter(|l| l.starts_with("| "))
+        .map(|l| l.split('|').map(|c| c.trim().to_string()).collect())
+        .collect();
+    let has = |a: &str, b: &str| rows.iter().any(|r| r.len() > 3 && r[1] == a && r[2] == b);
+    for (name, limit) in cosmo::limits::ALL {
+        assert!(
+            has(limit.what, &limit.to_string()),
+            "{name}: docs/limits.md needs the row | {} | {} | ...",
+            limit.what,
+            limit
+        );
+    }
+    for (field, range) in cosmo::limits::PHYSICS {
+        assert!(
+            has(field, range),
+            "docs/limits.md needs the row | {field} | {range} |"
+        );
+    }
+    let limits_rows = rows
+        .iter()
+        .filter(|r| r.len() > 4 && r[1] != "quantity" && !r[1].starts_with("---"))
+        .count();
+    assert_eq!(
+        limits_rows,
+        cosmo::limits::ALL.len(),
+        "a row of docs/limits.md that the code does not have"
+    );
+}

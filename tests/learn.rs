@@ -121,7 +121,10 @@ fn runs_past_the_accuracy_bar_score_the_worst_and_are_counted() {
     let bad = cosmo(&["learn", "snake", "--max-hinge-separation-mm", "0"]);
     assert_eq!(bad.status.code(), Some(2));
     let err = String::from_utf8_lossy(&bad.stderr);
-    assert!(err.contains("--max-hinge-separation-mm"), "{err}");
+    assert!(
+        err.contains("max_hinge_separation_mm = 0 is out of range"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -74,5 +74,14 @@ test("bad input is a clear error", () => {
   assert.throws(() => cosmo.loadRobot("no-such-robot"), /neither a shipped robot/);
   assert.throws(() => cosmo.learn(cosmo.loadRobot("snake"), { primitives: ["left"] }), /line-shaped/);
   assert.throws(() => cosmo.learn(cosmo.loadRobot("snake"), { particels: 3 }), /unknown field `particels`/);
+  // The core's limits, as the CLI states them (tests/hostile.rs runs the same values there).
+  const snake = cosmo.loadRobot("snake");
+  assert.throws(() => cosmo.learn(snake, { iterations: 200000 }), /iterations = 200000 is out of range: expected 1 to 100 000/);
+  assert.throws(() => cosmo.learn(snake, { seconds: 0 }), /seconds = 0 is out of range: expected more than 0 and at most 600 s/);
+  assert.throws(() => cosmo.plan(snake, cosmo.shippedGaits("snake"), { iterations: 0 }), /iterations = 0 is out of range: expected 1 to 100 000/);
   assert.equal(cosmo.failureSpaceSize(16, 3, ["fix"]), 697n);
+  assert.equal(cosmo.failureSpaceSize(16, 3, ["free"]), 697n);
+  // Wrapped or repeated arguments are refused, not read as something else.
+  assert.throws(() => cosmo.failureSpaceSize(16, -1), /maxBroken must be a whole number/);
+  assert.throws(() => cosmo.failureSpaceSize(16, 3, ["free", "free"]), /kinds must be distinct/);
 });

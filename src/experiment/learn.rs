@@ -398,28 +398,30 @@ pub struct Learning {
     evaluations: u64,
 }
 
+impl LearnConfig {
+    /// Check every number against [`crate::limits`] (and the physics against its ranges), as
+    /// every learning run does before it starts.
+    pub fn validate(&self) -> Result<()> {
+        use crate::limits::{
+            LEARN_ITERATIONS, MAX_HINGE_SEPARATION_MM, PARTICLES, PRIMITIVE_SECONDS,
+        };
+        LEARN_ITERATIONS.check_count("iterations", self.iterations)?;
+        // T_sim, as a plan's T_prim: a nan or an hour-long evaluation is a mistake, not a run.
+        PRIMITIVE_SECONDS.check("seconds", self.seconds)?;
+        MAX_HINGE_SEPARATION_MM
+            .check("max_hinge_separation_mm", self.max_hinge_separation_m * 1e3)?;
+        if let OptimizerChoice::Pso(p) = &self.optimizer {
+            PARTICLES.check_count("particles", p.particles)?;
+        }
+        self.params.validate()?;
+        Ok(())
+    }
+}
+
 impl Learning {
     /// Start learning every primitive of `config` for `robot` with `failures`.
     pub fn new(robot: &Robot, failures: &FailureSet, config: &LearnConfig) -> Result<Learning> {
-        if config.iterations == 0 {
-            return Err(crate::optimize::OptimizeError::InvalidParam {
-                name: "iterations",
-                value: 0.0,
-                expected: "at least 1 per primitive",
-            }
-            .into());
-        }
-        let s = config.seconds;
-        if !(s.is_finite() && s > 0.0 && s <= 600.0) {
-            // T_sim, as a plan's T_prim: a nan or an hour-long evaluation is a mistake, not a run.
-            return Err(crate::optimize::OptimizeError::InvalidParam {
-                name: "seconds",
-                value: s,
-                expected: "a duration in (0, 600] s per evaluation",
-            }
-            .into());
-        }
-        config.params.validate()?;
+        config.validate()?;
         let mut l = Learning {
             robot: robot.clone(),
             failures: failures.clone(),

@@ -183,14 +183,7 @@ fn prepare(req: &SimulateRequest) -> Result<(Simulation, SineCpg)> {
         Some(g) => Gait::new(g.params().to_vec(), req.robot.len())?,
         None => Gait::travelling_wave(&req.robot, req.primitive),
     };
-    if !(req.seconds.is_finite() && req.seconds >= 0.0 && req.seconds <= 3600.0) {
-        return Err(crate::sim::BuildError::InvalidParam {
-            name: "seconds",
-            value: req.seconds,
-            expected: "a duration from 0 to 3600 s",
-        }
-        .into());
-    }
+    crate::limits::SIMULATE_SECONDS.check("seconds", req.seconds)?;
     let sim = if req.fail_at_s != 0.0 {
         let mut s = Simulation::new(&req.robot, &FailureSet::healthy(), &req.params)?;
         s.schedule_failures(&req.failures, req.fail_at_s)?;

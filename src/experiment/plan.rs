@@ -67,6 +67,29 @@ pub struct CosmoPlanConfig {
     pub goal: Option<[f64; 2]>,
 }
 
+impl CosmoPlanConfig {
+    /// Check every number against [`crate::limits`] (and the physics against its ranges), as
+    /// every plan does before it starts.
+    pub fn validate(&self) -> Result<()> {
+        use crate::limits::{MAX_EXPANSIONS, PLAN_ITERATIONS, PRIMITIVE_SECONDS};
+        PRIMITIVE_SECONDS.check("primitive_seconds", self.primitive_seconds)?;
+        if let Some(g) = self.goal {
+            if !(g[0].is_finite() && g[1].is_finite()) {
+                return Err(BuildError::InvalidParam {
+                    name: "goal",
+                    value: if g[0].is_finite() { g[1] } else { g[0] },
+                    expected: "a finite point (units)",
+                }
+                .into());
+            }
+        }
+        PLAN_ITERATIONS.check_count("iterations", self.rrt.max_iterations)?;
+        MAX_EXPANSIONS.check_count("max_expansions", self.rrt.max_expansions)?;
+        self.params.validate()?;
+        Ok(())
+    }
+}
+
 impl Default for CosmoPlanConfig {
     fn default() -> Self {
         CosmoPlanConfig {
@@ -192,41 +215,7 @@ fn setup(
     failures: &FailureSet,
     config: &CosmoPlanConfig,
 ) -> Result<Setup> {
-    let s = config.primitive_seconds;
-    if !(s.is_finite() && s > 0.0 && s <= 600.0) {
-        return Err(BuildError::InvalidParam {
-            name: "primitive_seconds",
-            value: s,
-            expected: "a duration in (0, 600] s",
-        }
-        .into());
-    }
-    if let Some(g) = config.goal {
-        if !(g[0].is_finite() && g[1].is_finite()) {
-            return Err(BuildError::InvalidParam {
-                name: "goal",
-                value: if g[0].is_finite() { g[1] } else { g[0] },
-                expected: "a finite point (units)",
-            }
-            .into());
-        }
-    }
-    if config.rrt.max_iterations > 100_000 {
-        return Err(BuildError::InvalidParam {
-            name: "iterations",
-            value: config.rrt.max_iterations as f64,
-            expected: "at most 100000 iterations",
-        }
-        .into());
-    }
-    if !(1..=100).contains(&config.rrt.max_expansions) {
-        return Err(BuildError::InvalidParam {
-            name: "max_expansions",
-            value: config.rrt.max_expansions as f64,
-            expected: "1 to 100 chained expansions per iteration",
-        }
-        .into());
-    }
+    config.validate()?;
     let mut primitives = Vec::new();
     let mut gait_list = Vec::new();
     for &p in Primitive::for_robot(robot) {
@@ -644,6 +633,7 @@ pub fn replay_frames(
     primitives: &[Primitive],
     every: usize,
 ) -> Result<ReplayFrames> {
+    config.validate()?;
     let mut sim = Simulation::new(robot, failures, &config.params)?;
     let pose_floats = 2 * sim.modules() * POSE_FLOATS;
     let mut frame = vec![0f32; pose_floats];

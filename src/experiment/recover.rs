@@ -60,6 +60,24 @@ impl Default for RecoverConfig {
     }
 }
 
+impl RecoverConfig {
+    /// Check every number against [`crate::limits`] before anything runs (a budget that would
+    /// fail at the first re-learning, after the healthy plans, is refused at once).
+    pub fn validate(&self) -> Result<()> {
+        use crate::limits::{HEALTHY_RUNS, LEARN_ITERATIONS, PARTICLES, PERCENT, ROUNDS};
+        self.plan.validate()?;
+        LEARN_ITERATIONS.check_count("learn_iterations", self.learn_iterations)?;
+        PARTICLES.check_count("particles", self.particles)?;
+        ROUNDS.check_count("rounds", self.max_rounds)?;
+        HEALTHY_RUNS.check_count("healthy_runs", self.healthy_runs)?;
+        PERCENT.check("margin_percent", self.margin_percent)?;
+        if let Some(t) = self.threshold_percent {
+            PERCENT.check("threshold_percent", t)?;
+        }
+        Ok(())
+    }
+}
+
 /// A recovery and where its threshold came from.
 #[derive(Debug, Clone, Serialize)]
 pub struct RecoverReport {
@@ -202,14 +220,7 @@ impl RecoverRun {
         failures: &FailureSet,
         config: &RecoverConfig,
     ) -> Result<RecoverRun> {
-        if config.learn_iterations == 0 || config.particles == 0 || config.healthy_runs == 0 {
-            return Err(BuildError::InvalidParam {
-                name: "learn_iterations / particles / healthy_runs",
-                value: 0.0,
-                expected: "at least 1 each",
-            }
-            .into());
-        }
+        config.validate()?;
         let mut run = RecoverRun {
             config: config.clone(),
             robot: robot.clone(),
@@ -269,7 +280,12 @@ impl RecoverRun {
     pub fn need(&self) -> RecoverNeed<'_> {
         let Some(rec) = &self.recovery else {
             let mut c = self.config.plan.clone();
-            c.rrt.seed = self.config.plan.rrt.seed + self.healthy.len() as u64;
+            c.rrt.seed = self
+                .config
+                .plan
+                .rrt
+                .seed
+                .wrapping_add(self.healthy.len() as u64);
             return RecoverNeed::Plan {
                 phase: RecoverPhase::HealthyPlan,
                 robot: &self.robot,
@@ -303,8 +319,9 @@ impl RecoverRun {
                     ..PsoParams::default()
                 });
                 lc.iterations = config.learn_iterations;
-                lc.seed =
-                    config.seed + 1000 * round.round as u64 + if round.detached { 500 } else { 0 };
+                lc.seed = config
+                    .seed
+                    .wrapping_add(1000 * round.round as u64 + if round.detached { 500 } else { 0 });
                 lc.seconds = config.plan.primitive_seconds;
                 lc.params = config.plan.params.clone();
                 lc.warm_start = Some(gaits.clone());
@@ -467,7 +484,7 @@ mod tests {
             particles: 2,
             max_rounds: 1,
             // Out of reach: every phase runs.
-            threshold_percent: Some(101.0),
+            threshold_percent: Some(100.0),
             ..RecoverConfig::default()
         };
         let mut phases = Vec::new();

@@ -27,6 +27,7 @@ use super::plan::{plan_cosmo, CosmoPlanConfig, Parallel};
 use super::recover::{recover_robot, Memo, RecoverConfig, RecoverPhase, RecoverRun};
 use crate::cpg::GaitFile;
 use crate::failure::FailureSet;
+use crate::limits::{self, Limit};
 use crate::plan::{RrtParams, Termination};
 use crate::recovery::{
     threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep, ThresholdError,
@@ -167,29 +168,24 @@ pub fn parse_experiment(text: &str, file: &str) -> Result<Experiment, Experiment
                 )),
             }
         };
-        let count = |lo: usize, hi: usize| -> Result<usize, ExperimentError> {
+        let count = |l: Limit| -> Result<usize, ExperimentError> {
             let v = one("number")?;
             v.parse::<usize>()
                 .ok()
-                .filter(|n| (lo..=hi).contains(n))
+                .filter(|n| l.contains(*n as f64))
                 .ok_or_else(|| {
                     err(
                         line,
-                        format!("{key} must be a whole number from {lo} to {hi}, not '{v}'"),
+                        format!("{key} must be a whole number, {l}, not '{v}'"),
                     )
                 })
         };
-        let real = |lo: f64, hi: f64| -> Result<f64, ExperimentError> {
+        let real = |l: Limit| -> Result<f64, ExperimentError> {
             let v = one("number")?;
             v.parse::<f64>()
                 .ok()
-                .filter(|x| *x >= lo && *x <= hi)
-                .ok_or_else(|| {
-                    err(
-                        line,
-                        format!("{key} must be a number from {lo} to {hi}, not '{v}'"),
-                    )
-                })
+                .filter(|x| l.contains(*x))
+                .ok_or_else(|| err(line, format!("{key} must be a number, {l}, not '{v}'")))
         };
         if key != "case" {
             if let Some(&(_, first)) = given.iter().find(|(k, _)| *k == key) {
@@ -206,21 +202,21 @@ pub fn parse_experiment(text: &str, file: &str) -> Result<Experiment, Experiment
                 e.robot = one("robot name or file")?.to_string();
                 e.robot_line = line;
             }
-            "runs" => e.runs = count(1, 10_000)?,
+            "runs" => e.runs = count(limits::RUNS)?,
             "seed" => {
                 let v = one("number")?;
                 e.seed = v
                     .parse()
                     .map_err(|_| err(line, format!("seed must be a whole number, not '{v}'")))?;
             }
-            "plan-iterations" => e.budget.plan_iterations = count(1, 100_000)?,
-            "max-expansions" => e.budget.max_expansions = count(1, 100)?,
-            "primitive-seconds" => e.budget.primitive_seconds = real(0.1, 600.0)?,
-            "learn-iterations" => e.budget.learn_iterations = count(1, 100_000)?,
-            "particles" => e.budget.particles = count(1, 10_000)?,
-            "rounds" => e.budget.rounds = count(0, 100)?,
-            "margin" => e.margin_percent = real(0.0, 100.0)?,
-            "threshold" => e.threshold_percent = Some(real(0.0, 100.0)?),
+            "plan-iterations" => e.budget.plan_iterations = count(limits::PLAN_ITERATIONS)?,
+            "max-expansions" => e.budget.max_expansions = count(limits::MAX_EXPANSIONS)?,
+            "primitive-seconds" => e.budget.primitive_seconds = real(limits::PRIMITIVE_SECONDS)?,
+            "learn-iterations" => e.budget.learn_iterations = count(limits::LEARN_ITERATIONS)?,
+            "particles" => e.budget.particles = count(limits::PARTICLES)?,
+            "rounds" => e.budget.rounds = count(limits::ROUNDS)?,
+            "margin" => e.margin_percent = real(limits::PERCENT)?,
+            "threshold" => e.threshold_percent = Some(real(limits::PERCENT)?),
             "case" => {
                 let [name, failures] = args else {
                     return Err(err(
@@ -262,7 +258,73 @@ pub fn parse_experiment(text: &str, file: &str) -> Result<Experiment, Experiment
     Ok(e)
 }
 
+/// Command-line and binding overrides of an experiment file's runs, seed and budget (`cosmo
+/// experiment --runs ...`, the browser's `ExperimentRunner` options); `None` keeps the file's.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
+pub struct ExperimentOverrides {
+    /// Runs per case (and healthy runs).
+    pub runs: Option<usize>,
+    /// Base seed.
+    pub seed: Option<u64>,
+    /// RRT iterations per plan.
+    pub plan_iterations: Option<usize>,
+    /// Chained expansions per RRT iteration.
+    pub max_expansions: Option<usize>,
+    /// T_prim and T_sim, seconds.
+    pub primitive_seconds: Option<f64>,
+    /// PSO iterations per primitive per re-learning.
+    pub learn_iterations: Option<usize>,
+    /// PSO swarm size.
+    pub particles: Option<usize>,
+    /// Re-learning rounds per phase at most.
+    pub rounds: Option<usize>,
+}
+
+impl ExperimentOverrides {
+    /// Apply to `exp`, then check it against [`crate::limits`] as its file is checked.
+    pub fn apply(&self, exp: &mut Experiment) -> std::result::Result<(), limits::OutOfRange> {
+        let b = &mut exp.budget;
+        let set = |v: Option<usize>, field: &mut usize| {
+            if let Some(v) = v {
+                *field = v;
+            }
+        };
+        set(self.runs, &mut exp.runs);
+        set(self.plan_iterations, &mut b.plan_iterations);
+        set(self.max_expansions, &mut b.max_expansions);
+        set(self.learn_iterations, &mut b.learn_iterations);
+        set(self.particles, &mut b.particles);
+        set(self.rounds, &mut b.rounds);
+        if let Some(t) = self.primitive_seconds {
+            b.primitive_seconds = t;
+        }
+        if let Some(s) = self.seed {
+            exp.seed = s;
+        }
+        exp.validate()
+    }
+}
+
 impl Experiment {
+    /// Check the runs and budget against [`crate::limits`] (the file's statements are checked as
+    /// they are read; overrides and results files come here). Errors name the statement.
+    pub fn validate(&self) -> std::result::Result<(), limits::OutOfRange> {
+        let b = &self.budget;
+        limits::RUNS.check_count("runs", self.runs)?;
+        limits::PLAN_ITERATIONS.check_count("plan-iterations", b.plan_iterations)?;
+        limits::MAX_EXPANSIONS.check_count("max-expansions", b.max_expansions)?;
+        limits::PRIMITIVE_SECONDS.check("primitive-seconds", b.primitive_seconds)?;
+        limits::LEARN_ITERATIONS.check_count("learn-iterations", b.learn_iterations)?;
+        limits::PARTICLES.check_count("particles", b.particles)?;
+        limits::ROUNDS.check_count("rounds", b.rounds)?;
+        limits::PERCENT.check("margin", self.margin_percent)?;
+        if let Some(t) = self.threshold_percent {
+            limits::PERCENT.check("threshold", t)?;
+        }
+        Ok(())
+    }
+
     /// Check every case's failures against the robot; the error names the case's line.
     pub fn check_cases(&self, robot: &Robot, file: &str) -> Result<Vec<FailureSet>> {
         self.cases
@@ -299,7 +361,7 @@ impl Shard {
     pub fn parse(s: &str) -> Option<Shard> {
         let (i, n) = s.split_once('/')?;
         let (index, count) = (i.trim().parse().ok()?, n.trim().parse().ok()?);
-        (count >= 1 && index < count).then_some(Shard { index, count })
+        (limits::SHARDS.contains(count as f64) && index < count).then_some(Shard { index, count })
     }
 
     /// Whether work unit `u` (case-major: case c, run r is c·runs + r) is this shard's.
@@ -465,7 +527,7 @@ pub fn run_experiment(
         })
     };
     let healthy_job = |run: usize| -> Result<UnitResult> {
-        let seed = exp.seed + run as u64;
+        let seed = exp.seed.wrapping_add(run as u64);
         report(run, RecoverPhase::HealthyPlan);
         let p = plan_cosmo(
             robot,
@@ -494,7 +556,7 @@ pub fn run_experiment(
     let recovery_job = |i: usize| -> Result<UnitResult> {
         let u = mine[i];
         let (c, run) = (u / exp.runs, u % exp.runs);
-        let seed = exp.seed + run as u64;
+        let seed = exp.seed.wrapping_add(run as u64);
         let config = recover_config(exp, &params, threshold, seed);
         let mut eval = |p: &FitnessProblem, batch: &[Vec<f64>]| evaluate(p, batch);
         let r = recover_robot(
@@ -694,7 +756,11 @@ impl ExperimentRun {
 
     /// The plan of healthy run `run` (its coverage goes to [`Self::tell_healthy`]).
     pub fn healthy_plan(&self, run: usize) -> CosmoPlanConfig {
-        plan_config(&self.exp, &self.params, self.exp.seed + run as u64)
+        plan_config(
+            &self.exp,
+            &self.params,
+            self.exp.seed.wrapping_add(run as u64),
+        )
     }
 
     /// Healthy run `run`'s coverage.
@@ -702,7 +768,7 @@ impl ExperimentRun {
         if let Some(h) = self.healthy.get_mut(run) {
             *h = Some(HealthyRun {
                 run,
-                seed: self.exp.seed + run as u64,
+                seed: self.exp.seed.wrapping_add(run as u64),
                 coverage_percent,
                 digest: String::new(),
             });
@@ -735,7 +801,7 @@ impl ExperimentRun {
         let threshold = self
             .threshold()
             .ok_or(bad("the healthy runs done first (they set the threshold)"))??;
-        let seed = self.exp.seed + run as u64;
+        let seed = self.exp.seed.wrapping_add(run as u64);
         RecoverRun::new(
             &self.robot,
             &self.gaits,
@@ -747,16 +813,16 @@ impl ExperimentRun {
     /// Unit `u`'s recovery report; returns what the results record of it.
     pub fn tell_recovery(&mut self, u: usize, report: &RecoveryReport) -> Option<RunResult> {
         let (c, run) = self.case_run(u)?;
-        let r = run_result(report, run, self.exp.seed + run as u64);
+        let r = run_result(report, run, self.exp.seed.wrapping_add(run as u64));
         self.runs[c * self.exp.runs + run] = Some(r.clone());
         Some(r)
     }
 
     /// A recorded run result for unit `u` (resuming from stored results).
     pub fn restore_recovery(&mut self, u: usize, result: RunResult) -> Result<()> {
-        let ok = self
-            .case_run(u)
-            .filter(|&(_, run)| run == result.run && result.seed == self.exp.seed + run as u64);
+        let ok = self.case_run(u).filter(|&(_, run)| {
+            run == result.run && result.seed == self.exp.seed.wrapping_add(run as u64)
+        });
         let Some((c, run)) = ok else {
             return Err(BuildError::InvalidParam {
                 name: "stored run",
@@ -995,7 +1061,7 @@ fn check_digests(r: &ExperimentResults) -> std::result::Result<Sealed, String> {
 }
 
 /// The most shards an experiment may be split into (a cluster's job array is far smaller).
-pub const MAX_SHARDS: usize = 100_000;
+pub const MAX_SHARDS: usize = limits::SHARDS.hi as usize;
 
 /// Check that a results file (whole, merged or one shard) is exactly what its experiment says it
 /// holds: a valid shard, every case of the experiment in order with its failures, every healthy
@@ -1012,8 +1078,11 @@ pub fn check_whole(r: &ExperimentResults) -> std::result::Result<Sealed, String>
             shard.index, shard.count
         ));
     }
-    if e.runs == 0 {
-        return Err("experiment.runs: 0, expected at least 1".into());
+    e.validate().map_err(|err| format!("experiment: {err}"))?;
+    for (what, p) in [("physics", &r.physics), ("experiment.physics", &e.physics)] {
+        if let Some(p) = p {
+            p.validate().map_err(|err| format!("{what}: {err}"))?;
+        }
     }
     let percent = |what: String, p: f64| {
         if (0.0..=100.0).contains(&p) {
@@ -1172,7 +1241,7 @@ mod tests {
             (
                 "robot cross\nruns zero\ncase a 0:fix\n",
                 2,
-                "whole number from 1",
+                "whole number, 1 to 10 000, not 'zero'",
             ),
             ("robot cross\ncase a 0:fix\ncase a 1:fix\n", 3, "twice"),
             (
@@ -1200,7 +1269,7 @@ mod tests {
             (
                 "robot cross\nthreshold 120\ncase a 0:fix\n",
                 2,
-                "from 0 to 100",
+                "0 to 100 %",
             ),
         ];
         for (text, line, needle) in cases {

@@ -7,6 +7,7 @@ use std::f64::consts::PI;
 /// The hinge servo (method §2): a position servo tracking the desired angle within a speed and a
 /// torque limit.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ServoParams {
     /// Fastest the setpoint may move, in rad/s. Default 2π/3 rad/s, the module's maximal
     /// hinge speed (method §2).
@@ -38,6 +39,7 @@ impl Default for ServoParams {
 
 /// When a simulation counts as diverged (method §5: NaN, a body far away, a torn joint).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct DivergenceParams {
     /// A body farther than this from the origin horizontally, in metres. Default 100 m: ten
     /// times the planning area's half-width (50 units = 5.25 m), so no real gait reaches it.
@@ -62,6 +64,7 @@ impl Default for DivergenceParams {
 
 /// Everything that sets how a robot is simulated.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SimParams {
     /// Time step, in seconds. Default 1/200 s: with 12 solver iterations and 4 PGS passes, the
     /// cheapest setting of the convergence study (docs/physics.md) at which every shipped
@@ -267,8 +270,8 @@ impl SimParams {
         check(
             "gravity_m_s2",
             self.gravity_m_s2,
-            true,
-            "a finite acceleration",
+            self.gravity_m_s2 > 0.0,
+            "an acceleration > 0 m/s² (along −z)",
         )?;
         let s = &self.servo;
         check(
@@ -280,8 +283,8 @@ impl SimParams {
         check(
             "servo.max_torque_nm",
             s.max_torque_nm,
-            s.max_torque_nm >= 0.0,
-            "a torque ≥ 0",
+            s.max_torque_nm > 0.0,
+            "a torque > 0 (a hinge without a motor is a free-joint failure)",
         )?;
         check(
             "servo.stiffness_nm_per_rad",

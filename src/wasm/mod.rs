@@ -18,18 +18,22 @@ fn to_js(v: &impl serde::Serialize) -> Result<JsValue, JsError> {
 
 /// Read an options object (null or undefined: every default), refusing fields it does not
 /// know: serde-wasm-bindgen reads only the fields it knows, and a misspelt option must not be
-/// silently ignored.
-fn strict<T: serde::de::DeserializeOwned + Default>(
+/// silently ignored. The fields known are the options type's own (those of its default, as it
+/// serialises), so no list is kept by hand.
+fn strict<T: serde::de::DeserializeOwned + serde::Serialize + Default>(
     options: JsValue,
-    known: &[&str],
     what: &str,
 ) -> Result<T, JsError> {
     if options.is_undefined() || options.is_null() {
         return Ok(T::default());
     }
+    let known: Vec<String> = match serde_json::to_value(T::default()) {
+        Ok(serde_json::Value::Object(m)) => m.keys().cloned().collect(),
+        _ => Vec::new(),
+    };
     for key in js_sys::Object::keys(&js_sys::Object::from(options.clone())).iter() {
         let key = key.as_string().unwrap_or_default();
-        if !known.contains(&key.as_str()) {
+        if !known.contains(&key) {
             return Err(JsError::new(&format!(
                 "{what}: unknown field `{key}`, expected one of {}",
                 known.join(", ")
@@ -62,7 +66,7 @@ pub fn shipped_robot_text(name: &str) -> Option<String> {
 }
 
 /// Options of [`simulate`], as a JavaScript object; every field may be left out.
-#[derive(Debug, Default, serde::Deserialize)]
+#[derive(Debug, Default, serde::Serialize, serde::Deserialize)]
 #[serde(default, rename_all = "camelCase")]
 struct SimulateOptions {
     /// A gait file's text (JSON); empty or absent for the default travelling wave.
@@ -95,11 +99,7 @@ pub fn simulate_json(robot_text: &str, file: &str, options: JsValue) -> Result<S
 
 /// The request `options` describe for a robot file's robot.
 fn request(robot_text: &str, file: &str, options: JsValue) -> Result<SimulateRequest, JsError> {
-    let o: SimulateOptions = strict(
-        options,
-        &["gait", "primitive", "seconds", "failures", "failAtS"],
-        "simulate options",
-    )?;
+    let o: SimulateOptions = strict(options, "simulate options")?;
     let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
     let primitive: Primitive = o
         .primitive
@@ -322,7 +322,7 @@ pub fn robot_error(text: &str, file: &str) -> JsValue {
 }
 
 /// Options of a [`Learner`], as a JavaScript object; every field may be left out.
-#[derive(Debug, serde::Deserialize)]
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, rename_all = "camelCase")]
 struct LearnOptions {
     /// Primitive names, or empty for all the robot has.
@@ -380,22 +380,7 @@ impl Learner {
     #[wasm_bindgen(constructor)]
     pub fn new(robot_text: &str, file: &str, options: JsValue) -> Result<Learner, JsError> {
         use crate::experiment::learn::{LearnConfig, OptimizerChoice};
-        let o: LearnOptions = strict(
-            options,
-            &[
-                "primitives",
-                "optimizer",
-                "particles",
-                "iterations",
-                "seed",
-                "seconds",
-                "failures",
-                "maxHingeSeparationMm",
-                "warmStart",
-                "physics",
-            ],
-            "learn options",
-        )?;
+        let o: LearnOptions = strict(options, "learn options")?;
         let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
         let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
         let mut config = LearnConfig::new(&robot);
@@ -428,23 +413,8 @@ impl Learner {
                 )))
             }
         };
-        if !(1..=100_000).contains(&o.iterations) {
-            return Err(JsError::new(&format!(
-                "learn options: iterations must be from 1 to 100000, not {}",
-                o.iterations
-            )));
-        }
-        if !(o.seconds.is_finite() && o.seconds > 0.0 && o.seconds <= 600.0) {
-            return Err(JsError::new(&format!(
-                "learn options: seconds must be more than 0 and at most 600, not {}",
-                o.seconds
-            )));
-        }
-        if !(o.max_hinge_separation_mm.is_finite() && o.max_hinge_separation_mm > 0.0) {
-            return Err(JsError::new(
-                "learn options: maxHingeSeparationMm must be a positive number of millimetres",
-            ));
-        }
+        // The numbers are checked by the core (`LearnConfig::validate`, crate::limits), with
+        // the CLI's limits.
         config.iterations = o.iterations;
         config.seed = o.seed;
         config.seconds = o.seconds;

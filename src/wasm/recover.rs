@@ -14,7 +14,7 @@ use crate::plan::RrtParams;
 use wasm_bindgen::prelude::*;
 
 /// Options of a [`Recoverer`]; every field may be left out (defaults: `cosmo recover`'s).
-#[derive(Debug, serde::Deserialize)]
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, rename_all = "camelCase")]
 struct RecoverOptions {
     failures: String,
@@ -78,24 +78,7 @@ impl Recoverer {
         gait_text: &str,
         options: JsValue,
     ) -> Result<Recoverer, JsError> {
-        let o: RecoverOptions = strict(
-            options,
-            &[
-                "failures",
-                "threshold",
-                "seed",
-                "planIterations",
-                "expansions",
-                "seconds",
-                "learnIterations",
-                "particles",
-                "rounds",
-                "healthyRuns",
-                "marginPercent",
-                "alwaysDetach",
-            ],
-            "recover options",
-        )?;
+        let o: RecoverOptions = strict(options, "recover options")?;
         let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
         let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
         let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
@@ -283,21 +266,6 @@ impl Recoverer {
     }
 }
 
-/// Budget overrides of an [`ExperimentRunner`] (as the CLI's flags); every field may be left
-/// out.
-#[derive(Debug, Default, serde::Deserialize)]
-#[serde(default, rename_all = "camelCase")]
-struct ExperimentOverrides {
-    runs: Option<usize>,
-    seed: Option<u64>,
-    plan_iterations: Option<usize>,
-    max_expansions: Option<usize>,
-    primitive_seconds: Option<f64>,
-    learn_iterations: Option<usize>,
-    particles: Option<usize>,
-    rounds: Option<usize>,
-}
-
 /// Names of the shipped experiments.
 #[wasm_bindgen(js_name = shippedExperiments)]
 pub fn shipped_experiments() -> Vec<String> {
@@ -339,56 +307,10 @@ impl ExperimentRunner {
     ) -> Result<ExperimentRunner, JsError> {
         use crate::experiment::study::{parse_experiment, ExperimentRun};
         let mut exp = parse_experiment(text, file).map_err(js_err)?;
-        let o: ExperimentOverrides = strict(
-            overrides,
-            &[
-                "runs",
-                "seed",
-                "planIterations",
-                "maxExpansions",
-                "primitiveSeconds",
-                "learnIterations",
-                "particles",
-                "rounds",
-            ],
-            "experiment overrides",
-        )?;
-        let at_least_one = |v: Option<usize>, name: &str| -> Result<Option<usize>, JsError> {
-            match v {
-                Some(0) => Err(JsError::new(&format!("{name} must be at least 1"))),
-                v => Ok(v),
-            }
-        };
-        if let Some(r) = at_least_one(o.runs, "runs")? {
-            exp.runs = r;
-        }
-        if let Some(s) = o.seed {
-            exp.seed = s;
-        }
-        let b = &mut exp.budget;
-        if let Some(v) = at_least_one(o.plan_iterations, "plan iterations")? {
-            b.plan_iterations = v;
-        }
-        if let Some(v) = at_least_one(o.max_expansions, "max expansions")? {
-            b.max_expansions = v;
-        }
-        if let Some(v) = at_least_one(o.learn_iterations, "learn iterations")? {
-            b.learn_iterations = v;
-        }
-        if let Some(v) = at_least_one(o.particles, "particles")? {
-            b.particles = v;
-        }
-        if let Some(r) = o.rounds {
-            b.rounds = r;
-        }
-        if let Some(t) = o.primitive_seconds {
-            if !(0.1..=600.0).contains(&t) {
-                return Err(JsError::new(&format!(
-                    "primitive seconds must be from 0.1 to 600, not {t}"
-                )));
-            }
-            b.primitive_seconds = t;
-        }
+        let o: crate::experiment::study::ExperimentOverrides =
+            strict(overrides, "experiment overrides")?;
+        o.apply(&mut exp)
+            .map_err(|e| JsError::new(&format!("experiment overrides: {e}")))?;
         let robot = if robot_text.trim().is_empty() {
             match experiment::shipped_robot(&exp.robot) {
                 Some(r) => r.map_err(js_err)?,

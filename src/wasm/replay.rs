@@ -9,7 +9,7 @@ use crate::plan::RrtParams;
 use wasm_bindgen::prelude::*;
 
 /// Options of a [`Planner`] and of [`replay_frames`]; every field may be left out.
-#[derive(Debug, serde::Deserialize)]
+#[derive(Debug, serde::Serialize, serde::Deserialize)]
 #[serde(default, rename_all = "camelCase")]
 struct PlanOptions {
     /// RRT iterations (default 300).
@@ -56,18 +56,7 @@ pub(super) fn setup(
     ),
     JsError,
 > {
-    let o: PlanOptions = strict(
-        options,
-        &[
-            "iterations",
-            "expansions",
-            "seed",
-            "seconds",
-            "failures",
-            "physics",
-        ],
-        "plan options",
-    )?;
+    let o: PlanOptions = strict(options, "plan options")?;
     let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
     let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
     let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;

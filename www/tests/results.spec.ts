@@ -38,9 +38,16 @@ test("a CLI results file loads, plots as box plots, and exports", async ({ page 
   expect(errors).toEqual([]);
 });
 
-test("a file that is not results says so, with where", async ({ page }) => {
+test("a file that is not results, or was edited by hand, says so, with where", async ({ page }, info) => {
   await page.goto("./results.html");
   await page.locator("#load").setInputFiles({ name: "bad.json", mimeType: "application/json", buffer: Buffer.from('{"experiment": 3}') });
-  await expect(page.locator("#error")).toContainText("bad.json: not an experiment results file");
+  await expect(page.locator("#error")).toContainText("bad.json: experiment: invalid type");
   await expect(page.locator("#error")).toContainText("line 1");
+  // One number changed by hand, within its range: the unit's digest no longer matches.
+  const json = info.outputPath("tiny.json");
+  execFileSync(COSMO, ["experiment", TINY, "--out", json], { stdio: "ignore" });
+  const r = JSON.parse(readFileSync(json, "utf8"));
+  r.cases[1].runs[0].initial_percent += 1;
+  await page.locator("#load").setInputFiles({ name: "edited.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(r)) });
+  await expect(page.locator("#error")).toContainText("edited.json: case 'end-fix' run 0: digest");
 });

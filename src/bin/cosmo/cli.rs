@@ -403,7 +403,7 @@ pub fn main() -> ExitCode {
 /// The largest input file cosmo reads, in bytes (256 MiB): a plan of the largest tree a plan may
 /// grow (about a million vertices) fits; `/dev/zero` or a runaway file is refused once it passes
 /// this, instead of filling memory.
-pub(crate) const MAX_INPUT_BYTES: u64 = 256 << 20;
+pub(crate) const MAX_INPUT_BYTES: u64 = cosmo::limits::INPUT_BYTES as u64;
 
 /// Read a user's input file (`what`: "plan file", "gait file", ...) as text: at most
 /// [`MAX_INPUT_BYTES`], a UTF-8 byte-order mark dropped, invalid UTF-8 refused with its line and
@@ -524,11 +524,6 @@ fn run(cli: Cli) -> Result<ExitCode> {
             no_guard,
             physics,
         } => {
-            if !(max_hinge_separation_mm.is_finite() && max_hinge_separation_mm > 0.0) {
-                anyhow::bail!(
-                    "--max-hinge-separation-mm must be a positive number of millimetres, not {max_hinge_separation_mm}"
-                );
-            }
             let r = load_robot(&robot)?;
             let failures = FailureSet::parse(&fail, &r).context("--fail")?;
             let mut config = cosmo::experiment::learn::LearnConfig::new(&r);
@@ -668,7 +663,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             dim,
             evaluations,
             runs,
-        } => optimize_bench(&function, dim.max(1), evaluations, runs.max(1))?,
+        } => optimize_bench(&function, dim, evaluations, runs)?,
         Command::Export {
             robot,
             mjcf: _,
@@ -700,6 +695,11 @@ fn run(cli: Cli) -> Result<ExitCode> {
             req.seconds = seconds;
             req.failures = failures;
             req.fail_at_s = fail_at;
+            cosmo::limits::SIMULATE_SECONDS.check("seconds", seconds)?;
+            if fail_at > seconds {
+                // A failure after the end would never happen, yet the report would list it.
+                bail!("--fail-at {fail_at}: after the end of the {seconds} s simulation");
+            }
             if let Some(path) = gait {
                 let text = read_input(&path, "gait file")?;
                 let file = GaitFile::read_for(&text, &path, &req.robot)?;
@@ -765,7 +765,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
             threads,
             json,
             ..
-        } => crate::plan::bench_planning(&load_robot(&robot)?, iterations.max(1), threads, json)?,
+        } => crate::plan::bench_planning(
+            &load_robot(&robot)?,
+            at_least_one(iterations, "--iterations")?,
+            threads,
+            json,
+        )?,
         Command::Bench {
             robot,
             physics,
@@ -776,7 +781,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             ..
         } => bench_learning(
             &load_robot(&robot)?,
-            iterations.max(1),
+            at_least_one(iterations, "--iterations")?,
             threads,
             physics.params(),
             json,
@@ -787,9 +792,22 @@ fn run(cli: Cli) -> Result<ExitCode> {
             physics,
             json,
             ..
-        } => bench(&load_robot(&robot)?, repeats.max(1), physics.params(), json)?,
+        } => bench(
+            &load_robot(&robot)?,
+            at_least_one(repeats, "--repeats")?,
+            physics.params(),
+            json,
+        )?,
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// A count that must be at least 1 (0 was silently read as 1).
+fn at_least_one(v: usize, flag: &str) -> Result<usize> {
+    if v == 0 {
+        bail!("{flag} 0: expected at least 1");
+    }
+    Ok(v)
 }
 
 fn print_report(r: &SimulationReport) {
@@ -1037,6 +1055,21 @@ fn failures(
         .collect::<Result<_>>()?;
     let space =
         FailureSpace::new(robot.len(), &kinds, max_broken).context("--max-broken/--kinds")?;
+    // A listing or sample is held in memory: at most this many states (a million lines of
+    // output; the cross's whole space with three broken modules is 2 025).
+    const MOST: u128 = 1_000_000;
+    if list && space.count() > MOST {
+        bail!(
+            "--list: the space has {} states, more than {MOST} to list: --sample some, or lower \
+             --max-broken",
+            space.count()
+        );
+    }
+    if let Some(n) = sample {
+        if n == 0 || n > MOST {
+            bail!("--sample {n}: expected 1 to {MOST} states");
+        }
+    }
     let show = |i: u128| -> Result<(u128, String)> {
         let state = space.state(i).context("index past the end")?;
         Ok((i, FailureSet::new(state, robot)?.to_string()))
@@ -1107,9 +1140,7 @@ fn bench_learning(
     params: cosmo::sim::SimParams,
     json: bool,
 ) -> Result<()> {
-    let threads = threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    let threads = crate::plan::thread_count(threads)?;
     let mut config = cosmo::experiment::learn::LearnConfig::new(robot);
     config.primitives = vec![Primitive::Forward];
     config.iterations = iterations;
@@ -1161,18 +1192,18 @@ fn bench_learning(
 
 /// The most dimensions `optimize-bench` takes: the thesis's benchmark has 32, and CMA-ES keeps a
 /// dim × dim covariance (8 MB at 1000).
-const MAX_BENCH_DIM: usize = 1000;
+const MAX_BENCH_DIM: usize = cosmo::limits::BENCH_DIM.hi as usize;
 
 fn optimize_bench(function: &str, dim: usize, evaluations: usize, runs: u64) -> Result<()> {
     use cosmo::optimize::functions::{ackley, rastrigin, sphere};
-    if dim > MAX_BENCH_DIM {
-        bail!("--dim {dim}: at most {MAX_BENCH_DIM} dimensions");
+    if !(1..=MAX_BENCH_DIM).contains(&dim) {
+        bail!("--dim {dim}: expected 1 to {MAX_BENCH_DIM} dimensions");
     }
     if evaluations < 20 {
         bail!("--evaluations {evaluations}: at least 20 (one iteration of 20 candidates)");
     }
-    if runs > 10_000 {
-        bail!("--runs {runs}: at most 10000 seeds");
+    if !(1..=10_000).contains(&runs) {
+        bail!("--runs {runs}: expected 1 to 10000 seeds");
     }
     let (f, r): (fn(&[f64]) -> f64, f64) = match function {
         "sphere" => (sphere, 5.12),

@@ -19,21 +19,27 @@ use std::time::Instant;
 
 /// The most worker threads a command takes, as a multiple of the machine's cores: more only
 /// queue for the same cores (and ten thousand exhaust what the OS gives a process).
-pub const MAX_THREADS_PER_CORE: usize = 4;
+pub const MAX_THREADS_PER_CORE: usize = cosmo::limits::THREADS_PER_CORE;
 
-/// A rayon pool of `threads` threads (default: all cores; from 1 to [`MAX_THREADS_PER_CORE`]
-/// times the cores).
+/// The thread count of `--threads` (default: all cores), from 1 to [`MAX_THREADS_PER_CORE`]
+/// times the cores.
+pub fn thread_count(threads: Option<usize>) -> Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let Some(t) = threads else { return Ok(cores) };
+    let most = MAX_THREADS_PER_CORE * cores;
+    if t == 0 || t > most {
+        bail!(
+            "--threads {t}: expected 1 to {most} ({MAX_THREADS_PER_CORE} per core, {cores} cores)"
+        );
+    }
+    Ok(t)
+}
+
+/// A rayon pool of `threads` threads (see [`thread_count`]).
 pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(t) = threads {
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        let most = MAX_THREADS_PER_CORE * cores;
-        if t == 0 || t > most {
-            bail!(
-                "--threads {t}: expected 1 to {most} ({MAX_THREADS_PER_CORE} per core, {cores} cores)"
-            );
-        }
-        builder = builder.num_threads(t);
+    if threads.is_some() {
+        builder = builder.num_threads(thread_count(threads)?);
     }
     Ok(builder.build()?)
 }
@@ -422,12 +428,7 @@ fn load_map(arg: &str) -> Result<ObstacleMap> {
 }
 
 pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
-    if !(0.0..=1.0).contains(&a.goal_bias) {
-        bail!(
-            "--goal-bias must be a probability from 0 to 1, not {}",
-            a.goal_bias
-        );
-    }
+    cosmo::limits::GOAL_BIAS.check("--goal-bias", a.goal_bias)?;
     let map = load_map(&a.map)?;
     let problem = DiffDriveProblem {
         map,
@@ -442,10 +443,11 @@ pub fn plan_diff_cmd(a: PlanDiffArgs) -> Result<()> {
             problem.map.start[1]
         );
     }
-    if a.iterations == 0 || a.iterations > 100_000 {
+    if !cosmo::limits::PLAN_ITERATIONS.contains(a.iterations as f64) {
         bail!(
-            "--iterations {}: expected 1 to 100000 (as cosmo plan)",
-            a.iterations
+            "--iterations {}: expected {} (as cosmo plan)",
+            a.iterations,
+            cosmo::limits::PLAN_ITERATIONS
         );
     }
     let params = RrtParams {
@@ -606,9 +608,7 @@ pub fn bench_planning(
     }
     let brute_us = t.elapsed().as_secs_f64() * 1e6 / queries.len() as f64;
     // Plans.
-    let threads = threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
+    let threads = thread_count(threads)?;
     let mut runs = Vec::new();
     let mut trees = Vec::new();
     for t in [1, threads] {
@@ -712,6 +712,9 @@ pub struct RecoverArgs {
     /// RRT iterations per plan.
     #[arg(long, default_value_t = 300)]
     pub iterations: usize,
+    /// Chained expansions per RRT iteration.
+    #[arg(long, default_value_t = 10)]
+    pub max_expansions: usize,
     /// PSO iterations per primitive per re-learning.
     #[arg(long, default_value_t = 200)]
     pub learn_iterations: usize,
@@ -724,6 +727,9 @@ pub struct RecoverArgs {
     /// Healthy plans the threshold is computed from.
     #[arg(long, default_value_t = 3)]
     pub healthy_runs: usize,
+    /// How far under the lowest healthy coverage the threshold sits, percentage points.
+    #[arg(long, default_value_t = 2.0)]
+    pub margin: f64,
     /// Simulated seconds per primitive and per fitness evaluation.
     #[arg(long, default_value_t = 15.0)]
     pub seconds: f64,
@@ -756,6 +762,7 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
         plan: CosmoPlanConfig {
             rrt: RrtParams {
                 max_iterations: a.iterations,
+                max_expansions: a.max_expansions,
                 seed: a.seed,
                 ..RrtParams::default()
             },
@@ -769,8 +776,12 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
         max_rounds: a.rounds,
         threshold_percent: a.threshold,
         healthy_runs: a.healthy_runs,
+        margin_percent: a.margin,
         ..RecoverConfig::default()
     };
+    // Every number checked before the healthy plans start (crate::limits, as node and the
+    // browser check them).
+    config.validate()?;
     let pool = thread_pool(a.threads)?;
     let parallel =
         |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);

@@ -7,8 +7,8 @@ use anyhow::{bail, Context, Result};
 use cosmo::experiment::plan::CosmoState;
 use cosmo::experiment::recover::{Memo, RecoverPhase};
 use cosmo::experiment::study::{
-    merge, parse_experiment, run_experiment, to_csv, units_in_order, ExperimentResults, Sealed,
-    Shard, UnitResult,
+    merge, parse_experiment, run_experiment, to_csv, units_in_order, ExperimentOverrides,
+    ExperimentResults, Sealed, Shard, UnitResult,
 };
 use std::path::Path;
 use std::time::Instant;
@@ -117,49 +117,26 @@ fn write_outputs(
 pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     let text = crate::cli::read_input(&a.file, "experiment file")?;
     let mut exp = parse_experiment(&text, &a.file)?;
-    if let Some(r) = a.runs {
-        if r == 0 {
-            bail!("--runs must be at least 1");
-        }
-        exp.runs = r;
+    // The overrides, checked as the file's statements are (the same limits as the browser's).
+    ExperimentOverrides {
+        runs: a.runs,
+        seed: a.seed,
+        plan_iterations: a.plan_iterations,
+        max_expansions: a.max_expansions,
+        primitive_seconds: a.primitive_seconds,
+        learn_iterations: a.learn_iterations,
+        particles: a.particles,
+        rounds: a.rounds,
     }
-    if let Some(s) = a.seed {
-        exp.seed = s;
-    }
-    let b = &mut exp.budget;
-    for (v, field, name) in [
-        (
-            a.plan_iterations,
-            &mut b.plan_iterations,
-            "--plan-iterations",
-        ),
-        (
-            a.learn_iterations,
-            &mut b.learn_iterations,
-            "--learn-iterations",
-        ),
-        (a.particles, &mut b.particles, "--particles"),
-        (a.max_expansions, &mut b.max_expansions, "--max-expansions"),
-    ] {
-        if let Some(v) = v {
-            if v == 0 {
-                bail!("{name} must be at least 1");
-            }
-            *field = v;
-        }
-    }
-    if let Some(r) = a.rounds {
-        b.rounds = r;
-    }
-    if let Some(t) = a.primitive_seconds {
-        if !(0.1..=600.0).contains(&t) {
-            bail!("--primitive-seconds must be from 0.1 to 600, not {t}");
-        }
-        b.primitive_seconds = t;
-    }
+    .apply(&mut exp)
+    .map_err(|e| anyhow::anyhow!("--{e}"))?;
     let shard = match &a.shard {
-        Some(s) => Shard::parse(s)
-            .with_context(|| format!("--shard '{s}': expected I/N with 0 ≤ I < N"))?,
+        Some(s) => Shard::parse(s).with_context(|| {
+            format!(
+                "--shard '{s}': expected I/N with 0 ≤ I < N and N {}",
+                cosmo::limits::SHARDS
+            )
+        })?,
         None => Shard::ALL,
     };
     // The robot: a file beside the experiment (or in a folder under it), else a shipped robot.

@@ -207,11 +207,30 @@ impl PlanFile {
             ));
         }
         FailureSet::parse(&r.failures, &robot).map_err(|e| bad("failures", e.to_string()))?;
-        let s = r.primitive_seconds;
-        if !(s.is_finite() && s > 0.0 && s <= 600.0) {
+        use crate::limits::{GOAL_BIAS, MAX_EXPANSIONS, PLAN_ITERATIONS, PRIMITIVE_SECONDS};
+        let range = |path: &str, e: crate::limits::OutOfRange| {
+            bad(path, format!("{}: expected {}", e.value, e.expected))
+        };
+        PRIMITIVE_SECONDS
+            .check("", r.primitive_seconds)
+            .map_err(|e| range("primitive_seconds", e))?;
+        PLAN_ITERATIONS
+            .check_count("", r.rrt.max_iterations)
+            .map_err(|e| range("rrt.max_iterations", e))?;
+        MAX_EXPANSIONS
+            .check_count("", r.rrt.max_expansions)
+            .map_err(|e| range("rrt.max_expansions", e))?;
+        GOAL_BIAS
+            .check("", r.rrt.goal_bias)
+            .map_err(|e| range("rrt.goal_bias", e))?;
+        let area_ok = r.area.size.is_finite()
+            && r.area.size > 0.0
+            && r.area.origin.iter().all(|x| x.is_finite())
+            && r.area.cells_per_side > 0;
+        if !area_ok {
             return Err(bad(
-                "primitive_seconds",
-                format!("{s}: expected a duration in (0, 600] s"),
+                "area",
+                "expected a finite origin, a size > 0 and at least one cell per side".into(),
             ));
         }
         r.physics

@@ -39,6 +39,7 @@ impl Propagator {
         for g in &spec.gaits {
             Gait::new(g.params().to_vec(), robot.len())?;
         }
+        crate::limits::PRIMITIVE_SECONDS.check("primitive_seconds", spec.primitive_seconds)?;
         let sim = Simulation::new(&robot, &failures, &spec.params)?;
         Ok(Propagator {
             spec: spec.clone(),

@@ -3,6 +3,7 @@
 
 pub mod demo;
 pub mod learn;
+pub mod options;
 pub mod plan;
 pub mod recover;
 pub mod study;

@@ -2,6 +2,7 @@
 //! [`crate::experiment`] facade, nothing else.
 
 use crate::cpg::{GaitFile, Primitive};
+use crate::experiment::options::{LearnOptions, SimulateOptions};
 use crate::experiment::{self, SimulateRequest};
 use crate::failure::FailureSet;
 use wasm_bindgen::prelude::*;
@@ -63,22 +64,6 @@ pub fn shipped_robot_text(name: &str) -> Option<String> {
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, t)| (*t).to_string())
-}
-
-/// Options of [`simulate`], as a JavaScript object; every field may be left out.
-#[derive(Debug, Default, serde::Serialize, serde::Deserialize)]
-#[serde(default, rename_all = "camelCase")]
-struct SimulateOptions {
-    /// A gait file's text (JSON); empty or absent for the default travelling wave.
-    gait: String,
-    /// "forward" (default), "backward", "left" or "right".
-    primitive: Option<String>,
-    /// Simulated seconds (default 15).
-    seconds: Option<f64>,
-    /// Broken modules, as "3:fix,5:free".
-    failures: String,
-    /// When the failures happen, in seconds (default 0: from the start).
-    fail_at_s: f64,
 }
 
 /// Simulate a robot file's robot with `options` (see `SimulateOptions`: gait, primitive,
@@ -317,50 +302,6 @@ pub fn robot_error(text: &str, file: &str) -> JsValue {
                 "text": e.to_string(),
             });
             to_js(&v).unwrap_or(JsValue::NULL)
-        }
-    }
-}
-
-/// Options of a [`Learner`], as a JavaScript object; every field may be left out.
-#[derive(Debug, serde::Serialize, serde::Deserialize)]
-#[serde(default, rename_all = "camelCase")]
-struct LearnOptions {
-    /// Primitive names, or empty for all the robot has.
-    primitives: Vec<String>,
-    /// "pso" (default) or "cmaes".
-    optimizer: String,
-    /// Swarm size or population (default 20).
-    particles: usize,
-    /// Iterations per primitive (default 200).
-    iterations: usize,
-    /// Seed (default 0).
-    seed: u64,
-    /// T_sim, seconds (default 15).
-    seconds: f64,
-    /// Broken modules, "3:fix,5:free".
-    failures: String,
-    /// The accuracy bar, millimetres (default 1).
-    max_hinge_separation_mm: f64,
-    /// A gait file's text to warm-start from.
-    warm_start: String,
-    /// The physics to learn with, as `sim::SimParams` serialises (default: the default
-    /// physics). Recovery passes the physics its gaits were learned with, as the CLI does.
-    physics: Option<crate::sim::SimParams>,
-}
-
-impl Default for LearnOptions {
-    fn default() -> Self {
-        LearnOptions {
-            primitives: Vec::new(),
-            optimizer: "pso".into(),
-            particles: 20,
-            iterations: 200,
-            seed: 0,
-            seconds: 15.0,
-            failures: String::new(),
-            max_hinge_separation_mm: 1.0,
-            warm_start: String::new(),
-            physics: None,
         }
     }
 }

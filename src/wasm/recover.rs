@@ -6,51 +6,13 @@
 use super::{js_err, strict, to_js};
 use crate::cpg::GaitFile;
 use crate::experiment::learn::OptimizerChoice;
+use crate::experiment::options::RecoverOptions;
 use crate::experiment::plan::CosmoPlanConfig;
 use crate::experiment::recover::{RecoverConfig, RecoverNeed, RecoverPhase, RecoverRun};
 use crate::experiment::{self};
 use crate::failure::FailureSet;
 use crate::plan::RrtParams;
 use wasm_bindgen::prelude::*;
-
-/// Options of a [`Recoverer`]; every field may be left out (defaults: `cosmo recover`'s).
-#[derive(Debug, serde::Serialize, serde::Deserialize)]
-#[serde(default, rename_all = "camelCase")]
-struct RecoverOptions {
-    failures: String,
-    /// Percent; absent: from `healthyRuns` healthy plans, `marginPercent` under their lowest.
-    threshold: Option<f64>,
-    seed: u64,
-    plan_iterations: usize,
-    expansions: usize,
-    seconds: f64,
-    learn_iterations: usize,
-    particles: usize,
-    rounds: usize,
-    healthy_runs: usize,
-    margin_percent: f64,
-    always_detach: bool,
-}
-
-impl Default for RecoverOptions {
-    fn default() -> Self {
-        let d = RecoverConfig::default();
-        RecoverOptions {
-            failures: String::new(),
-            threshold: None,
-            seed: 0,
-            plan_iterations: d.plan.rrt.max_iterations,
-            expansions: d.plan.rrt.max_expansions,
-            seconds: d.plan.primitive_seconds,
-            learn_iterations: d.learn_iterations,
-            particles: d.particles,
-            rounds: d.max_rounds,
-            healthy_runs: d.healthy_runs,
-            margin_percent: d.margin_percent,
-            always_detach: d.always_detach,
-        }
-    }
-}
 
 /// A5 driven from JavaScript. `ask` returns null when done, or {type: "plan", phase
 /// ("healthy" or "plan"), robot (text), gaits (text), options (a Planner's)} (answer with

@@ -3,43 +3,11 @@
 
 use super::{js_err, strict, to_js};
 use crate::cpg::{GaitFile, Primitive};
+use crate::experiment::options::PlanOptions;
 use crate::experiment::{self, plan as p};
 use crate::failure::FailureSet;
 use crate::plan::RrtParams;
 use wasm_bindgen::prelude::*;
-
-/// Options of a [`Planner`] and of [`replay_frames`]; every field may be left out.
-#[derive(Debug, serde::Serialize, serde::Deserialize)]
-#[serde(default, rename_all = "camelCase")]
-struct PlanOptions {
-    /// RRT iterations (default 300).
-    iterations: usize,
-    /// Chained expansions per iteration (default 10).
-    expansions: usize,
-    /// Seed of q_rand (default 0).
-    seed: u64,
-    /// T_prim, seconds (default 15).
-    seconds: f64,
-    /// Broken modules, "3:fix,5:free".
-    failures: String,
-    /// The physics to plan with, as `sim::SimParams` serialises (default: what the gait file
-    /// was learned with, as `cosmo plan` plans it). Recovery passes its own.
-    physics: Option<crate::sim::SimParams>,
-}
-
-impl Default for PlanOptions {
-    fn default() -> Self {
-        let d = p::CosmoPlanConfig::default();
-        PlanOptions {
-            iterations: d.rrt.max_iterations,
-            expansions: d.rrt.max_expansions,
-            seed: 0,
-            seconds: d.primitive_seconds,
-            failures: String::new(),
-            physics: None,
-        }
-    }
-}
 
 /// The robot, gaits, failures and config that options describe.
 pub(super) fn setup(

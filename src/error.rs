@@ -6,6 +6,26 @@ use crate::optimize::OptimizeError;
 use crate::robot::ParseError;
 use crate::sim::BuildError;
 
+/// A driven state machine or a file was asked for something it does not hold: a result before
+/// the work finished, or an index that is not one of its own. A driver's mistake (the browser's
+/// worker protocol, a caller of the library), never a user's input.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RequestError {
+    /// The result of unfinished work.
+    #[error("{0} is not finished")]
+    NotFinished(&'static str),
+    /// An index that is not one of its own.
+    #[error("{what} {index}: expected {expected}")]
+    NoSuch {
+        /// What was asked for ("unit", "vertex", "primitive").
+        what: &'static str,
+        /// The index given.
+        index: usize,
+        /// What it must be.
+        expected: &'static str,
+    },
+}
+
 /// Every error the core can return.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -33,6 +53,9 @@ pub enum Error {
     /// An experiment file could not be read (file, line, problem).
     #[error(transparent)]
     Experiment(#[from] crate::experiment::study::ExperimentError),
+    /// A driven state machine asked out of order, or for what it does not hold.
+    #[error(transparent)]
+    Request(#[from] RequestError),
     /// A number outside its limit ([`crate::limits`]).
     #[error(transparent)]
     Limit(#[from] crate::limits::OutOfRange),

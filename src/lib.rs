@@ -30,4 +30,4 @@ pub mod sim;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 
-pub use error::{Error, Result};
+pub use error::{Error, RequestError, Result};

@@ -111,21 +111,15 @@ pub fn diff_drive(
         robot: DiffDriveParams::default(),
     };
     if !problem.is_free(&map.start) {
-        return Err(crate::sim::BuildError::InvalidParam {
-            name: "start",
-            value: 0.0,
-            expected: "a pose where the robot fits: inside the map, clear of every obstacle",
+        return Err(crate::plan::polygon::MapError {
+            file: map.name.clone(),
+            line: map.start_line,
+            kind: crate::plan::polygon::MapErrorKind::StartBlocked,
         }
         .into());
     }
-    if !(0.0..=1.0).contains(&goal_bias) {
-        return Err(crate::sim::BuildError::InvalidParam {
-            name: "goal bias",
-            value: goal_bias,
-            expected: "a probability from 0 to 1",
-        }
-        .into());
-    }
+    crate::limits::GOAL_BIAS.check("goal bias", goal_bias)?;
+    crate::limits::PLAN_ITERATIONS.check_count("iterations", iterations)?;
     let params = RrtParams {
         max_iterations: iterations,
         max_expansions: 1,

@@ -14,7 +14,7 @@ use crate::plan::{
     self, CoverageGrid, PlanStats, Problem, RrtParams, Space, Status, Termination, Tree,
 };
 use crate::robot::Robot;
-use crate::sim::{BuildError, SimParams, Simulation, Snapshot, POSE_FLOATS};
+use crate::sim::{SimParams, Simulation, Snapshot, POSE_FLOATS};
 use crate::Result;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -75,10 +75,10 @@ impl CosmoPlanConfig {
         PRIMITIVE_SECONDS.check("primitive_seconds", self.primitive_seconds)?;
         if let Some(g) = self.goal {
             if !(g[0].is_finite() && g[1].is_finite()) {
-                return Err(BuildError::InvalidParam {
-                    name: "goal",
+                return Err(crate::limits::OutOfRange {
+                    name: "goal".into(),
                     value: if g[0].is_finite() { g[1] } else { g[0] },
-                    expected: "a finite point (units)",
+                    expected: "a finite point (units)".into(),
                 }
                 .into());
             }

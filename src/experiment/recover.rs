@@ -12,7 +12,6 @@ use crate::recovery::{
     threshold_from_healthy, Need, Recovery, RecoveryParams, RecoveryReport, RecoveryStep, Round,
 };
 use crate::robot::Robot;
-use crate::sim::BuildError;
 use crate::Result;
 use serde::Serialize;
 use std::collections::HashMap;
@@ -345,13 +344,13 @@ impl RecoverRun {
                 if let Some(t) = self.config.threshold_percent {
                     self.start(t);
                 } else if self.healthy.len() >= self.config.healthy_runs {
-                    let t = threshold_from_healthy(&self.healthy, self.config.margin_percent)
-                        .ok_or(BuildError::InvalidParam {
-                            name: "healthy_runs",
-                            value: 0.0,
-                            expected: "at least 1",
-                        })??;
-                    self.start(t);
+                    // At least one healthy plan (healthy_runs ≥ 1, validated): a threshold or
+                    // the error that there is none.
+                    if let Some(t) =
+                        threshold_from_healthy(&self.healthy, self.config.margin_percent)
+                    {
+                        self.start(t?);
+                    }
                 }
                 Ok(())
             }
@@ -369,11 +368,7 @@ impl RecoverRun {
     pub fn finish(self) -> Result<RecoverReport> {
         let recovery = self
             .recovery
-            .ok_or(BuildError::InvalidParam {
-                name: "recovery",
-                value: self.healthy.len() as f64,
-                expected: "a finished recovery",
-            })?
+            .ok_or(crate::RequestError::NotFinished("the recovery"))?
             .finish()?;
         Ok(RecoverReport {
             healthy_coverage_percent: if self.config.threshold_percent.is_some() {

@@ -33,7 +33,6 @@ use crate::recovery::{
     threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep, ThresholdError,
 };
 use crate::robot::Robot;
-use crate::sim::BuildError;
 use crate::sim::SimParams;
 use crate::Result;
 use serde::{Deserialize, Serialize};
@@ -790,9 +789,9 @@ impl ExperimentRun {
 
     /// The recovery of unit `u`, once the threshold is known.
     pub fn recovery(&self, u: usize) -> Result<RecoverRun> {
-        let bad = |expected| BuildError::InvalidParam {
-            name: "unit",
-            value: u as f64,
+        let bad = |expected| crate::RequestError::NoSuch {
+            what: "unit",
+            index: u,
             expected,
         };
         let (c, run) = self
@@ -824,9 +823,9 @@ impl ExperimentRun {
             run == result.run && result.seed == self.exp.seed.wrapping_add(run as u64)
         });
         let Some((c, run)) = ok else {
-            return Err(BuildError::InvalidParam {
-                name: "stored run",
-                value: u as f64,
+            return Err(crate::RequestError::NoSuch {
+                what: "stored run of unit",
+                index: u,
                 expected: "the result of this unit's run and seed",
             }
             .into());

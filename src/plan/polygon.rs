@@ -174,6 +174,9 @@ pub enum MapErrorKind {
         /// Space height.
         h: f64,
     },
+    /// The robot does not fit at the start: outside the space or on an obstacle.
+    #[error("the robot does not fit at the start: it overlaps an obstacle or the edge")]
+    StartBlocked,
     /// A statement given twice.
     #[error("{0} is given twice (first on line {1})")]
     Duplicate(&'static str, usize),

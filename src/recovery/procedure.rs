@@ -541,12 +541,7 @@ impl Recovery {
             ..
         } = self;
         let (Stage::Done, Some((before, before_gaits, before_outcome))) = (stage, before) else {
-            return Err(crate::sim::BuildError::InvalidParam {
-                name: "recovery",
-                value: steps.len() as f64,
-                expected: "a finished recovery (its steps so far are given)",
-            }
-            .into());
+            return Err(crate::RequestError::NotFinished("the recovery").into());
         };
         let mut report = RecoveryReport {
             outcome: RecoveryOutcome::NotRecovered,

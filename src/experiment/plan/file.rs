@@ -164,9 +164,9 @@ impl PlanFile {
     pub fn replay(&self, vertex: usize) -> Result<(ReplayReport, bool), crate::Error> {
         let r = &self.report;
         let Some(primitives) = self.primitives_to(vertex) else {
-            return Err(crate::sim::BuildError::InvalidParam {
-                name: "vertex",
-                value: vertex as f64,
+            return Err(crate::RequestError::NoSuch {
+                what: "vertex",
+                index: vertex,
                 expected: "a vertex of the plan",
             }
             .into());

@@ -29,9 +29,9 @@ impl Propagator {
         let robot = crate::robot::parse_robot(&spec.robot, "plan")?;
         let failures = FailureSet::parse(&spec.failures, &robot)?;
         if spec.gaits.len() != spec.primitives.len() || spec.primitives.is_empty() {
-            return Err(BuildError::InvalidParam {
-                name: "gaits",
-                value: spec.gaits.len() as f64,
+            return Err(crate::RequestError::NoSuch {
+                what: "gaits for primitives",
+                index: spec.gaits.len(),
                 expected: "one gait per primitive, at least one",
             }
             .into());
@@ -55,9 +55,9 @@ impl Propagator {
             .spec
             .gaits
             .get(primitive)
-            .ok_or(BuildError::InvalidParam {
-                name: "primitive",
-                value: primitive as f64,
+            .ok_or(crate::RequestError::NoSuch {
+                what: "primitive",
+                index: primitive,
                 expected: "an index into the plan's primitives",
             })?;
         let seconds = self.spec.primitive_seconds;

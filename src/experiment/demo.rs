@@ -119,7 +119,11 @@ pub fn diff_drive(
         .into());
     }
     crate::limits::GOAL_BIAS.check("goal bias", goal_bias)?;
-    crate::limits::PLAN_ITERATIONS.check_count("iterations", iterations)?;
+    // 0 iterations is the demo's "draw the map and the start" (the page calls it so); more
+    // than a plan may take is refused.
+    if iterations > 0 {
+        crate::limits::PLAN_ITERATIONS.check_count("iterations", iterations)?;
+    }
     let params = RrtParams {
         max_iterations: iterations,
         max_expansions: 1,

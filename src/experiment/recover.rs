@@ -340,10 +340,10 @@ impl RecoverRun {
         match &mut self.recovery {
             Some(r) => r.tell_plan(coverage),
             None => {
+                // Only a run without a given threshold plans the healthy robot (one with a
+                // threshold starts recovering in `new`).
                 self.healthy.push(coverage);
-                if let Some(t) = self.config.threshold_percent {
-                    self.start(t);
-                } else if self.healthy.len() >= self.config.healthy_runs {
+                if self.healthy.len() >= self.config.healthy_runs {
                     // At least one healthy plan (healthy_runs ≥ 1, validated): a threshold or
                     // the error that there is none.
                     if let Some(t) =

@@ -1,4 +1,11 @@
 //! The crate's error type: one variant per boundary, each naming what went wrong and where.
+//!
+//! [`Error`] carries the errors of the modules below the layers that return it (robot, cpg,
+//! failure, optimize, plan, sim, limits, json) and imports nothing above them. Two of the errors
+//! it carries belong to upper layers, the experiment file's ([`ExperimentError`], re-exported by
+//! `study`) and the recovery threshold's ([`ThresholdError`], re-exported by `recovery`): they
+//! are plain data defined here, so that the modules returning [`Error`] (learn, cosmo_plan,
+//! recovery, study) sit above it.
 
 use crate::cpg::GaitError;
 use crate::failure::FailureError;
@@ -26,6 +33,32 @@ pub enum RequestError {
     },
 }
 
+/// What is wrong in an experiment file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{file}:{line}: {message}")]
+pub struct ExperimentError {
+    /// The file.
+    pub file: String,
+    /// 1-based line.
+    pub line: usize,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// The healthy robot's plans cover too little for a threshold (see [`crate::recovery::threshold_from_healthy`]).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error(
+    "no recovery threshold: the healthy robot's lowest coverage, {lowest_percent:.2} %, is not \
+     above the margin of {margin_percent} points, so any robot would count as healthy enough; \
+     give the plans a larger budget (iterations, expansions, primitive seconds) or a threshold"
+)]
+pub struct ThresholdError {
+    /// The lowest healthy coverage, percent.
+    pub lowest_percent: f64,
+    /// The margin under it, percentage points.
+    pub margin_percent: f64,
+}
+
 /// Every error the core can return.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -50,21 +83,18 @@ pub enum Error {
     /// An obstacle map could not be read (file, line, problem).
     #[error(transparent)]
     Map(#[from] crate::plan::polygon::MapError),
-    /// An experiment file could not be read (file, line, problem).
-    #[error(transparent)]
-    Experiment(#[from] crate::experiment::study::ExperimentError),
     /// A driven state machine asked out of order, or for what it does not hold.
     #[error(transparent)]
     Request(#[from] RequestError),
+    /// An experiment file could not be read (file, line, problem).
+    #[error(transparent)]
+    Experiment(#[from] ExperimentError),
+    /// The healthy robot's plans cover too little to set a recovery threshold.
+    #[error(transparent)]
+    Threshold(#[from] ThresholdError),
     /// A number outside its limit ([`crate::limits`]).
     #[error(transparent)]
     Limit(#[from] crate::limits::OutOfRange),
-    /// The healthy robot's plans cover too little to set a recovery threshold.
-    #[error(transparent)]
-    Threshold(#[from] crate::recovery::ThresholdError),
-    /// A plan file is malformed or not a plan (file, JSON path, problem).
-    #[error(transparent)]
-    PlanFile(#[from] crate::experiment::plan::PlanFileError),
     /// A JSON file (gait file, results, ...) is malformed or out of range (file, JSON path,
     /// problem).
     #[error(transparent)]

@@ -4,12 +4,12 @@
 //! the shipped files (tests/hostile.rs), so both check the same thing. Each takes the bytes a
 //! user could hand the program and panics only if a reader broke its promise.
 
+use crate::cosmo_plan::PlanFile;
 use crate::cpg::GaitFile;
-use crate::experiment::plan::PlanFile;
-use crate::experiment::study::{parse_experiment, to_csv, ExperimentResults, Shard};
 use crate::failure::FailureSet;
 use crate::plan::polygon::parse_map;
 use crate::robot::parse_robot;
+use crate::study::{parse_experiment, to_csv, ExperimentResults, Shard};
 
 fn text(bytes: &[u8]) -> Option<&str> {
     std::str::from_utf8(bytes).ok()
@@ -86,8 +86,8 @@ pub fn results(bytes: &[u8]) {
     if let Ok((r, _)) = ExperimentResults::from_json(t, "fuzz.json") {
         let _ = to_csv(&r);
         if r.shard.is_none() {
-            let merged = crate::experiment::study::merge(std::slice::from_ref(&r))
-                .expect("a whole file merges alone");
+            let merged =
+                crate::study::merge(std::slice::from_ref(&r)).expect("a whole file merges alone");
             assert_eq!(merged, r);
         }
     }

@@ -238,7 +238,7 @@ fn the_shipped_experiments_parse_with_the_cases_spec_9_asks_for() {
             env!("CARGO_MANIFEST_DIR")
         );
         let text = std::fs::read_to_string(&path).unwrap();
-        let e = cosmo::experiment::study::parse_experiment(&text, &path).unwrap();
+        let e = cosmo::study::parse_experiment(&text, &path).unwrap();
         assert_eq!(e.cases.len(), cases, "{name}");
         let robot = cosmo::robot::builtin(&e.robot).unwrap().unwrap();
         let sets = e.check_cases(&robot, &path).unwrap();

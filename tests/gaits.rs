@@ -5,8 +5,8 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use cosmo::cpg::{Gait, GaitFile, Primitive};
-use cosmo::experiment::learn::{converged, recorded_physics, FitnessProblem, Guard};
 use cosmo::failure::FailureSet;
+use cosmo::learn::{converged, recorded_physics, FitnessProblem, Guard};
 use cosmo::robot::{builtin, builtin_names};
 use cosmo::sim::{SimParams, ACCURACY_BAR_M};
 

@@ -159,8 +159,8 @@ fn the_learning_benchmark_compares_thread_counts_on_the_same_run() {
 #[test]
 fn the_guard_catches_a_gait_that_lives_in_solver_error() {
     use cosmo::cpg::{GaitFile, Primitive};
-    use cosmo::experiment::learn::{learn, LearnConfig, OptimizerChoice};
     use cosmo::failure::FailureSet;
+    use cosmo::learn::{learn, LearnConfig, OptimizerChoice};
     let robot = cosmo::robot::builtin("dog").unwrap().unwrap();
     let file = GaitFile::from_json(
         include_str!("data/unconverged-dog-forward.json"),

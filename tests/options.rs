@@ -1,10 +1,10 @@
-//! The bindings' option types (`cosmo::experiment::options`) and the TypeScript that declares
+//! The bindings' option types (`cosmo::options`) and the TypeScript that declares
 //! them (node/index.d.ts, www/src): the same fields on both sides, so a field added on one side
 //! only fails here.
 
 #![cfg(not(target_arch = "wasm32"))]
 
-use cosmo::experiment::options::{
+use cosmo::options::{
     ExperimentOverrides, LearnOptions, PlanOptions, RecoverOptions, SimulateOptions,
 };
 use std::collections::BTreeSet;

@@ -3,8 +3,8 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use cosmo::cpg::{Controller, Gait, Primitive, SineCpg};
-use cosmo::experiment::{simulate, SimulateRequest};
 use cosmo::failure::{Failure, FailureKind, FailureSet};
+use cosmo::learn::{simulate, SimulateRequest};
 use cosmo::robot::{builtin, ModuleId, Robot};
 use cosmo::sim::{BuildError, SimParams, Simulation, POSE_FLOATS};
 
@@ -253,7 +253,7 @@ fn every_shipped_robot_and_primitive_keeps_the_accuracy_bars() {
             let mut req = SimulateRequest::new(r.clone());
             req.primitive = p;
             req.params.track_penetration = true;
-            let e = cosmo::experiment::evaluate(&req).unwrap();
+            let e = cosmo::learn::evaluate(&req).unwrap();
             assert!(!e.diverged, "{name} {p}");
             assert!(
                 e.accuracy.max_hinge_separation_m < 1e-3,

@@ -345,10 +345,10 @@ pub struct LearningRecord {
     /// The whole physics the gaits were learned with, as `sim::SimParams` serialises (absent
     /// in files learned before it was recorded: then `dt_s` and `solver_iterations` over the
     /// defaults of the time). Kept as JSON here so gait files know nothing of the simulator;
-    /// `experiment::learn::recorded_physics` reads it.
+    /// `learn::recorded_physics` reads it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub physics: Option<serde_json::Value>,
-    /// The convergence guard the learning ran with (`experiment::learn::Guard`), if any.
+    /// The convergence guard the learning ran with (`learn::Guard`), if any.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub guard: Option<serde_json::Value>,
     /// The accuracy bar of the fitness: a run whose hinges separate further (metres) scores
@@ -380,7 +380,7 @@ impl GaitFile {
     /// Read a gait file strictly (`file` names it in errors): no unknown field, every number
     /// finite and in range, at least one primitive, each gait 4 numbers per module. Errors name
     /// the file and the JSON path. Whether it fits a robot is [`GaitFile::check_for`]'s.
-    pub fn from_json(text: &str, file: &str) -> crate::Result<GaitFile> {
+    pub fn from_json(text: &str, file: &str) -> Result<GaitFile, crate::json::JsonError> {
         let g: GaitFile = crate::json::read(text, file)?;
         g.validate(file)?;
         Ok(g)
@@ -391,7 +391,7 @@ impl GaitFile {
         text: &str,
         file: &str,
         robot: &crate::robot::Robot,
-    ) -> crate::Result<GaitFile> {
+    ) -> Result<GaitFile, crate::json::JsonError> {
         let g = GaitFile::from_json(text, file)?;
         g.check_for(robot, file)?;
         Ok(g)
@@ -461,7 +461,11 @@ impl GaitFile {
     /// Check that the gaits drive `robot`: the file's robot is its name, its failures name
     /// its modules, and every gait has the robot's length within the CPG's bounds. Errors name
     /// the file and the JSON path.
-    pub fn check_for(&self, robot: &crate::robot::Robot, file: &str) -> crate::Result<()> {
+    pub fn check_for(
+        &self,
+        robot: &crate::robot::Robot,
+        file: &str,
+    ) -> Result<(), crate::json::JsonError> {
         use crate::json::JsonError;
         if self.robot != robot.name {
             return Err(JsonError::at(
@@ -472,17 +476,18 @@ impl GaitFile {
                      robot it was learned for)",
                     self.robot, robot.name
                 ),
-            )
-            .into());
+            ));
         }
         if let Err(e) = crate::failure::FailureSet::parse(&self.failures, robot) {
-            return Err(JsonError::at(file, "failures", e.to_string()).into());
+            return Err(JsonError::at(file, "failures", e.to_string()));
         }
         for (p, g) in &self.primitives {
             if let Err(e) = Gait::new(g.params.clone(), robot.len()) {
-                return Err(
-                    JsonError::at(file, format!("primitives.{p}.params"), e.to_string()).into(),
-                );
+                return Err(JsonError::at(
+                    file,
+                    format!("primitives.{p}.params"),
+                    e.to_string(),
+                ));
             }
         }
         Ok(())

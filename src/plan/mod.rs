@@ -1,7 +1,7 @@
 //! Motion planning (method §6): the RRT and what it plans in. The RRT loop ([`rrt`]) sees a
 //! problem through a trait (sampling, projection, controls, propagator, validity) and never the
 //! physics engine; the CoSMO robot's problem, which simulates primitives, lives in
-//! `experiment::plan`.
+//! [`crate::cosmo_plan`].
 //!
 //! - [`rrt`]: the RRT loop (A2, A4), termination and status
 //! - [`nn`]: nearest neighbours (a k-d tree) and the brute-force reference

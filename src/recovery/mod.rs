@@ -1,12 +1,18 @@
-//! Recovery from joint failures (A5, method §8): the procedure ([`procedure`]) and detaching
-//! broken modules, with self-reconfiguration where a broken module holds the robot together
-//! ([`reconfigure`]).
+//! Recovery from joint failures (A5, method §8): the procedure as a state machine over
+//! capabilities its driver provides ([`procedure`]), detaching broken modules with
+//! self-reconfiguration where a broken module holds the robot together ([`reconfigure`]), and
+//! the recovery run that drives the procedure with the CoSMO planner and the learner, with its
+//! memo ([`run`]).
 
 pub mod procedure;
 pub mod reconfigure;
+pub mod run;
 
 pub use procedure::{
     map_gaits, recover, threshold_from_healthy, Need, Recovery, RecoveryOutcome, RecoveryParams,
     RecoveryReport, RecoveryStep, Round, ThresholdError,
 };
 pub use reconfigure::{detach, ModuleFate, Reconfiguration};
+pub use run::{
+    recover_robot, Memo, RecoverConfig, RecoverNeed, RecoverPhase, RecoverReport, RecoverRun,
+};

@@ -1,7 +1,7 @@
 //! The recovery procedure (A5, method §8), as control flow over two capabilities the caller
 //! provides: *plan* (coverage of a robot with its gaits and failures, method §6.3–6.4) and
 //! *re-learn* (new gaits by warm-started PSO, method §5). Kept apart from the simulator so the
-//! procedure is tested step by step with scripted coverages; `experiment::recover` wires in the
+//! procedure is tested step by step with scripted coverages; `recovery::run` wires in the
 //! real planner and learner.
 //!
 //! 1. Plan the broken robot. Coverage ≥ threshold: healthy enough, nothing done.
@@ -16,6 +16,7 @@
 
 use super::reconfigure::{detach, ModuleFate, Reconfiguration};
 use crate::cpg::{GaitFile, PrimitiveGait, PARAMS_PER_MODULE};
+pub use crate::error::ThresholdError;
 use crate::failure::FailureSet;
 use crate::robot::Robot;
 use crate::Result;
@@ -153,20 +154,6 @@ pub fn threshold_from_healthy(healthy: &[f64], margin: f64) -> Option<Result<f64
             margin_percent: margin,
         })
     })
-}
-
-/// The healthy robot's plans cover too little for a threshold (see [`threshold_from_healthy`]).
-#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-#[error(
-    "no recovery threshold: the healthy robot's lowest coverage, {lowest_percent:.2} %, is not \
-     above the margin of {margin_percent} points, so any robot would count as healthy enough; \
-     give the plans a larger budget (iterations, expansions, primitive seconds) or a threshold"
-)]
-pub struct ThresholdError {
-    /// The lowest healthy coverage, percent.
-    pub lowest_percent: f64,
-    /// The margin under it, percentage points.
-    pub margin_percent: f64,
 }
 
 /// The gaits of a robot carried onto its reconfigured self: each remaining module keeps its

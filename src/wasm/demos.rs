@@ -1,7 +1,7 @@
-//! Bindings of the teaching demos (`experiment::demo`): plain JavaScript objects out.
+//! Bindings of the teaching demos (`demo`): plain JavaScript objects out.
 
 use super::{js_err, to_js};
-use crate::experiment::demo;
+use crate::demo;
 use crate::plan::basic::{Ball, BasicProblem, Region};
 use wasm_bindgen::prelude::*;
 
@@ -164,7 +164,7 @@ pub fn ackley(x: &[f64]) -> f64 {
 /// The text of a shipped obstacle map, by name (open, wall, maze, forest).
 #[wasm_bindgen(js_name = shippedMapText)]
 pub fn shipped_map_text(name: &str) -> Option<String> {
-    crate::experiment::SHIPPED_MAPS
+    crate::assets::SHIPPED_MAPS
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, t)| (*t).to_string())
@@ -186,16 +186,14 @@ pub fn ackley_grid(n: usize, r: f64) -> Vec<f64> {
 /// or whose units do not match their digests, is an error naming where.
 #[wasm_bindgen(js_name = resultsCsv)]
 pub fn results_csv(json: &str, file: &str) -> Result<String, JsError> {
-    let (r, _) =
-        crate::experiment::study::ExperimentResults::from_json(json, file).map_err(js_err)?;
-    Ok(crate::experiment::study::to_csv(&r))
+    let (r, _) = crate::study::ExperimentResults::from_json(json, file).map_err(js_err)?;
+    Ok(crate::study::to_csv(&r))
 }
 
 /// Whether a results file's units carry digests (false: written before them, its numbers
 /// not checkable against hand edits). The file is checked as [`results_csv`] checks it.
 #[wasm_bindgen(js_name = resultsDigested)]
 pub fn results_digested(json: &str, file: &str) -> Result<bool, JsError> {
-    let (_, sealed) =
-        crate::experiment::study::ExperimentResults::from_json(json, file).map_err(js_err)?;
-    Ok(sealed == crate::experiment::study::Sealed::Yes)
+    let (_, sealed) = crate::study::ExperimentResults::from_json(json, file).map_err(js_err)?;
+    Ok(sealed == crate::study::Sealed::Yes)
 }

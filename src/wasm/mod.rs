@@ -1,10 +1,11 @@
 //! The WebAssembly adapter (wasm-bindgen): converts values between JavaScript and the
 //! [`crate::experiment`] facade, nothing else.
 
+use crate::assets;
 use crate::cpg::{GaitFile, Primitive};
-use crate::experiment::options::{LearnOptions, SimulateOptions};
-use crate::experiment::{self, SimulateRequest};
 use crate::failure::FailureSet;
+use crate::learn::{self, SimulateRequest};
+use crate::options::{LearnOptions, SimulateOptions};
 use wasm_bindgen::prelude::*;
 
 fn js_err(e: impl std::fmt::Display) -> JsError {
@@ -47,7 +48,7 @@ fn strict<T: serde::de::DeserializeOwned + serde::Serialize + Default>(
 /// Validate a robot file; returns its summary (name, modules, docks, bodies).
 #[wasm_bindgen(js_name = checkRobot)]
 pub fn check_robot(text: &str, file: &str) -> Result<JsValue, JsError> {
-    let r = experiment::load_robot(text, file).map_err(js_err)?;
+    let r = assets::load_robot(text, file).map_err(js_err)?;
     let summary = serde_json::json!({
         "name": r.name,
         "modules": r.len(),
@@ -85,7 +86,7 @@ pub fn simulate_json(robot_text: &str, file: &str, options: JsValue) -> Result<S
 /// The request `options` describe for a robot file's robot.
 fn request(robot_text: &str, file: &str, options: JsValue) -> Result<SimulateRequest, JsError> {
     let o: SimulateOptions = strict(options, "simulate options")?;
-    let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
+    let robot = assets::load_robot(robot_text, file).map_err(js_err)?;
     let primitive: Primitive = o
         .primitive
         .as_deref()
@@ -109,8 +110,8 @@ fn simulate_report(
     robot_text: &str,
     file: &str,
     options: JsValue,
-) -> Result<experiment::SimulationReport, JsError> {
-    experiment::simulate(&request(robot_text, file, options)?).map_err(js_err)
+) -> Result<learn::SimulationReport, JsError> {
+    learn::simulate(&request(robot_text, file, options)?).map_err(js_err)
 }
 
 /// Names of the shipped robots.
@@ -125,7 +126,7 @@ pub fn shipped_robots() -> Vec<String> {
 /// The text of a shipped robot's shipped gait file (robots/gaits), by the robot's name.
 #[wasm_bindgen(js_name = shippedGaitText)]
 pub fn shipped_gait_text(name: &str) -> Option<String> {
-    experiment::SHIPPED_GAITS
+    assets::SHIPPED_GAITS
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, t)| (*t).to_string())
@@ -152,7 +153,7 @@ pub fn half_geometry() -> Vec<f64> {
 /// options of [`simulate`] (gait, primitive, failures, failAtS; seconds is ignored).
 #[wasm_bindgen]
 pub struct LiveSim {
-    run: experiment::LiveRun,
+    run: learn::LiveRun,
     gaits: Option<GaitFile>,
     poses: Vec<f32>,
 }
@@ -170,7 +171,7 @@ impl LiveSim {
         } else {
             String::new()
         };
-        let run = experiment::LiveRun::new(&request(robot_text, file, options)?).map_err(js_err)?;
+        let run = learn::LiveRun::new(&request(robot_text, file, options)?).map_err(js_err)?;
         let gaits = if gait_text.trim().is_empty() {
             None
         } else {
@@ -312,7 +313,7 @@ pub fn robot_error(text: &str, file: &str) -> JsValue {
 /// for the same options. The same code as the native loop: same options and seed, same gaits.
 #[wasm_bindgen]
 pub struct Learner {
-    run: Option<experiment::learn::Learning>,
+    run: Option<learn::Learning>,
 }
 
 #[wasm_bindgen]
@@ -320,9 +321,9 @@ impl Learner {
     /// Start a run for a robot file's robot; bad options are an error naming the option.
     #[wasm_bindgen(constructor)]
     pub fn new(robot_text: &str, file: &str, options: JsValue) -> Result<Learner, JsError> {
-        use crate::experiment::learn::{LearnConfig, OptimizerChoice};
+        use crate::learn::{LearnConfig, OptimizerChoice};
         let o: LearnOptions = strict(options, "learn options")?;
-        let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
+        let robot = assets::load_robot(robot_text, file).map_err(js_err)?;
         let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
         let mut config = LearnConfig::new(&robot);
         if !o.primitives.is_empty() {
@@ -370,7 +371,7 @@ impl Learner {
             config.warm_start =
                 Some(GaitFile::read_for(&o.warm_start, "warm start", &robot).map_err(js_err)?);
         }
-        let run = experiment::learn::Learning::new(&robot, &failures, &config).map_err(js_err)?;
+        let run = learn::Learning::new(&robot, &failures, &config).map_err(js_err)?;
         Ok(Learner { run: Some(run) })
     }
 
@@ -404,7 +405,7 @@ impl Learner {
         diverged: &[u8],
         inaccurate: &[u8],
     ) -> Result<JsValue, JsError> {
-        use crate::experiment::learn::Fitness;
+        use crate::learn::Fitness;
         if diverged.len() != values.len() || inaccurate.len() != values.len() {
             return Err(JsError::new(
                 "tell: values, diverged and inaccurate differ in length",
@@ -457,7 +458,7 @@ impl Learner {
 /// worker keeps one per problem it has seen.
 #[wasm_bindgen]
 pub struct Evaluator {
-    problem: experiment::learn::FitnessProblem,
+    problem: learn::FitnessProblem,
 }
 
 #[wasm_bindgen]
@@ -465,10 +466,10 @@ impl Evaluator {
     /// Build from a problem's JSON text.
     #[wasm_bindgen(constructor)]
     pub fn new(problem_json: &str) -> Result<Evaluator, JsError> {
-        let spec: experiment::learn::ProblemSpec = serde_json::from_str(problem_json)
+        let spec: learn::ProblemSpec = serde_json::from_str(problem_json)
             .map_err(|e| JsError::new(&format!("problem: {e}")))?;
         Ok(Evaluator {
-            problem: experiment::learn::FitnessProblem::from_spec(&spec).map_err(js_err)?,
+            problem: learn::FitnessProblem::from_spec(&spec).map_err(js_err)?,
         })
     }
 

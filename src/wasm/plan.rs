@@ -4,7 +4,7 @@
 
 use super::replay::setup;
 use super::{js_err, to_js};
-use crate::experiment::plan as p;
+use crate::cosmo_plan as p;
 use crate::plan::Ask;
 use wasm_bindgen::prelude::*;
 
@@ -176,7 +176,7 @@ impl Planner {
     /// The pose hash of a vertex (16 hex digits), to check a replay against.
     #[wasm_bindgen(js_name = vertexHash)]
     pub fn vertex_hash(&self, vertex: usize) -> Option<String> {
-        use crate::experiment::plan::Placed;
+        use crate::cosmo_plan::Placed;
         self.plan
             .tree()
             .vertices

@@ -4,14 +4,14 @@
 //! The same state machine as `cosmo recover`, so the same options give the same steps.
 
 use super::{js_err, strict, to_js};
+use crate::assets;
+use crate::cosmo_plan::CosmoPlanConfig;
 use crate::cpg::GaitFile;
-use crate::experiment::learn::OptimizerChoice;
-use crate::experiment::options::RecoverOptions;
-use crate::experiment::plan::CosmoPlanConfig;
-use crate::experiment::recover::{RecoverConfig, RecoverNeed, RecoverPhase, RecoverRun};
-use crate::experiment::{self};
 use crate::failure::FailureSet;
+use crate::learn::OptimizerChoice;
+use crate::options::RecoverOptions;
 use crate::plan::RrtParams;
+use crate::recovery::run::{RecoverConfig, RecoverNeed, RecoverPhase, RecoverRun};
 use wasm_bindgen::prelude::*;
 
 /// A5 driven from JavaScript. `ask` returns null when done, or {type: "plan", phase
@@ -41,7 +41,7 @@ impl Recoverer {
         options: JsValue,
     ) -> Result<Recoverer, JsError> {
         let o: RecoverOptions = strict(options, "recover options")?;
-        let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
+        let robot = assets::load_robot(robot_text, file).map_err(js_err)?;
         let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
         let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
         if failures.is_empty() {
@@ -66,8 +66,7 @@ impl Recoverer {
                 },
                 primitive_seconds: o.seconds,
                 // The physics the gaits were learned with, as `cosmo recover` runs them.
-                params: crate::experiment::learn::recorded_physics(&gaits, "gait")
-                    .map_err(js_err)?,
+                params: crate::learn::recorded_physics(&gaits, "gait").map_err(js_err)?,
                 ..CosmoPlanConfig::default()
             },
             learn_iterations: o.learn_iterations,
@@ -231,7 +230,7 @@ impl Recoverer {
 /// Names of the shipped experiments.
 #[wasm_bindgen(js_name = shippedExperiments)]
 pub fn shipped_experiments() -> Vec<String> {
-    experiment::SHIPPED_EXPERIMENTS
+    assets::SHIPPED_EXPERIMENTS
         .iter()
         .map(|(n, _)| n.to_string())
         .collect()
@@ -240,7 +239,7 @@ pub fn shipped_experiments() -> Vec<String> {
 /// A shipped experiment file's text.
 #[wasm_bindgen(js_name = shippedExperimentText)]
 pub fn shipped_experiment_text(name: &str) -> Option<String> {
-    experiment::SHIPPED_EXPERIMENTS
+    assets::SHIPPED_EXPERIMENTS
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, t)| t.to_string())
@@ -252,7 +251,7 @@ pub fn shipped_experiment_text(name: &str) -> Option<String> {
 /// `tellHealthy`/`restoreRecovery`. `results()` is the file `cosmo experiment --out` writes.
 #[wasm_bindgen]
 pub struct ExperimentRunner {
-    run: crate::experiment::study::ExperimentRun,
+    run: crate::study::ExperimentRun,
     file: String,
 }
 
@@ -267,14 +266,13 @@ impl ExperimentRunner {
         overrides: JsValue,
         robot_text: &str,
     ) -> Result<ExperimentRunner, JsError> {
-        use crate::experiment::study::{parse_experiment, ExperimentRun};
+        use crate::study::{parse_experiment, ExperimentRun};
         let mut exp = parse_experiment(text, file).map_err(js_err)?;
-        let o: crate::experiment::study::ExperimentOverrides =
-            strict(overrides, "experiment overrides")?;
+        let o: crate::study::ExperimentOverrides = strict(overrides, "experiment overrides")?;
         o.apply(&mut exp)
             .map_err(|e| JsError::new(&format!("experiment overrides: {e}")))?;
         let robot = if robot_text.trim().is_empty() {
-            match experiment::shipped_robot(&exp.robot) {
+            match assets::shipped_robot(&exp.robot) {
                 Some(r) => r.map_err(js_err)?,
                 None => {
                     return Err(JsError::new(&format!(
@@ -284,9 +282,9 @@ impl ExperimentRunner {
                 }
             }
         } else {
-            experiment::load_robot(robot_text, &exp.robot).map_err(js_err)?
+            assets::load_robot(robot_text, &exp.robot).map_err(js_err)?
         };
-        let gaits = match experiment::shipped_gaits(&robot.name) {
+        let gaits = match assets::shipped_gaits(&robot.name) {
             Some(g) => g.map_err(js_err)?,
             None => {
                 return Err(JsError::new(&format!(
@@ -423,7 +421,7 @@ impl ExperimentRunner {
     /// A stored run result of unit `u` (as `tellRecovery` returned it).
     #[wasm_bindgen(js_name = restoreRecovery)]
     pub fn restore_recovery(&mut self, u: usize, json: &str) -> Result<(), JsError> {
-        let r: crate::experiment::study::RunResult = serde_json::from_str(json)
+        let r: crate::study::RunResult = serde_json::from_str(json)
             .map_err(|e| JsError::new(&format!("stored run {u}: {e}")))?;
         self.run.restore_recovery(u, r).map_err(js_err)
     }

@@ -2,11 +2,12 @@
 //! it (in the simulation worker, so in the build the page opens with).
 
 use super::{js_err, strict, to_js};
+use crate::cosmo_plan as p;
 use crate::cpg::{GaitFile, Primitive};
-use crate::experiment::options::PlanOptions;
-use crate::experiment::{self, plan as p};
 use crate::failure::FailureSet;
+use crate::options::PlanOptions;
 use crate::plan::RrtParams;
+use crate::{assets, learn};
 use wasm_bindgen::prelude::*;
 
 /// The robot, gaits, failures and config that options describe.
@@ -25,7 +26,7 @@ pub(super) fn setup(
     JsError,
 > {
     let o: PlanOptions = strict(options, "plan options")?;
-    let robot = experiment::load_robot(robot_text, file).map_err(js_err)?;
+    let robot = assets::load_robot(robot_text, file).map_err(js_err)?;
     let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
     let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
     let params = match o.physics {
@@ -36,7 +37,7 @@ pub(super) fn setup(
             physics
         }
         // The physics the gaits were learned with, as `cosmo plan` plans them.
-        None => experiment::learn::recorded_physics(&gaits, "gait").map_err(js_err)?,
+        None => learn::recorded_physics(&gaits, "gait").map_err(js_err)?,
     };
     let config = p::CosmoPlanConfig {
         rrt: RrtParams {

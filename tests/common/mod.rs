@@ -1,8 +1,9 @@
 //! Shared by the native and the wasm determinism tests: the reference cases and how to run one.
 
+use cosmo::assets;
 use cosmo::cpg::Primitive;
-use cosmo::experiment::{self, SimulateRequest};
 use cosmo::failure::FailureSet;
+use cosmo::learn::{self, SimulateRequest};
 use serde::{Deserialize, Serialize};
 
 /// The golden file: what the native build computed for each case, bit for bit.
@@ -56,14 +57,14 @@ pub struct Outcome {
 }
 
 pub fn run(case: &Case) -> Outcome {
-    let robot = experiment::shipped_robot(case.robot).unwrap().unwrap();
+    let robot = assets::shipped_robot(case.robot).unwrap().unwrap();
     let failures = FailureSet::parse(case.failures, &robot).unwrap();
     let mut req = SimulateRequest::new(robot);
     req.primitive = case.primitive;
     req.seconds = case.seconds;
     req.failures = failures;
     req.fail_at_s = case.fail_at_s;
-    let r = experiment::simulate(&req).unwrap();
+    let r = learn::simulate(&req).unwrap();
     assert!(!r.diverged, "{}: {:?}", case.name, r.divergence);
     Outcome {
         name: case.name.to_string(),
@@ -122,11 +123,11 @@ pub struct PlanOutcome {
 
 /// A tiny CoSMO plan (the snake, one module limp) and a differential-drive plan of the forest map.
 pub fn run_plans() -> Vec<PlanOutcome> {
-    use cosmo::experiment::plan::{plan_cosmo, sequential, CosmoPlanConfig};
+    use cosmo::cosmo_plan::{plan_cosmo, sequential, CosmoPlanConfig};
     use cosmo::plan::{
         diff::DiffDriveParams, diff::DiffDriveProblem, plan, RrtParams, Termination,
     };
-    let robot = experiment::shipped_robot("snake").unwrap().unwrap();
+    let robot = assets::shipped_robot("snake").unwrap().unwrap();
     // The default waves, not the shipped gaits: re-learning those must not move the reference.
     let mut gaits = cosmo::cpg::GaitFile {
         robot: robot.name.clone(),
@@ -175,7 +176,7 @@ pub fn run_plans() -> Vec<PlanOutcome> {
             .collect(),
     };
     let problem = DiffDriveProblem {
-        map: experiment::shipped_map("forest").unwrap().unwrap(),
+        map: assets::shipped_map("forest").unwrap().unwrap(),
         robot: DiffDriveParams::default(),
     };
     let params = RrtParams {

@@ -2,10 +2,11 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
+use cosmo::assets;
 use cosmo::cpg::{GaitFile, Primitive};
-use cosmo::experiment::learn::OptimizerChoice;
-use cosmo::experiment::{self, SimulateRequest, SimulationReport};
 use cosmo::failure::FailureSet;
+use cosmo::learn::OptimizerChoice;
+use cosmo::learn::{self, SimulateRequest, SimulationReport};
 use cosmo::robot::Robot;
 use cosmo::sim::SimParams;
 use std::process::ExitCode;
@@ -466,7 +467,7 @@ pub(crate) fn write_file(path: &str, contents: impl AsRef<[u8]>) -> Result<()> {
 }
 
 pub(crate) fn load_robot(arg: &str) -> Result<Robot> {
-    if let Some(r) = experiment::shipped_robot(arg) {
+    if let Some(r) = assets::shipped_robot(arg) {
         if !std::path::Path::new(arg).exists() {
             return Ok(r?);
         }
@@ -475,7 +476,7 @@ pub(crate) fn load_robot(arg: &str) -> Result<Robot> {
         bail!("{arg}: no such robot file, nor is it a shipped robot");
     }
     let text = read_input(arg, "robot file")?;
-    Ok(experiment::load_robot(&text, arg)?)
+    Ok(assets::load_robot(&text, arg)?)
 }
 
 fn run(cli: Cli) -> Result<ExitCode> {
@@ -526,7 +527,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         } => {
             let r = load_robot(&robot)?;
             let failures = FailureSet::parse(&fail, &r).context("--fail")?;
-            let mut config = cosmo::experiment::learn::LearnConfig::new(&r);
+            let mut config = cosmo::learn::LearnConfig::new(&r);
             if primitive != "all" {
                 let p: Primitive = primitive.parse().map_err(anyhow::Error::msg)?;
                 if !Primitive::for_robot(&r).contains(&p) {
@@ -710,7 +711,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             req.params = physics.over(req.params);
             req.params.track_penetration = penetration;
-            let report = experiment::simulate(&req)?;
+            let report = learn::simulate(&req)?;
             if json {
                 outln!("{}", serde_json::to_string_pretty(&report)?);
             } else {
@@ -855,16 +856,16 @@ fn bench(robot: &Robot, repeats: usize, params: SimParams, json: bool) -> Result
     req.params = params;
     let mut times = Vec::with_capacity(repeats);
     // One warm-up evaluation, then the timed ones.
-    let r = experiment::evaluate(&req)?;
+    let r = learn::evaluate(&req)?;
     for _ in 0..repeats {
         let t0 = Instant::now();
-        experiment::evaluate(&req)?;
+        learn::evaluate(&req)?;
         times.push(t0.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
     let throughput = req.seconds / median;
-    let [pairs, touching, manifolds, points] = experiment::contact_profile(&req)?;
+    let [pairs, touching, manifolds, points] = learn::contact_profile(&req)?;
     let groups = robot.rigid_groups();
     if json {
         let v = serde_json::json!({
@@ -936,12 +937,12 @@ fn accuracy_matrix(params: SimParams, json: bool) -> Result<()> {
             req.primitive = p;
             req.params = params.clone();
             req.params.track_penetration = true;
-            let r = experiment::evaluate(&req)?;
+            let r = learn::evaluate(&req)?;
             rows.push((name, p, r));
         }
     }
     let wall = t0.elapsed().as_secs_f64();
-    let worst = |f: &dyn Fn(&experiment::Evaluation) -> f64| {
+    let worst = |f: &dyn Fn(&learn::Evaluation) -> f64| {
         rows.iter().map(|(_, _, r)| f(r)).fold(0.0, f64::max)
     };
     let max_sep = worst(&|r| r.accuracy.max_hinge_separation_m);
@@ -998,7 +999,7 @@ fn accuracy_matrix(params: SimParams, json: bool) -> Result<()> {
 fn learn(
     robot: &Robot,
     failures: &FailureSet,
-    config: &cosmo::experiment::learn::LearnConfig,
+    config: &cosmo::learn::LearnConfig,
     threads: Option<usize>,
     show_progress: bool,
 ) -> Result<GaitFile> {
@@ -1017,17 +1018,16 @@ fn learn(
         .progress_chars("=> "),
     );
     let started = Instant::now();
-    let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
+    let mut evaluate = |problem: &cosmo::learn::FitnessProblem, batch: &[Vec<f64>]| {
         crate::plan::evaluate_on(&pool, problem, batch)
     };
-    let mut report = |p: cosmo::experiment::learn::LearnProgress| {
+    let mut report = |p: cosmo::learn::LearnProgress| {
         let rate = p.evaluations as f64 / started.elapsed().as_secs_f64().max(1e-9);
         bar.set_prefix(p.primitive.name());
         bar.set_message(format!("{:+.3} units, {rate:.1} evaluations/s", p.best));
         bar.inc(1);
     };
-    let file =
-        cosmo::experiment::learn::learn(robot, failures, config, &mut evaluate, &mut report)?;
+    let file = cosmo::learn::learn(robot, failures, config, &mut evaluate, &mut report)?;
     bar.finish();
     Ok(file)
 }
@@ -1141,7 +1141,7 @@ fn bench_learning(
     json: bool,
 ) -> Result<()> {
     let threads = crate::plan::thread_count(threads)?;
-    let mut config = cosmo::experiment::learn::LearnConfig::new(robot);
+    let mut config = cosmo::learn::LearnConfig::new(robot);
     config.primitives = vec![Primitive::Forward];
     config.iterations = iterations;
     config.params = params;

@@ -7,8 +7,9 @@
 //! the reference setting, whose own convergence is checked by playing it again at half its step.
 
 use anyhow::{Context, Result};
+use cosmo::assets;
 use cosmo::cpg::{gait_bounds, Gait, Primitive};
-use cosmo::experiment::{self, SimulateRequest};
+use cosmo::learn::{self, SimulateRequest};
 use cosmo::robot::Robot;
 use cosmo::sim::SimParams;
 use rand::{Rng, SeedableRng};
@@ -295,7 +296,7 @@ fn runs(robots: &[Robot], random: usize, seed: u64) -> Result<Vec<Run>> {
                 gait: Gait::travelling_wave(robot, p),
             });
         }
-        if let Some(file) = experiment::shipped_gaits(&robot.name) {
+        if let Some(file) = assets::shipped_gaits(&robot.name) {
             let file = file?;
             for &p in prims {
                 if file.primitives.contains_key(&p) {
@@ -344,7 +345,7 @@ fn play(
                 req.params = params.clone();
                 req.params.track_penetration = true;
                 let t0 = Instant::now();
-                let e = experiment::evaluate(&req);
+                let e = learn::evaluate(&req);
                 let ms = t0.elapsed().as_secs_f64() * 1e3;
                 match e {
                     Ok(e) => Outcome {

@@ -3,10 +3,10 @@
 
 use super::svg::{top_view, TopView};
 use anyhow::{bail, Context, Result};
-use cosmo::cpg::{GaitFile, Primitive};
-use cosmo::experiment::plan::{
+use cosmo::cosmo_plan::{
     plan_cosmo, CosmoPlanConfig, CosmoState, PlanFile, PlanInputs, PlanReport,
 };
+use cosmo::cpg::{GaitFile, Primitive};
 use cosmo::failure::FailureSet;
 use cosmo::plan::diff::{DiffDriveParams, DiffDriveProblem};
 use cosmo::plan::polygon::{parse_map, ObstacleMap};
@@ -44,7 +44,7 @@ pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     Ok(builder.build()?)
 }
 
-/// The planner's [`cosmo::experiment::plan::Parallel`] map on a pool: the jobs in parallel,
+/// The planner's [`cosmo::cosmo_plan::Parallel`] map on a pool: the jobs in parallel,
 /// results in order.
 pub fn run_on(
     pool: &rayon::ThreadPool,
@@ -58,9 +58,9 @@ pub fn run_on(
 /// A learning batch evaluated in parallel on a pool, results in order.
 pub fn evaluate_on(
     pool: &rayon::ThreadPool,
-    problem: &cosmo::experiment::learn::FitnessProblem,
+    problem: &cosmo::learn::FitnessProblem,
     batch: &[Vec<f64>],
-) -> Vec<cosmo::experiment::learn::Fitness> {
+) -> Vec<cosmo::learn::Fitness> {
     use rayon::prelude::*;
     pool.install(|| batch.par_iter().map(|x| problem.evaluate(x)).collect())
 }
@@ -84,7 +84,7 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
             let text = super::cli::read_input(p, "gait file")?;
             Ok(GaitFile::read_for(&text, p, robot)?)
         }
-        None => match cosmo::experiment::shipped_gaits(&robot.name) {
+        None => match cosmo::assets::shipped_gaits(&robot.name) {
             Some(g) => Ok(g?),
             None => bail!(
                 "{} is not a shipped robot: give its gaits with --gait GAIT.json",
@@ -96,10 +96,7 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
 
 /// The physics a gait file was learned with, with the physics flags given over it.
 pub fn gait_physics(gaits: &GaitFile, flags: &crate::cli::PhysicsArgs) -> Result<SimParams> {
-    let p = flags.over(cosmo::experiment::learn::recorded_physics(
-        gaits,
-        "gait file",
-    )?);
+    let p = flags.over(cosmo::learn::recorded_physics(gaits, "gait file")?);
     p.validate()?;
     Ok(p)
 }
@@ -418,7 +415,7 @@ pub struct PlanDiffArgs {
 
 fn load_map(arg: &str) -> Result<ObstacleMap> {
     if !std::path::Path::new(arg).exists() {
-        if let Some(m) = cosmo::experiment::shipped_map(arg) {
+        if let Some(m) = cosmo::assets::shipped_map(arg) {
             return Ok(m?);
         }
     }
@@ -558,7 +555,7 @@ pub fn bench_planning(
     use cosmo::sim::Simulation;
     use rand::{Rng, SeedableRng};
     let gaits = load_gaits(None, robot)?;
-    let params = cosmo::experiment::learn::recorded_physics(&gaits, "gait file")?;
+    let params = cosmo::learn::recorded_physics(&gaits, "gait file")?;
     // A vertex: the robot 5 s into a walk.
     let mut sim = Simulation::new(robot, &FailureSet::healthy(), &params)?;
     sim.run(
@@ -745,7 +742,7 @@ pub struct RecoverArgs {
 
 /// `cosmo recover`: A5 with progress on stderr.
 pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
-    use cosmo::experiment::recover::{recover_robot, RecoverConfig, RecoverPhase};
+    use cosmo::recovery::run::{recover_robot, RecoverConfig, RecoverPhase};
     use cosmo::recovery::RecoveryStep;
     let robot = &crate::cli::load_robot(&a.robot)?;
     let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
@@ -785,7 +782,7 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
     let pool = thread_pool(a.threads)?;
     let parallel =
         |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
-    let mut evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
+    let mut evaluate = |problem: &cosmo::learn::FitnessProblem, batch: &[Vec<f64>]| {
         evaluate_on(&pool, problem, batch)
     };
     let started = Instant::now();
@@ -797,7 +794,7 @@ pub fn recover_cmd(a: RecoverArgs) -> Result<()> {
         &config,
         &parallel,
         &mut evaluate,
-        &cosmo::experiment::recover::Memo::default(),
+        &cosmo::recovery::run::Memo::default(),
         &mut |phase| {
             step += 1;
             let what = match phase {

@@ -4,9 +4,9 @@
 use super::plan::{evaluate_on, load_gaits, run_on, thread_pool};
 use super::svg::{box_plot, BoxGroup};
 use anyhow::{bail, Context, Result};
-use cosmo::experiment::plan::CosmoState;
-use cosmo::experiment::recover::{Memo, RecoverPhase};
-use cosmo::experiment::study::{
+use cosmo::cosmo_plan::CosmoState;
+use cosmo::recovery::run::{Memo, RecoverPhase};
+use cosmo::study::{
     merge, parse_experiment, run_experiment, to_csv, units_in_order, ExperimentOverrides,
     ExperimentResults, Sealed, Shard, UnitResult,
 };
@@ -160,9 +160,9 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
         .join(&exp.robot);
     let robot = if beside.is_file() {
         let t = crate::cli::read_input(&beside.to_string_lossy(), "robot file")?;
-        cosmo::experiment::load_robot(&t, &beside.to_string_lossy())?
+        cosmo::assets::load_robot(&t, &beside.to_string_lossy())?
     } else {
-        match cosmo::experiment::shipped_robot(&exp.robot) {
+        match cosmo::assets::shipped_robot(&exp.robot) {
             Some(r) => r?,
             None => bail!(
                 "{}:{}: robot '{}' is neither a file beside the experiment nor a shipped robot",
@@ -176,7 +176,7 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     let gaits = load_gaits(None, &robot)?;
     // Physics flags override what the gaits were learned with; only a real change is recorded
     // in the experiment (so results without flags are the browser's, byte for byte).
-    let recorded = cosmo::experiment::learn::recorded_physics(&gaits, "gait file")?;
+    let recorded = cosmo::learn::recorded_physics(&gaits, "gait file")?;
     let physics = a.physics.over(recorded.clone());
     if physics != recorded {
         physics.validate()?;
@@ -185,7 +185,7 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
     let pool = thread_pool(a.threads)?;
     let parallel =
         |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
-    let evaluate = |problem: &cosmo::experiment::learn::FitnessProblem, batch: &[Vec<f64>]| {
+    let evaluate = |problem: &cosmo::learn::FitnessProblem, batch: &[Vec<f64>]| {
         evaluate_on(&pool, problem, batch)
     };
     let side_by_side = a.parallel_runs;

@@ -9,7 +9,7 @@
 
 use serde::{Deserialize, Serialize};
 
-pub use super::study::ExperimentOverrides;
+pub use crate::study::ExperimentOverrides;
 
 /// Options of a simulation (the bindings' `simulate`); every field may be left out.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -92,7 +92,7 @@ pub struct PlanOptions {
 
 impl Default for PlanOptions {
     fn default() -> Self {
-        let d = super::plan::CosmoPlanConfig::default();
+        let d = crate::cosmo_plan::CosmoPlanConfig::default();
         PlanOptions {
             iterations: d.rrt.max_iterations,
             expansions: d.rrt.max_expansions,
@@ -136,7 +136,7 @@ pub struct RecoverOptions {
 
 impl Default for RecoverOptions {
     fn default() -> Self {
-        let d = super::recover::RecoverConfig::default();
+        let d = crate::recovery::RecoverConfig::default();
         RecoverOptions {
             failures: String::new(),
             threshold: None,

@@ -1,16 +1,16 @@
-//! Recovery of a broken CoSMO robot (A5, method §8) with the real planner and learner: the
-//! procedure of `recovery::procedure`, planning with the CoSMO RRT (coverage) and re-learning
+//! The recovery run of a broken CoSMO robot (A5, method §8) with the real planner and learner:
+//! the procedure of [`super::procedure`], planning with the CoSMO RRT (coverage) and re-learning
 //! with warm-started PSO, and the threshold computed from healthy plans when not given.
 
-use super::learn::{learn, BatchEvaluator, LearnConfig, OptimizerChoice};
-use super::plan::{plan_cosmo, CosmoPlanConfig, Parallel};
-use crate::cpg::GaitFile;
-use crate::failure::FailureSet;
-use crate::optimize::PsoParams;
-use crate::plan::Termination;
-use crate::recovery::{
+use super::{
     threshold_from_healthy, Need, Recovery, RecoveryParams, RecoveryReport, RecoveryStep, Round,
 };
+use crate::cosmo_plan::{plan_cosmo, CosmoPlanConfig, Parallel};
+use crate::cpg::GaitFile;
+use crate::failure::FailureSet;
+use crate::learn::{learn, BatchEvaluator, LearnConfig, OptimizerChoice};
+use crate::optimize::PsoParams;
+use crate::plan::Termination;
 use crate::robot::Robot;
 use crate::Result;
 use serde::Serialize;
@@ -463,7 +463,7 @@ mod tests {
     #[test]
     fn a_tiny_recovery_runs_every_phase_with_the_real_planner_and_learner() {
         let robot = crate::robot::builtin("snake").unwrap().unwrap();
-        let gaits = crate::experiment::shipped_gaits("snake").unwrap().unwrap();
+        let gaits = crate::assets::shipped_gaits("snake").unwrap().unwrap();
         let failures = FailureSet::parse("2:fix", &robot).unwrap();
         let config = RecoverConfig {
             plan: CosmoPlanConfig {
@@ -488,7 +488,7 @@ mod tests {
             &gaits,
             &failures,
             &config,
-            &super::super::plan::sequential,
+            &crate::cosmo_plan::sequential,
             &mut |p, b| p.evaluate_all(b),
             &Memo::default(),
             &mut |p| phases.push(p),

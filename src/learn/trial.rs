@@ -1,90 +1,14 @@
-//! The facade over the core that the CLI and the WebAssembly bindings both drive: plain data in
-//! (robot text, gait file, options), plain data out (reports that serialise to JSON).
-
-pub mod demo;
-pub mod learn;
-pub mod options;
-pub mod plan;
-pub mod recover;
-pub mod study;
+//! A trial: a robot run in the simulator under a gait (or the default travelling wave) for a
+//! primitive, with its failures present from the start or scheduled. [`evaluate`] is the fitness
+//! evaluation of A3 (nothing per step but the simulator's own bookkeeping), [`simulate`] the
+//! same run with a full report and a trajectory hash, [`LiveRun`] the run a viewer steps.
 
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;
-use crate::robot::{builtin, parse_robot, Robot};
+use crate::robot::Robot;
 use crate::sim::{Accuracy, Divergence, HingeState, SimParams, Simulation, POSE_FLOATS};
 use crate::Result;
 use serde::Serialize;
-
-/// Load a robot from file text; `file` names it in errors.
-pub fn load_robot(text: &str, file: &str) -> Result<Robot> {
-    Ok(parse_robot(text, file)?)
-}
-
-/// A shipped robot by name.
-pub fn shipped_robot(name: &str) -> Option<Result<Robot>> {
-    builtin(name).map(|r| r.map_err(Into::into))
-}
-
-/// (name, text) of the shipped experiment files (robots/experiments), compiled in for the
-/// browser.
-pub const SHIPPED_EXPERIMENTS: [(&str, &str); 4] = [
-    (
-        "cross",
-        include_str!("../../robots/experiments/cross.experiment"),
-    ),
-    (
-        "dog",
-        include_str!("../../robots/experiments/dog.experiment"),
-    ),
-    (
-        "s-shape",
-        include_str!("../../robots/experiments/s-shape.experiment"),
-    ),
-    (
-        "tiny",
-        include_str!("../../robots/experiments/tiny.experiment"),
-    ),
-];
-
-/// (robot name, gait file text) of the shipped gaits (robots/gaits), compiled in so the CLI
-/// and the browser can use them by the robot's name.
-pub const SHIPPED_GAITS: [(&str, &str); 6] = [
-    ("cross", include_str!("../../robots/gaits/cross.json")),
-    ("dog", include_str!("../../robots/gaits/dog.json")),
-    ("s-shape", include_str!("../../robots/gaits/s-shape.json")),
-    ("snake", include_str!("../../robots/gaits/snake.json")),
-    (
-        "caterpillar",
-        include_str!("../../robots/gaits/caterpillar.json"),
-    ),
-    ("lizard", include_str!("../../robots/gaits/lizard.json")),
-];
-
-/// The shipped gaits of a shipped robot, by its name.
-pub fn shipped_gaits(name: &str) -> Option<Result<GaitFile>> {
-    SHIPPED_GAITS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(n, text)| GaitFile::from_json(text, &format!("robots/gaits/{n}.json")))
-}
-
-/// (name, file text) of the shipped obstacle maps (maps/).
-pub const SHIPPED_MAPS: [(&str, &str); 4] = [
-    ("open", include_str!("../../maps/open.map")),
-    ("wall", include_str!("../../maps/wall.map")),
-    ("maze", include_str!("../../maps/maze.map")),
-    ("forest", include_str!("../../maps/forest.map")),
-];
-
-/// A shipped obstacle map by name.
-pub fn shipped_map(name: &str) -> Option<Result<crate::plan::polygon::ObstacleMap>> {
-    SHIPPED_MAPS
-        .iter()
-        .find(|(n, _)| *n == name)
-        .map(|(n, text)| {
-            crate::plan::polygon::parse_map(text, &format!("maps/{n}.map")).map_err(Into::into)
-        })
-}
 
 /// What to simulate.
 #[derive(Debug, Clone)]
@@ -120,13 +44,28 @@ impl SimulateRequest {
     }
 
     /// Use the gait of `primitive` from a gait file, at the physics the file was learned with
-    /// ([`learn::recorded_physics`]), so its recorded fitness replays bit for bit.
+    /// ([`recorded_physics`]), so its recorded fitness replays bit for bit.
     pub fn with_gait_file(mut self, file: &GaitFile, primitive: Primitive) -> Result<Self> {
         self.gait = Some(file.gait(primitive, self.robot.len())?);
         self.primitive = primitive;
-        self.params = learn::recorded_physics(file, "gait file")?;
+        self.params = recorded_physics(file, "gait file")?;
         Ok(self)
     }
+}
+
+/// The physics a gait file's gaits were learned with: the recorded physics when there is one,
+/// else the recorded step and solver iterations over today's defaults, else the defaults. A
+/// recorded physics that is not valid is an error naming the file.
+pub fn recorded_physics(file: &GaitFile, what: &str) -> Result<SimParams> {
+    let Some(l) = &file.learning else {
+        return Ok(SimParams::default());
+    };
+    let params = match &l.physics {
+        Some(v) => crate::json::read_value::<SimParams>(v, what, "learning.physics")?,
+        None => SimParams::recorded_before_physics(l.dt_s, l.solver_iterations),
+    };
+    params.validate()?;
+    Ok(params)
 }
 
 /// The outcome of a simulation.
@@ -390,6 +329,7 @@ impl Fnv {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::assets::{shipped_gaits, shipped_robot};
 
     #[test]
     fn a_live_run_is_the_simulation_a_report_runs_and_switches_gaits() {

@@ -216,7 +216,7 @@ mod tests {
 
     fn shipped(name: &str) -> (Robot, GaitFile) {
         let robot = crate::robot::builtin(name).unwrap().unwrap();
-        let gaits = crate::experiment::shipped_gaits(name).unwrap().unwrap();
+        let gaits = crate::assets::shipped_gaits(name).unwrap().unwrap();
         (robot, gaits)
     }
 

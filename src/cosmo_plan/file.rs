@@ -357,7 +357,7 @@ mod tests {
 
     fn tiny() -> PlanFile {
         let robot = crate::robot::builtin("cross").unwrap().unwrap();
-        let gaits = crate::experiment::shipped_gaits("cross").unwrap().unwrap();
+        let gaits = crate::assets::shipped_gaits("cross").unwrap().unwrap();
         let config = CosmoPlanConfig {
             rrt: RrtParams {
                 max_iterations: 2,

@@ -1,4 +1,4 @@
-//! Motion planning for a CoSMO robot (A4, method §6.3): the RRT of `plan::rrt` over a problem
+//! Motion planning for a CoSMO robot (A4, method §6.3): the RRT of [`crate::plan::rrt`] over a problem
 //! whose states are full simulation snapshots and whose controls are the robot's learned
 //! primitives, each simulated for T_prim = 15 s from the vertex it expands. Also the replay of a
 //! planned path, the coverage of a tree (method §6.4) and the plain-data plan the CLI and the
@@ -686,7 +686,7 @@ mod tests {
 
     fn shipped(name: &str) -> (Robot, GaitFile) {
         let robot = crate::robot::builtin(name).unwrap().unwrap();
-        let gaits = crate::experiment::shipped_gaits(name).unwrap().unwrap();
+        let gaits = crate::assets::shipped_gaits(name).unwrap().unwrap();
         (robot, gaits)
     }
 

@@ -263,7 +263,7 @@ mod tests {
 
     #[test]
     fn a_diff_drive_drawing_follows_arcs_to_its_children() {
-        let map = crate::experiment::shipped_map("wall").unwrap().unwrap();
+        let map = crate::assets::shipped_map("wall").unwrap().unwrap();
         let d = diff_drive(&map, 300, 1, 0.05).unwrap();
         assert!(d.tree.reached);
         for (i, m) in d.motions.iter().enumerate().skip(1) {

@@ -1,0 +1,231 @@
+//! Failure experiments (method §9): an experiment file names a robot, failure cases and budgets;
+//! running it recovers the robot (A5) from every case, several runs each, and records every
+//! run's coverage before and after detaching and its outcome, with the healthy robot's runs
+//! first. Runs are independent work units, so an experiment splits into disjoint shards
+//! (`shard I/N`) that [`merge`] joins into exactly the unsharded result.
+//!
+//! The format (robots/experiments/README.md), one statement per line, `#` comments:
+//!
+//! ```text
+//! name cross-failures
+//! robot cross                 # a shipped robot, or a robot file beside the experiment
+//! runs 10                     # runs per case (and healthy runs)
+//! seed 2016                   # run r uses seed + r
+//! plan-iterations 300         # RRT iterations (A4)
+//! max-expansions 10
+//! primitive-seconds 15
+//! learn-iterations 200        # PSO per primitive per re-learning (A1)
+//! particles 20
+//! rounds 3                    # re-learning rounds per phase at most
+//! margin 2                    # threshold: healthy minimum minus this (percentage points)
+//! threshold 30                # or the threshold itself
+//! case centre-fix 0:fix       # a case: name and failures
+//! ```
+
+use crate::cosmo_plan::{plan_cosmo, CosmoPlanConfig, Parallel};
+use crate::cpg::GaitFile;
+use crate::failure::FailureSet;
+use crate::learn::{Fitness, FitnessProblem};
+use crate::limits::{self, Limit};
+use crate::plan::{RrtParams, Termination};
+use crate::recovery::run::{recover_robot, Memo, RecoverConfig, RecoverPhase, RecoverRun};
+use crate::recovery::{
+    threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep, ThresholdError,
+};
+use crate::robot::Robot;
+use crate::sim::SimParams;
+use crate::Result;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+mod file;
+mod results;
+mod run;
+
+pub use file::*;
+pub use results::*;
+pub use run::*;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_good_file_parses_and_bad_ones_say_where() {
+        let e = parse_experiment(
+            "name t\nrobot cross\nruns 3\nseed 9\nplan-iterations 5\nthreshold 20\ncase c-fix 0:fix\ncase arm 1:free,2:free\n",
+            "x.experiment",
+        )
+        .unwrap();
+        assert_eq!(e.runs, 3);
+        assert_eq!(e.budget.plan_iterations, 5);
+        assert_eq!(e.budget.learn_iterations, 200);
+        assert_eq!(e.threshold_percent, Some(20.0));
+        assert_eq!(e.cases[1].failures, "1:free,2:free");
+        let cases: &[(&str, usize, &str)] = &[
+            ("robot cross\ncase a\n", 2, "case takes a name and failures"),
+            (
+                "robot cross\nruns zero\ncase a 0:fix\n",
+                2,
+                "whole number, 1 to 10 000, not 'zero'",
+            ),
+            ("robot cross\ncase a 0:fix\ncase a 1:fix\n", 3, "twice"),
+            (
+                "robot cross\nruns 2\nrobot dog\ncase a 0:fix\n",
+                3,
+                "robot is given twice (first on line 1)",
+            ),
+            (
+                "name a\nrobot cross\nname b\ncase a 0:fix\n",
+                3,
+                "name is given twice",
+            ),
+            (
+                "robot cross\nruns 2\nruns 3\ncase a 0:fix\n",
+                3,
+                "runs is given twice",
+            ),
+            ("case a 0:fix\n", 1, "no robot"),
+            ("robot cross\n", 1, "no case"),
+            (
+                "robot cross\nbudget 3\ncase a 0:fix\n",
+                2,
+                "unknown statement 'budget'",
+            ),
+            (
+                "robot cross\nthreshold 120\ncase a 0:fix\n",
+                2,
+                "0 to 100 %",
+            ),
+        ];
+        for (text, line, needle) in cases {
+            let err = parse_experiment(text, "x.experiment").unwrap_err();
+            assert_eq!(err.line, *line, "{text}: {err}");
+            assert!(err.to_string().contains(needle), "{err}");
+        }
+        let robot = crate::robot::builtin("cross").unwrap().unwrap();
+        let bad = parse_experiment(
+            "robot cross\ncase a 0:fix\n\ncase b 12:fix\n",
+            "x.experiment",
+        )
+        .unwrap();
+        let e = bad
+            .check_cases(&robot, "x.experiment")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("x.experiment:4: case b:"), "{e}");
+    }
+
+    #[test]
+    fn shards_split_the_work_disjointly() {
+        assert_eq!(Shard::parse("1/3"), Some(Shard { index: 1, count: 3 }));
+        assert_eq!(Shard::parse("3/3"), None);
+        assert_eq!(Shard::parse("0/0"), None);
+        let shards: Vec<Shard> = (0..3).map(|i| Shard { index: i, count: 3 }).collect();
+        for u in 0..20 {
+            assert_eq!(shards.iter().filter(|s| s.owns(u)).count(), 1);
+        }
+    }
+
+    #[test]
+    fn units_run_one_by_one_and_resumed_give_run_experiments_results() {
+        use crate::recovery::run::RecoverNeed;
+        let text = include_str!("../../robots/experiments/tiny.experiment");
+        let mut exp = parse_experiment(text, "tiny.experiment").unwrap();
+        // No threshold: it comes from the healthy runs (which cover little at this budget: a
+        // margin under their lowest coverage).
+        exp.threshold_percent = None;
+        exp.margin_percent = 0.1;
+        let robot = crate::assets::shipped_robot(&exp.robot).unwrap().unwrap();
+        let gaits = crate::assets::shipped_gaits(&exp.robot).unwrap().unwrap();
+        let whole = run_experiment(
+            &exp,
+            &robot,
+            &gaits,
+            Shard::ALL,
+            &crate::cosmo_plan::sequential,
+            &|p, b| p.evaluate_all(b),
+            &units_in_order,
+            &Memo::default(),
+            &|_| {},
+        )
+        .unwrap();
+        let plan = |r: &Robot, f: &FailureSet, g: &GaitFile, c: &CosmoPlanConfig| {
+            plan_cosmo(
+                r,
+                g,
+                f,
+                c,
+                &crate::cosmo_plan::sequential,
+                Termination::default(),
+                &mut |_| {},
+            )
+            .unwrap()
+            .report
+            .coverage_percent
+        };
+        let mut run = ExperimentRun::new(&exp, &robot, &gaits, "tiny.experiment").unwrap();
+        assert_eq!(run.units(), 2 + 2 * 2);
+        assert!(
+            run.recovery(2).is_err(),
+            "no threshold before the healthy runs"
+        );
+        for h in 0..2 {
+            let c = plan(&robot, &FailureSet::healthy(), &gaits, &run.healthy_plan(h));
+            run.tell_healthy(h, c);
+        }
+        assert_eq!(run.threshold(), Some(Ok(whole.threshold_percent)));
+        // Units in another order, and one of them "stored" and restored in a fresh run.
+        let mut stored = None;
+        for u in [5, 2, 4, 3] {
+            let mut rec = run.recovery(u).unwrap();
+            loop {
+                match rec.need() {
+                    RecoverNeed::Plan {
+                        robot: r,
+                        failures: f,
+                        gaits: g,
+                        config: c,
+                        ..
+                    } => {
+                        let c = plan(r, f, g, &c);
+                        rec.tell_plan(c).unwrap();
+                    }
+                    RecoverNeed::Learn {
+                        robot: r,
+                        failures: f,
+                        config: lc,
+                        ..
+                    } => {
+                        let g = crate::learn::learn(
+                            r,
+                            f,
+                            &lc,
+                            &mut |p, b| p.evaluate_all(b),
+                            &mut |_| {},
+                        )
+                        .unwrap();
+                        rec.tell_learned(g);
+                    }
+                    RecoverNeed::Done => break,
+                }
+            }
+            let r = run
+                .tell_recovery(u, &rec.finish().unwrap().recovery)
+                .unwrap();
+            if u == 4 {
+                stored = Some(serde_json::to_string(&r).unwrap());
+            }
+        }
+        assert_eq!(run.done(), 6);
+        assert_eq!(run.results(), whole);
+        let mut resumed = ExperimentRun::new(&exp, &robot, &gaits, "tiny.experiment").unwrap();
+        let back: RunResult = serde_json::from_str(&stored.unwrap()).unwrap();
+        assert!(
+            resumed.restore_recovery(5, back.clone()).is_err(),
+            "another unit's result"
+        );
+        resumed.restore_recovery(4, back).unwrap();
+        assert!(resumed.is_done(4) && !resumed.is_done(5));
+    }
+}

@@ -4,7 +4,8 @@
 //! platform code. Its modules, from the bottom up (a module uses only those above it in this
 //! list, never one below):
 //!
-//! - [`limits`], [`json`]: the one table of input limits; strict JSON reading with paths
+//! - [`limits`], [`json`], [`fnv`]: the one table of input limits; strict JSON reading with
+//!   paths; the fixed hash of trajectories and keys
 //! - [`robot`]: robot descriptions and the robot file format (method §2–§3)
 //! - [`cpg`]: the CPG of E2.1, gaits, motion primitives and gait files (method §4)
 //! - [`failure`]: joint failures and the failure space (method §7)
@@ -32,6 +33,7 @@ pub mod cpg;
 pub mod demo;
 mod error;
 pub mod failure;
+pub mod fnv;
 #[doc(hidden)]
 pub mod fuzz;
 pub mod json;

@@ -333,17 +333,12 @@ impl<'a> CosmoProblem<'a> {
 fn state_of(sim: &Simulation) -> CosmoState {
     let mut poses = vec![0f32; sim.body_count() * POSE_FLOATS];
     sim.body_poses(&mut poses);
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for p in &poses {
-        for b in p.to_bits().to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
+    let mut h = crate::fnv::Fnv::new();
+    h.write_f32s(&poses);
     CosmoState {
         snapshot: sim.snapshot(),
         position: sim.position(),
-        pose_hash: h,
+        pose_hash: h.value(),
     }
 }
 

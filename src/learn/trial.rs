@@ -142,15 +142,13 @@ pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
     let start = sim.position();
     let steps = libm::round(req.seconds / req.params.dt_s) as u64;
     let mut poses = vec![0f32; sim.body_count() * POSE_FLOATS];
-    let mut hash = Fnv::new();
+    let mut hash = crate::fnv::Fnv::new();
     for _ in 0..steps {
         if sim.step(&mut cpg).is_err() {
             break;
         }
         sim.body_poses(&mut poses);
-        for p in &poses {
-            hash.write(&p.to_bits().to_le_bytes());
-        }
+        hash.write_f32s(&poses);
     }
     let position = sim.position();
     let displacement = [position[0] - start[0], position[1] - start[1]];
@@ -174,7 +172,7 @@ pub fn simulate(req: &SimulateRequest) -> Result<SimulationReport> {
         bodies: sim.body_count(),
         hinges: sim.hinge_count(),
         hinge_states: sim.hinge_states().collect(),
-        trajectory_hash: format!("{:016x}", hash.0),
+        trajectory_hash: hash.hex(),
     })
 }
 
@@ -309,21 +307,6 @@ pub fn contact_profile(req: &SimulateRequest) -> Result<[f64; 4]> {
         }
     }
     Ok(sum.map(|s| s / sim.steps().max(1) as f64))
-}
-
-/// FNV-1a, 64 bits: a fixed, platform-independent hash (std's hasher is randomly seeded).
-struct Fnv(u64);
-
-impl Fnv {
-    fn new() -> Fnv {
-        Fnv(0xcbf2_9ce4_8422_2325)
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 ^= u64::from(b);
-            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
-        }
-    }
 }
 
 #[cfg(test)]

@@ -220,6 +220,12 @@ mod tests {
         assert_eq!(run.done(), 6);
         assert_eq!(run.results(), whole);
         let mut resumed = ExperimentRun::new(&exp, &robot, &gaits, "tiny.experiment").unwrap();
+        // Stored results are found again by the run's key, which is the experiment's own.
+        assert_eq!(resumed.key(), run.key());
+        let mut more = exp.clone();
+        more.runs += 1;
+        let other = ExperimentRun::new(&more, &robot, &gaits, "tiny.experiment").unwrap();
+        assert_ne!(other.key(), run.key(), "another experiment, another key");
         let back: RunResult = serde_json::from_str(&stored.unwrap()).unwrap();
         assert!(
             resumed.restore_recovery(5, back.clone()).is_err(),

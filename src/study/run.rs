@@ -317,6 +317,16 @@ impl ExperimentRun {
         &self.robot
     }
 
+    /// A key for the experiment as it runs (its file with the overrides applied, and the
+    /// robot): stored results belong to the run with the same key (16 hex digits of FNV-1a).
+    pub fn key(&self) -> String {
+        let text = serde_json::to_string(&(&self.exp, self.robot.to_text()))
+            .expect("an experiment and a robot's text serialise (plain data, string keys)");
+        let mut h = crate::fnv::Fnv::new();
+        h.write(text.as_bytes());
+        h.hex()
+    }
+
     /// The healthy gaits.
     pub fn gaits(&self) -> &GaitFile {
         &self.gaits

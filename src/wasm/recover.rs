@@ -320,15 +320,8 @@ impl ExperimentRunner {
 
     /// A key for the experiment as it runs (file, overrides, robot): stored results belong to
     /// it (16 hex digits of an FNV-1a hash).
-    pub fn key(&self) -> Result<String, JsError> {
-        let text = serde_json::to_string(&(self.run.experiment(), self.run.robot().to_text()))
-            .map_err(js_err)?;
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for b in text.bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-        Ok(format!("{h:016x}"))
+    pub fn key(&self) -> String {
+        self.run.key()
     }
 
     /// Work units in all (healthy runs, then case c's run r as runs + c·runs + r).

@@ -416,15 +416,11 @@ struct Saved {
 
 /// The fingerprint of the runs' gaits kept in [`Saved::gaits`].
 fn fingerprint(runs: &[Run]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h = cosmo::fnv::Fnv::new();
     for r in runs {
-        for x in r.gait.params() {
-            for b in x.to_bits().to_le_bytes() {
-                h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-            }
-        }
+        h.write_f64s(r.gait.params());
     }
-    format!("{h:016x}")
+    h.hex()
 }
 
 /// The base physics without what each setting sets, to compare studies by.

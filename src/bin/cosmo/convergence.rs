@@ -442,10 +442,10 @@ pub fn convergence(o: &Options) -> Result<()> {
     };
     let robots: Vec<Robot> = names
         .iter()
-        .map(|n| crate::cli::load_robot(n))
+        .map(|n| crate::common::load_robot(n))
         .collect::<Result<_>>()?;
     let runs = runs(&robots, o.random, o.seed)?;
-    let pool = crate::plan::thread_pool(o.threads)?;
+    let pool = crate::common::thread_pool(o.threads)?;
     let base = o.base.clone();
     let mut saved = match &o.reuse {
         Some(path) => {
@@ -496,7 +496,7 @@ pub fn convergence(o: &Options) -> Result<()> {
         );
         saved.settings.insert(key, v.clone());
         if let Some(path) = &o.out {
-            crate::cli::write_file(path, serde_json::to_string(&saved)? + "\n")?;
+            crate::common::write_file(path, serde_json::to_string(&saved)? + "\n")?;
         }
         Ok(v)
     };

@@ -1,5 +1,6 @@
-//! `cosmo`: the command-line adapter over the core (arguments, files, output formats).
-//! Native only: in the browser the same core is driven through `src/wasm.rs`.
+//! `cosmo`: the command-line adapter over the core (arguments, files, output formats), one file
+//! per command over the helpers of `common`; `cli` holds the subcommands and the dispatch.
+//! Native only: in the browser the same core is driven through the bindings of `src/wasm/`.
 
 /// `print!` to standard output where a closed pipe ends the program quietly with status 0, as
 /// Unix tools do (`cosmo failures lizard --list | head -1`), and any other write error (a full
@@ -29,15 +30,39 @@ fn write_stdout(args: std::fmt::Arguments<'_>) {
 }
 
 #[cfg(not(target_arch = "wasm32"))]
+mod bench;
+#[cfg(not(target_arch = "wasm32"))]
+mod check;
+#[cfg(not(target_arch = "wasm32"))]
 mod cli;
+#[cfg(not(target_arch = "wasm32"))]
+mod common;
 #[cfg(not(target_arch = "wasm32"))]
 mod convergence;
 #[cfg(not(target_arch = "wasm32"))]
+mod detach;
+#[cfg(not(target_arch = "wasm32"))]
+mod experiment;
+#[cfg(not(target_arch = "wasm32"))]
 mod export;
+#[cfg(not(target_arch = "wasm32"))]
+mod failures;
+#[cfg(not(target_arch = "wasm32"))]
+mod learn;
+#[cfg(not(target_arch = "wasm32"))]
+mod merge;
 #[cfg(not(target_arch = "wasm32"))]
 mod plan;
 #[cfg(not(target_arch = "wasm32"))]
-mod study;
+mod plan_diff;
+#[cfg(not(target_arch = "wasm32"))]
+mod recover;
+#[cfg(not(target_arch = "wasm32"))]
+mod replay;
+#[cfg(not(target_arch = "wasm32"))]
+mod scene;
+#[cfg(not(target_arch = "wasm32"))]
+mod simulate;
 #[cfg(not(target_arch = "wasm32"))]
 mod svg;
 

@@ -1,21 +1,23 @@
-//! `cosmo experiment` and `cosmo merge`: failure experiments from files, sharded or whole, with
-//! JSON, CSV and box-plot outputs.
+//! `cosmo experiment`: run a failure experiment from its file, whole or one shard, with JSON, CSV
+//! and box-plot outputs.
 
-use super::plan::{evaluate_on, load_gaits, run_on, thread_pool};
-use super::svg::{box_plot, BoxGroup};
+use crate::common::{
+    evaluate_on, load_gaits, read_input, run_on, thread_pool, write_file, PhysicsArgs,
+};
+use crate::svg::{box_plot, BoxGroup};
 use anyhow::{bail, Context, Result};
 use cosmo::cosmo_plan::CosmoState;
 use cosmo::recovery::run::{Memo, RecoverPhase};
 use cosmo::study::{
-    merge, parse_experiment, run_experiment, to_csv, units_in_order, ExperimentOverrides,
-    ExperimentResults, Sealed, Shard, UnitResult,
+    parse_experiment, run_experiment, to_csv, units_in_order, ExperimentOverrides,
+    ExperimentResults, Shard, UnitResult,
 };
 use std::path::Path;
 use std::time::Instant;
 
 /// Options of `cosmo experiment`.
 #[derive(clap::Args)]
-pub struct ExperimentArgs {
+pub struct Args {
     /// The experiment file.
     pub file: String,
     /// Runs per case (and healthy runs), overriding the file.
@@ -55,7 +57,7 @@ pub struct ExperimentArgs {
     #[arg(long)]
     pub parallel_runs: bool,
     #[command(flatten)]
-    pub physics: crate::cli::PhysicsArgs,
+    pub physics: PhysicsArgs,
     /// Write the results (JSON) here (default: standard output).
     #[arg(long)]
     pub out: Option<String>,
@@ -68,7 +70,7 @@ pub struct ExperimentArgs {
 }
 
 /// Write the outputs asked for.
-fn write_outputs(
+pub fn write_outputs(
     r: &ExperimentResults,
     out: Option<&str>,
     csv: Option<&str>,
@@ -76,11 +78,11 @@ fn write_outputs(
 ) -> Result<()> {
     let json = serde_json::to_string_pretty(r)? + "\n";
     match out {
-        Some(p) => crate::cli::write_file(p, &json)?,
+        Some(p) => write_file(p, &json)?,
         None => out!("{json}"),
     }
     if let Some(p) = csv {
-        crate::cli::write_file(p, to_csv(r))?;
+        write_file(p, to_csv(r))?;
     }
     if let Some(p) = svg {
         let mut groups = vec![BoxGroup {
@@ -109,13 +111,13 @@ fn write_outputs(
             ))
         );
         let drawing = box_plot(&title, &groups, r.threshold_percent)?;
-        crate::cli::write_file(p, drawing)?;
+        write_file(p, drawing)?;
     }
     Ok(())
 }
 
-pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
-    let text = crate::cli::read_input(&a.file, "experiment file")?;
+pub fn run(a: Args) -> Result<()> {
+    let text = read_input(&a.file, "experiment file")?;
     let mut exp = parse_experiment(&text, &a.file)?;
     // The overrides, checked as the file's statements are (the same limits as the browser's).
     ExperimentOverrides {
@@ -159,7 +161,7 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
         .unwrap_or(Path::new("."))
         .join(&exp.robot);
     let robot = if beside.is_file() {
-        let t = crate::cli::read_input(&beside.to_string_lossy(), "robot file")?;
+        let t = read_input(&beside.to_string_lossy(), "robot file")?;
         cosmo::assets::load_robot(&t, &beside.to_string_lossy())?
     } else {
         match cosmo::assets::shipped_robot(&exp.robot) {
@@ -236,26 +238,4 @@ pub fn experiment_cmd(a: ExperimentArgs) -> Result<()> {
         a.csv.as_deref(),
         a.svg.as_deref(),
     )
-}
-
-pub fn merge_cmd(
-    files: &[String],
-    out: Option<&str>,
-    csv: Option<&str>,
-    svg: Option<&str>,
-) -> Result<()> {
-    let mut parts = Vec::new();
-    for f in files {
-        let t = crate::cli::read_input(f, "results file")?;
-        let (r, sealed) = ExperimentResults::from_json(&t, f)?;
-        if sealed == Sealed::BeforeDigests {
-            eprintln!(
-                "{f}: written before results carried digests: its numbers cannot be checked \
-                 against hand edits (everything else is checked)"
-            );
-        }
-        parts.push(r);
-    }
-    let merged = merge(&parts).map_err(anyhow::Error::msg)?;
-    write_outputs(&merged, out, csv, svg)
 }

@@ -1,0 +1,184 @@
+//! `cosmo recover`: recover a broken robot (A5): plan, re-learn, detach, re-learn.
+
+use crate::common::{
+    evaluate_on, gait_physics, load_gaits, load_robot, run_on, thread_pool, PhysicsArgs,
+};
+use anyhow::{bail, Context, Result};
+use cosmo::cosmo_plan::{CosmoPlanConfig, CosmoState};
+use cosmo::failure::FailureSet;
+use cosmo::plan::RrtParams;
+use std::time::Instant;
+
+/// Options of `cosmo recover`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// A robot file, or the name of a shipped robot.
+    pub robot: String,
+    /// Its healthy gaits (default: the shipped gaits of a shipped robot).
+    #[arg(long)]
+    pub gait: Option<String>,
+    /// Broken modules, e.g. 1:fix,2:fix.
+    #[arg(long)]
+    pub fail: String,
+    /// The coverage to reach, percent (default: 2 points under the lowest of
+    /// --healthy-runs plans of the healthy robot).
+    #[arg(long)]
+    pub threshold: Option<f64>,
+    /// Seed of the plans (and, offset per round, of the learning).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// RRT iterations per plan.
+    #[arg(long, default_value_t = 300)]
+    pub iterations: usize,
+    /// Chained expansions per RRT iteration.
+    #[arg(long, default_value_t = 10)]
+    pub max_expansions: usize,
+    /// PSO iterations per primitive per re-learning.
+    #[arg(long, default_value_t = 200)]
+    pub learn_iterations: usize,
+    /// PSO swarm size.
+    #[arg(long, default_value_t = 20)]
+    pub particles: usize,
+    /// Re-learning rounds per phase at most.
+    #[arg(long, default_value_t = 3)]
+    pub rounds: usize,
+    /// Healthy plans the threshold is computed from.
+    #[arg(long, default_value_t = 3)]
+    pub healthy_runs: usize,
+    /// How far under the lowest healthy coverage the threshold sits, percentage points.
+    #[arg(long, default_value_t = 2.0)]
+    pub margin: f64,
+    /// Simulated seconds per primitive and per fitness evaluation.
+    #[arg(long, default_value_t = 15.0)]
+    pub seconds: f64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+    #[command(flatten)]
+    pub physics: PhysicsArgs,
+}
+
+/// `cosmo recover`: A5 with progress on stderr.
+pub fn run(a: Args) -> Result<()> {
+    use cosmo::recovery::run::{recover_robot, RecoverConfig, RecoverPhase};
+    use cosmo::recovery::RecoveryStep;
+    let robot = &load_robot(&a.robot)?;
+    let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
+    if failures.is_empty() {
+        bail!("--fail: name the broken modules, e.g. 1:fix,2:fix");
+    }
+    if let Some(t) = a.threshold {
+        if !(0.0..=100.0).contains(&t) {
+            bail!("--threshold must be a coverage percentage from 0 to 100, not {t}");
+        }
+    }
+    let gaits = load_gaits(a.gait.as_deref(), robot)?;
+    let config = RecoverConfig {
+        plan: CosmoPlanConfig {
+            rrt: RrtParams {
+                max_iterations: a.iterations,
+                max_expansions: a.max_expansions,
+                seed: a.seed,
+                ..RrtParams::default()
+            },
+            primitive_seconds: a.seconds,
+            params: gait_physics(&gaits, &a.physics)?,
+            goal: None,
+        },
+        learn_iterations: a.learn_iterations,
+        particles: a.particles,
+        seed: a.seed,
+        max_rounds: a.rounds,
+        threshold_percent: a.threshold,
+        healthy_runs: a.healthy_runs,
+        margin_percent: a.margin,
+        ..RecoverConfig::default()
+    };
+    // Every number checked before the healthy plans start (crate::limits, as node and the
+    // browser check them).
+    config.validate()?;
+    let pool = thread_pool(a.threads)?;
+    let parallel =
+        |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
+    let mut evaluate = |problem: &cosmo::learn::FitnessProblem, batch: &[Vec<f64>]| {
+        evaluate_on(&pool, problem, batch)
+    };
+    let started = Instant::now();
+    let mut step = 0;
+    let report = recover_robot(
+        robot,
+        &gaits,
+        &failures,
+        &config,
+        &parallel,
+        &mut evaluate,
+        &cosmo::recovery::run::Memo::default(),
+        &mut |phase| {
+            step += 1;
+            let what = match phase {
+                RecoverPhase::HealthyPlan => "planning the healthy robot (threshold)",
+                RecoverPhase::Plan => "planning",
+                RecoverPhase::Relearn => "re-learning every primitive (warm start)",
+            };
+            eprintln!(
+                "recover [{:>6.1} s] step {step}: {what}",
+                started.elapsed().as_secs_f64()
+            );
+        },
+    )?;
+    if a.json {
+        outln!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    let r = &report.recovery;
+    if !report.healthy_coverage_percent.is_empty() {
+        outln!(
+            "threshold {:.2} % (healthy plans: {})",
+            r.threshold_percent,
+            report
+                .healthy_coverage_percent
+                .iter()
+                .map(|c| format!("{c:.2} %"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    for s in &r.steps {
+        match s {
+            RecoveryStep::Plan {
+                detached,
+                round,
+                coverage_percent,
+            } => outln!(
+                "  plan{}{}: coverage {coverage_percent:.2} %",
+                if *detached { " (detached)" } else { "" },
+                if *round > 0 {
+                    format!(" after re-learning round {round}")
+                } else {
+                    String::new()
+                }
+            ),
+            RecoveryStep::Relearn { detached, round } => outln!(
+                "  re-learn round {round}{}",
+                if *detached { " (detached)" } else { "" }
+            ),
+            RecoveryStep::Detach {
+                modules_before,
+                modules_after,
+                ..
+            } => outln!("  detach: {modules_before} → {modules_after} modules"),
+        }
+    }
+    outln!(
+        "{} with {}: {:?} (threshold {:.2} %) in {:.0} s",
+        robot.name,
+        failures,
+        r.outcome,
+        r.threshold_percent,
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -7,7 +7,6 @@ use crate::optimize::functions::ackley;
 use crate::optimize::{Optimizer, Pso, PsoParams};
 use crate::plan::basic::BasicProblem;
 use crate::plan::coverage::CoverageGrid;
-use crate::plan::diff::{DiffDriveParams, DiffDriveProblem};
 use crate::plan::polygon::ObstacleMap;
 use crate::plan::{plan, RrtParams, Space, Status, Termination, Tree};
 use crate::Result;
@@ -106,30 +105,16 @@ pub fn diff_drive(
     seed: u64,
     goal_bias: f64,
 ) -> Result<DiffDrawing> {
-    let problem = DiffDriveProblem {
-        map: map.clone(),
-        robot: DiffDriveParams::default(),
-    };
-    if !problem.is_free(&map.start) {
-        return Err(crate::plan::polygon::MapError {
-            file: map.name.clone(),
-            line: map.start_line,
-            kind: crate::plan::polygon::MapErrorKind::StartBlocked,
-        }
-        .into());
-    }
-    crate::limits::GOAL_BIAS.check("goal bias", goal_bias)?;
-    // 0 iterations is the demo's "draw the map and the start" (the page calls it so); more
-    // than a plan may take is refused.
-    if iterations > 0 {
-        crate::limits::PLAN_ITERATIONS.check_count("iterations", iterations)?;
-    }
-    let params = RrtParams {
-        max_iterations: iterations,
-        max_expansions: 1,
-        goal_bias,
+    // 0 iterations is the demo's "draw the map and the start" (the page calls it so): the
+    // options checked as one iteration's, the tree left at its root; more than a plan may take
+    // is refused, as `cosmo plan-diff` refuses it.
+    let options = crate::options::PlanDiffOptions {
+        iterations: iterations.max(1),
         seed,
+        goal_bias,
     };
+    let (problem, mut params) = options.setup(map, &map.name)?;
+    params.max_iterations = iterations;
     let t = Termination {
         stop_at_goal: true,
         cancel: None,

@@ -59,6 +59,17 @@ pub struct ThresholdError {
     pub margin_percent: f64,
 }
 
+/// An option that is none of its values: a primitive the robot does not have, an unknown
+/// optimiser, a recovery with nothing broken.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{option}: {message}")]
+pub struct OptionError {
+    /// The option, as the task's options type names it.
+    pub option: &'static str,
+    /// What is wrong with its value.
+    pub message: String,
+}
+
 /// Every error the core can return.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
@@ -92,6 +103,9 @@ pub enum Error {
     /// The healthy robot's plans cover too little to set a recovery threshold.
     #[error(transparent)]
     Threshold(#[from] ThresholdError),
+    /// An option that is none of its values.
+    #[error(transparent)]
+    Option(#[from] OptionError),
     /// A number outside its limit ([`crate::limits`]).
     #[error(transparent)]
     Limit(#[from] crate::limits::OutOfRange),

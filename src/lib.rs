@@ -49,4 +49,4 @@ pub mod study;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;
 
-pub use error::{Error, RequestError, Result};
+pub use error::{Error, OptionError, RequestError, Result};

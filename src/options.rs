@@ -1,12 +1,24 @@
-//! The options of each task as the bindings take them (node and the browser pass them as
-//! JavaScript objects; field names in camelCase): simulate, learn, plan, recover, and an
+//! The options of each task (node and the browser pass them as JavaScript objects, field names
+//! in camelCase; the CLI maps its flags into them): simulate, learn, plan, recover, and an
 //! experiment's overrides ([`ExperimentOverrides`]). Each has the defaults of its `cosmo`
-//! command, refuses fields it does not know, and is checked, once turned into its config,
-//! against [`crate::limits`] by the core (`LearnConfig::validate`, `CosmoPlanConfig::validate`,
-//! `RecoverConfig::validate`), as the CLI's flags are. node/index.d.ts and the front end's
+//! command and refuses fields it does not know; [`LearnOptions::config`],
+//! [`PlanOptions::config`] and [`RecoverOptions::config`] turn them into the task's config for
+//! a robot, checking every value (the numbers against [`crate::limits`]) in one place for the
+//! CLI, node and the browser, so the adapters check nothing themselves. node/index.d.ts and the front end's
 //! types (www/src) declare the same fields: tests/options.rs fails when one side gains a field
 //! the other lacks.
 
+use crate::cosmo_plan::CosmoPlanConfig;
+use crate::cpg::{GaitFile, Primitive};
+use crate::failure::FailureSet;
+use crate::learn::{recorded_physics, LearnConfig, OptimizerChoice};
+use crate::plan::diff::{DiffDriveParams, DiffDriveProblem};
+use crate::plan::polygon::{MapError, MapErrorKind, ObstacleMap};
+use crate::plan::RrtParams;
+use crate::recovery::RecoverConfig;
+use crate::robot::Robot;
+use crate::sim::SimParams;
+use crate::{OptionError, Result};
 use serde::{Deserialize, Serialize};
 
 pub use crate::study::ExperimentOverrides;
@@ -104,6 +116,29 @@ impl Default for PlanOptions {
     }
 }
 
+/// Options of a plan for the differential-drive robot of E2.9 among a map's polygons
+/// (`cosmo plan-diff`, the demos page).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
+pub struct PlanDiffOptions {
+    /// RRT iterations (default 300).
+    pub iterations: usize,
+    /// Seed of the samples (default 0).
+    pub seed: u64,
+    /// Probability of sampling the goal instead of a uniform point (default 0.05, OMPL's).
+    pub goal_bias: f64,
+}
+
+impl Default for PlanDiffOptions {
+    fn default() -> Self {
+        PlanDiffOptions {
+            iterations: 300,
+            seed: 0,
+            goal_bias: 0.05,
+        }
+    }
+}
+
 /// Options of a recovery (`cosmo recover`); every field may be left out.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, rename_all = "camelCase", deny_unknown_fields)]
@@ -151,5 +186,306 @@ impl Default for RecoverOptions {
             margin_percent: d.margin_percent,
             always_detach: d.always_detach,
         }
+    }
+}
+
+impl LearnOptions {
+    /// A learning run the core asks its driver for (a recovery's re-learning) as options: what
+    /// [`LearnOptions::config`] turns back into `config` and `failures`.
+    pub fn of(config: &LearnConfig, failures: &FailureSet) -> LearnOptions {
+        let (optimizer, particles) = match &config.optimizer {
+            OptimizerChoice::Pso(p) => ("pso", p.particles),
+            OptimizerChoice::Cmaes(c) => ("cmaes", c.population),
+        };
+        LearnOptions {
+            primitives: config
+                .primitives
+                .iter()
+                .map(|p| p.name().to_string())
+                .collect(),
+            optimizer: optimizer.into(),
+            particles,
+            iterations: config.iterations,
+            seed: config.seed,
+            seconds: config.seconds,
+            failures: failures.to_string(),
+            max_hinge_separation_mm: config.max_hinge_separation_m * 1e3,
+            warm_start: config.warm_start.as_ref().map_or_else(String::new, |g| {
+                serde_json::to_string(g).expect("a gait file serialises (plain data)")
+            }),
+            physics: Some(config.params.clone()),
+        }
+    }
+
+    /// The learning run these options ask for, of `robot`: its failures, the primitives (by
+    /// name, each one the robot has; none: all it has), the optimiser, the physics (given, or
+    /// the defaults) and the warm start (a gait file's text, named `warm start` in errors),
+    /// every number checked ([`LearnConfig::validate`]).
+    pub fn config(&self, robot: &Robot) -> Result<(FailureSet, LearnConfig)> {
+        let failures = FailureSet::parse(&self.failures, robot)?;
+        let mut config = LearnConfig::new(robot);
+        if !self.primitives.is_empty() {
+            let has = Primitive::for_robot(robot);
+            let mut ps = Vec::new();
+            for name in &self.primitives {
+                let p: Primitive = name.parse().map_err(|message| OptionError {
+                    option: "primitive",
+                    message,
+                })?;
+                if !has.contains(&p) {
+                    return Err(OptionError {
+                        option: "primitive",
+                        message: format!(
+                            "{} is line-shaped: it has forward and backward primitives only",
+                            robot.name
+                        ),
+                    }
+                    .into());
+                }
+                ps.push(p);
+            }
+            config.primitives = ps;
+        }
+        config.optimizer = match self.optimizer.as_str() {
+            "pso" => OptimizerChoice::Pso(crate::optimize::PsoParams {
+                particles: self.particles,
+                ..Default::default()
+            }),
+            "cmaes" => OptimizerChoice::Cmaes(crate::optimize::CmaesParams {
+                population: self.particles,
+                ..Default::default()
+            }),
+            other => {
+                return Err(OptionError {
+                    option: "optimizer",
+                    message: format!("expected pso or cmaes, not '{other}'"),
+                }
+                .into())
+            }
+        };
+        config.iterations = self.iterations;
+        config.seed = self.seed;
+        config.seconds = self.seconds;
+        config.max_hinge_separation_m = self.max_hinge_separation_mm * 1e-3;
+        if let Some(physics) = &self.physics {
+            config.params = physics.clone();
+        }
+        if !self.warm_start.trim().is_empty() {
+            config.warm_start = Some(GaitFile::read_for(&self.warm_start, "warm start", robot)?);
+        }
+        config.validate()?;
+        Ok((failures, config))
+    }
+}
+
+impl PlanOptions {
+    /// A plan the core asks its driver for (a recovery's, an experiment's healthy runs) as
+    /// options: what [`PlanOptions::config`] turns back into `config` and `failures`.
+    pub fn of(config: &CosmoPlanConfig, failures: &FailureSet) -> PlanOptions {
+        PlanOptions {
+            iterations: config.rrt.max_iterations,
+            expansions: config.rrt.max_expansions,
+            seed: config.rrt.seed,
+            seconds: config.primitive_seconds,
+            failures: failures.to_string(),
+            physics: Some(config.params.clone()),
+        }
+    }
+
+    /// The plan these options ask for, of `robot` with `gaits`: its failures, the budget, and
+    /// the physics given or else the one the gaits were learned with ([`recorded_physics`]:
+    /// a gait file plans at its own physics for every caller), every number checked
+    /// ([`CosmoPlanConfig::validate`]).
+    pub fn config(&self, robot: &Robot, gaits: &GaitFile) -> Result<(FailureSet, CosmoPlanConfig)> {
+        let failures = FailureSet::parse(&self.failures, robot)?;
+        let params = match &self.physics {
+            Some(p) => p.clone(),
+            None => recorded_physics(gaits, "gait file")?,
+        };
+        let config = CosmoPlanConfig {
+            rrt: RrtParams {
+                max_iterations: self.iterations,
+                max_expansions: self.expansions,
+                seed: self.seed,
+                ..RrtParams::default()
+            },
+            primitive_seconds: self.seconds,
+            params,
+            ..CosmoPlanConfig::default()
+        };
+        config.validate()?;
+        Ok((failures, config))
+    }
+}
+
+impl RecoverOptions {
+    /// The recovery these options ask for, of `robot` whose healthy gaits plan and re-learn at
+    /// `params` (the gait file's physics, [`recorded_physics`], with the CLI's flags over it):
+    /// its failures (at least one), the budgets and the threshold, every number checked
+    /// ([`RecoverConfig::validate`]).
+    pub fn config(&self, robot: &Robot, params: SimParams) -> Result<(FailureSet, RecoverConfig)> {
+        let failures = FailureSet::parse(&self.failures, robot)?;
+        if failures.is_empty() {
+            return Err(OptionError {
+                option: "failures",
+                message: "nothing is broken: name the broken modules, e.g. 1:fix,2:fix".into(),
+            }
+            .into());
+        }
+        let config = RecoverConfig {
+            plan: CosmoPlanConfig {
+                rrt: RrtParams {
+                    max_iterations: self.plan_iterations,
+                    max_expansions: self.expansions,
+                    seed: self.seed,
+                    ..RrtParams::default()
+                },
+                primitive_seconds: self.seconds,
+                params,
+                goal: None,
+            },
+            learn_iterations: self.learn_iterations,
+            particles: self.particles,
+            seed: self.seed,
+            max_rounds: self.rounds,
+            threshold_percent: self.threshold,
+            healthy_runs: self.healthy_runs,
+            margin_percent: self.margin_percent,
+            always_detach: self.always_detach,
+        };
+        config.validate()?;
+        Ok((failures, config))
+    }
+}
+
+impl PlanDiffOptions {
+    /// The problem on `map` (read from `file`, which errors name) and the RRT's parameters:
+    /// the robot must fit at the map's start, the goal bias be a probability and the iterations
+    /// within a plan's limit ([`crate::limits`]).
+    pub fn setup(&self, map: &ObstacleMap, file: &str) -> Result<(DiffDriveProblem, RrtParams)> {
+        let problem = DiffDriveProblem {
+            map: map.clone(),
+            robot: DiffDriveParams::default(),
+        };
+        if !problem.is_free(&map.start) {
+            return Err(MapError {
+                file: file.to_string(),
+                line: map.start_line,
+                kind: MapErrorKind::StartBlocked,
+            }
+            .into());
+        }
+        crate::limits::GOAL_BIAS.check("goal_bias", self.goal_bias)?;
+        crate::limits::PLAN_ITERATIONS.check_count("iterations", self.iterations)?;
+        let params = RrtParams {
+            max_iterations: self.iterations,
+            max_expansions: 1,
+            goal_bias: self.goal_bias,
+            seed: self.seed,
+        };
+        Ok((problem, params))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assets::{shipped_gaits, shipped_map, shipped_robot};
+
+    #[test]
+    fn options_become_configs_or_name_what_is_wrong() {
+        let snake = shipped_robot("snake").unwrap().unwrap();
+        let (failures, config) = LearnOptions {
+            primitives: vec!["backward".into()],
+            failures: "2:free".into(),
+            iterations: 7,
+            ..LearnOptions::default()
+        }
+        .config(&snake)
+        .unwrap();
+        assert_eq!(failures.to_string(), "2:free");
+        assert_eq!(config.primitives, vec![Primitive::Backward]);
+        assert_eq!(config.iterations, 7);
+        let bad = |o: LearnOptions| o.config(&snake).unwrap_err().to_string();
+        let left = bad(LearnOptions {
+            primitives: vec!["left".into()],
+            ..LearnOptions::default()
+        });
+        assert!(
+            left.starts_with("primitive: snake is line-shaped"),
+            "{left}"
+        );
+        let opt = bad(LearnOptions {
+            optimizer: "sgd".into(),
+            ..LearnOptions::default()
+        });
+        assert_eq!(opt, "optimizer: expected pso or cmaes, not 'sgd'");
+        let n = bad(LearnOptions {
+            iterations: 0,
+            ..LearnOptions::default()
+        });
+        assert!(n.contains("iterations = 0 is out of range"), "{n}");
+
+        // A plan plans at the physics the gaits were learned with unless told otherwise.
+        let gaits = shipped_gaits("snake").unwrap().unwrap();
+        let (_, plan) = PlanOptions::default().config(&snake, &gaits).unwrap();
+        assert_eq!(plan.params, recorded_physics(&gaits, "g").unwrap());
+        let coarse = SimParams {
+            dt_s: 1.0 / 60.0,
+            ..SimParams::default()
+        };
+        let (_, plan) = PlanOptions {
+            physics: Some(coarse.clone()),
+            ..PlanOptions::default()
+        }
+        .config(&snake, &gaits)
+        .unwrap();
+        assert_eq!(plan.params, coarse);
+
+        // A recovery needs something broken, and its threshold is a percentage.
+        let healthy = RecoverOptions::default().config(&snake, SimParams::default());
+        assert!(healthy
+            .unwrap_err()
+            .to_string()
+            .starts_with("failures: nothing is broken"));
+        let over = RecoverOptions {
+            failures: "0:fix".into(),
+            threshold: Some(120.0),
+            ..RecoverOptions::default()
+        }
+        .config(&snake, SimParams::default());
+        assert!(over.unwrap_err().to_string().contains("120"));
+
+        // What the core asks a driver for comes back as the same config.
+        let (f, c) = RecoverOptions {
+            failures: "1:fix".into(),
+            ..RecoverOptions::default()
+        }
+        .config(&snake, SimParams::default())
+        .unwrap();
+        let (f2, c2) = PlanOptions::of(&c.plan, &f).config(&snake, &gaits).unwrap();
+        assert_eq!(
+            (f2, c2.rrt, c2.params),
+            (f.clone(), c.plan.rrt, c.plan.params)
+        );
+        let mut lc = config.clone();
+        lc.warm_start = Some(gaits.clone());
+        let (f3, lc3) = LearnOptions::of(&lc, &f).config(&snake).unwrap();
+        assert_eq!(f3, f);
+        assert_eq!(
+            (lc3.primitives, lc3.iterations, lc3.warm_start, lc3.params),
+            (lc.primitives, lc.iterations, lc.warm_start, lc.params)
+        );
+
+        // The differential-drive robot must fit at the map's start.
+        let open = shipped_map("open").unwrap().unwrap();
+        let (_, rrt) = PlanDiffOptions::default().setup(&open, "open.map").unwrap();
+        assert_eq!((rrt.max_iterations, rrt.goal_bias), (300, 0.05));
+        let mut blocked = open.clone();
+        blocked.start = [-5.0, -5.0, 0.0];
+        let e = PlanDiffOptions::default()
+            .setup(&blocked, "b.map")
+            .unwrap_err();
+        assert!(e.to_string().starts_with("b.map:"), "{e}");
     }
 }

@@ -203,7 +203,7 @@ fn every_hostile_input_is_refused_with_a_clear_message() {
         case(
             &["plan-diff", "open", "--iterations", "1000000000"],
             2,
-            "--iterations 1000000000",
+            "iterations = 1000000000 is out of range: expected 1 to 100 000",
             "",
         ),
         case(&["optimize-bench", "--dim", "1000000"], 2, "--dim 1000000", ""),

@@ -337,6 +337,7 @@ impl RecoverRun {
 
     /// The coverage of the plan asked for (percent).
     pub fn tell_plan(&mut self, coverage: f64) -> Result<()> {
+        crate::limits::PERCENT.check("coverage_percent", coverage)?;
         match &mut self.recovery {
             Some(r) => r.tell_plan(coverage),
             None => {

@@ -171,8 +171,13 @@ mod tests {
             "no threshold before the healthy runs"
         );
         for h in 0..2 {
-            let c = plan(&robot, &FailureSet::healthy(), &gaits, &run.healthy_plan(h));
-            run.tell_healthy(h, c);
+            let c = plan(
+                &robot,
+                &FailureSet::healthy(),
+                &gaits,
+                &run.healthy_plan(h).unwrap(),
+            );
+            run.tell_healthy(h, c).unwrap();
         }
         assert_eq!(run.threshold(), Some(Ok(whole.threshold_percent)));
         // Units in another order, and one of them "stored" and restored in a fresh run.

@@ -352,23 +352,37 @@ impl ExperimentRun {
     }
 
     /// The plan of healthy run `run` (its coverage goes to [`Self::tell_healthy`]).
-    pub fn healthy_plan(&self, run: usize) -> CosmoPlanConfig {
-        plan_config(
+    pub fn healthy_plan(&self, run: usize) -> Result<CosmoPlanConfig> {
+        self.healthy_run(run)?;
+        Ok(plan_config(
             &self.exp,
             &self.params,
             self.exp.seed.wrapping_add(run as u64),
-        )
+        ))
     }
 
-    /// Healthy run `run`'s coverage.
-    pub fn tell_healthy(&mut self, run: usize, coverage_percent: f64) {
-        if let Some(h) = self.healthy.get_mut(run) {
-            *h = Some(HealthyRun {
-                run,
-                seed: self.exp.seed.wrapping_add(run as u64),
-                coverage_percent,
-                digest: String::new(),
-            });
+    /// Healthy run `run`'s coverage, a percentage.
+    pub fn tell_healthy(&mut self, run: usize, coverage_percent: f64) -> Result<()> {
+        self.healthy_run(run)?;
+        limits::PERCENT.check("coverage_percent", coverage_percent)?;
+        self.healthy[run] = Some(HealthyRun {
+            run,
+            seed: self.exp.seed.wrapping_add(run as u64),
+            coverage_percent,
+            digest: String::new(),
+        });
+        Ok(())
+    }
+
+    fn healthy_run(&self, run: usize) -> Result<(), crate::RequestError> {
+        if run < self.healthy.len() {
+            Ok(())
+        } else {
+            Err(crate::RequestError::NoSuch {
+                what: "healthy run",
+                index: run,
+                expected: "one of the experiment's runs",
+            })
         }
     }
 

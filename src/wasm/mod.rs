@@ -321,56 +321,9 @@ impl Learner {
     /// Start a run for a robot file's robot; bad options are an error naming the option.
     #[wasm_bindgen(constructor)]
     pub fn new(robot_text: &str, file: &str, options: JsValue) -> Result<Learner, JsError> {
-        use crate::learn::{LearnConfig, OptimizerChoice};
         let o: LearnOptions = strict(options, "learn options")?;
         let robot = assets::load_robot(robot_text, file).map_err(js_err)?;
-        let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
-        let mut config = LearnConfig::new(&robot);
-        if !o.primitives.is_empty() {
-            let mut ps = Vec::new();
-            for name in &o.primitives {
-                let p: Primitive = name.parse().map_err(|e: String| JsError::new(&e))?;
-                if !Primitive::for_robot(&robot).contains(&p) {
-                    return Err(JsError::new(&format!(
-                        "{} is line-shaped: it has forward and backward primitives only",
-                        robot.name
-                    )));
-                }
-                ps.push(p);
-            }
-            config.primitives = ps;
-        }
-        config.optimizer = match o.optimizer.as_str() {
-            "pso" => OptimizerChoice::Pso(crate::optimize::PsoParams {
-                particles: o.particles,
-                ..Default::default()
-            }),
-            "cmaes" => OptimizerChoice::Cmaes(crate::optimize::CmaesParams {
-                population: o.particles,
-                ..Default::default()
-            }),
-            other => {
-                return Err(JsError::new(&format!(
-                    "learn options: optimizer must be pso or cmaes, not '{other}'"
-                )))
-            }
-        };
-        // The numbers are checked by the core (`LearnConfig::validate`, crate::limits), with
-        // the CLI's limits.
-        config.iterations = o.iterations;
-        config.seed = o.seed;
-        config.seconds = o.seconds;
-        config.max_hinge_separation_m = o.max_hinge_separation_mm * 1e-3;
-        if let Some(physics) = o.physics {
-            physics
-                .validate()
-                .map_err(|e| JsError::new(&format!("learn options: physics: {e}")))?;
-            config.params = physics;
-        }
-        if !o.warm_start.trim().is_empty() {
-            config.warm_start =
-                Some(GaitFile::read_for(&o.warm_start, "warm start", &robot).map_err(js_err)?);
-        }
+        let (failures, config) = o.config(&robot).map_err(js_err)?;
         let run = learn::Learning::new(&robot, &failures, &config).map_err(js_err)?;
         Ok(Learner { run: Some(run) })
     }

@@ -5,13 +5,9 @@
 
 use super::{js_err, strict, to_js};
 use crate::assets;
-use crate::cosmo_plan::CosmoPlanConfig;
 use crate::cpg::GaitFile;
-use crate::failure::FailureSet;
-use crate::learn::OptimizerChoice;
-use crate::options::RecoverOptions;
-use crate::plan::RrtParams;
-use crate::recovery::run::{RecoverConfig, RecoverNeed, RecoverPhase, RecoverRun};
+use crate::options::{LearnOptions, PlanOptions, RecoverOptions};
+use crate::recovery::run::{RecoverNeed, RecoverPhase, RecoverRun};
 use wasm_bindgen::prelude::*;
 
 /// A5 driven from JavaScript. `ask` returns null when done, or {type: "plan", phase
@@ -43,41 +39,9 @@ impl Recoverer {
         let o: RecoverOptions = strict(options, "recover options")?;
         let robot = assets::load_robot(robot_text, file).map_err(js_err)?;
         let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
-        let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
-        if failures.is_empty() {
-            return Err(JsError::new(
-                "recover: the robot has no failures to recover from (click modules to break them)",
-            ));
-        }
-        if let Some(t) = o.threshold {
-            if !(t.is_finite() && (0.0..=100.0).contains(&t)) {
-                return Err(JsError::new(&format!(
-                    "recover options: threshold must be a percentage from 0 to 100, not {t}"
-                )));
-            }
-        }
-        let config = RecoverConfig {
-            plan: CosmoPlanConfig {
-                rrt: RrtParams {
-                    max_iterations: o.plan_iterations,
-                    max_expansions: o.expansions,
-                    seed: o.seed,
-                    ..RrtParams::default()
-                },
-                primitive_seconds: o.seconds,
-                // The physics the gaits were learned with, as `cosmo recover` runs them.
-                params: crate::learn::recorded_physics(&gaits, "gait").map_err(js_err)?,
-                ..CosmoPlanConfig::default()
-            },
-            learn_iterations: o.learn_iterations,
-            particles: o.particles,
-            seed: o.seed,
-            max_rounds: o.rounds,
-            threshold_percent: o.threshold,
-            healthy_runs: o.healthy_runs,
-            margin_percent: o.margin_percent,
-            always_detach: o.always_detach,
-        };
+        // The physics the gaits were learned with, as `cosmo recover` runs them.
+        let params = crate::learn::recorded_physics(&gaits, "gait").map_err(js_err)?;
+        let (failures, config) = o.config(&robot, params).map_err(js_err)?;
         let run = RecoverRun::new(&robot, &gaits, &failures, &config).map_err(js_err)?;
         Ok(Recoverer {
             run: Some(run),
@@ -112,15 +76,11 @@ impl Recoverer {
                 set(&out, "file", &self.file.as_str().into())?;
                 let g = serde_json::to_string(gaits).map_err(js_err)?;
                 set(&out, "gaits", &g.into())?;
-                let options = serde_json::json!({
-                    "iterations": config.rrt.max_iterations,
-                    "expansions": config.rrt.max_expansions,
-                    "seed": config.rrt.seed,
-                    "seconds": config.primitive_seconds,
-                    "failures": failures.to_string(),
-                    "physics": config.params,
-                });
-                set(&out, "options", &to_js(&options)?)?;
+                set(
+                    &out,
+                    "options",
+                    &to_js(&PlanOptions::of(&config, failures))?,
+                )?;
             }
             RecoverNeed::Learn {
                 robot,
@@ -133,27 +93,11 @@ impl Recoverer {
                 set(&out, "file", &self.file.as_str().into())?;
                 set(&out, "round", &(round.round as f64).into())?;
                 set(&out, "detached", &round.detached.into())?;
-                let particles = match &config.optimizer {
-                    OptimizerChoice::Pso(p) => p.particles,
-                    OptimizerChoice::Cmaes(c) => c.population,
-                };
-                let warm = match &config.warm_start {
-                    Some(g) => serde_json::to_string(g).map_err(js_err)?,
-                    None => String::new(),
-                };
-                let options = serde_json::json!({
-                    "primitives": config.primitives.iter().map(|p| p.name()).collect::<Vec<_>>(),
-                    "optimizer": "pso",
-                    "particles": particles,
-                    "iterations": config.iterations,
-                    "seed": config.seed,
-                    "seconds": config.seconds,
-                    "failures": failures.to_string(),
-                    "maxHingeSeparationMm": config.max_hinge_separation_m * 1e3,
-                    "warmStart": warm,
-                    "physics": config.params,
-                });
-                set(&out, "options", &to_js(&options)?)?;
+                set(
+                    &out,
+                    "options",
+                    &to_js(&LearnOptions::of(&config, failures))?,
+                )?;
             }
         }
         Ok(out.into())
@@ -162,9 +106,6 @@ impl Recoverer {
     /// The coverage of the plan asked for, percent.
     #[wasm_bindgen(js_name = tellPlan)]
     pub fn tell_plan(&mut self, coverage: f64) -> Result<(), JsError> {
-        if !coverage.is_finite() {
-            return Err(JsError::new("tellPlan: the coverage must be a number"));
-        }
         self.run
             .as_mut()
             .ok_or_else(|| JsError::new("tellPlan: the recovery is finished"))?
@@ -349,23 +290,13 @@ impl ExperimentRunner {
     /// The plan of healthy run `run`: {robot, file, gaits, options} for a Planner.
     #[wasm_bindgen(js_name = healthyRequest)]
     pub fn healthy_request(&self, run: usize) -> Result<JsValue, JsError> {
-        if run >= self.run.experiment().runs {
-            return Err(JsError::new(&format!("healthy run {run} does not exist")));
-        }
-        let c = self.run.healthy_plan(run);
+        let c = self.run.healthy_plan(run).map_err(js_err)?;
         let out = js_sys::Object::new();
         set(&out, "robot", &self.run.robot().to_text().into())?;
         set(&out, "file", &self.file.as_str().into())?;
         let g = serde_json::to_string(self.run.gaits()).map_err(js_err)?;
         set(&out, "gaits", &g.into())?;
-        let options = serde_json::json!({
-            "iterations": c.rrt.max_iterations,
-            "expansions": c.rrt.max_expansions,
-            "seed": c.rrt.seed,
-            "seconds": c.primitive_seconds,
-            "failures": "",
-            "physics": c.params,
-        });
+        let options = PlanOptions::of(&c, &crate::failure::FailureSet::healthy());
         set(&out, "options", &to_js(&options)?)?;
         Ok(out.into())
     }
@@ -373,13 +304,7 @@ impl ExperimentRunner {
     /// Healthy run `run`'s coverage (percent), computed or stored.
     #[wasm_bindgen(js_name = tellHealthy)]
     pub fn tell_healthy(&mut self, run: usize, coverage: f64) -> Result<(), JsError> {
-        if !coverage.is_finite() || run >= self.run.experiment().runs {
-            return Err(JsError::new(&format!(
-                "tellHealthy: run {run}, coverage {coverage}"
-            )));
-        }
-        self.run.tell_healthy(run, coverage);
-        Ok(())
+        self.run.tell_healthy(run, coverage).map_err(js_err)
     }
 
     /// The threshold once the healthy runs are done, else null; an error if they cover too

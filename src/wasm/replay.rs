@@ -2,12 +2,11 @@
 //! it (in the simulation worker, so in the build the page opens with).
 
 use super::{js_err, strict, to_js};
+use crate::assets;
 use crate::cosmo_plan as p;
 use crate::cpg::{GaitFile, Primitive};
 use crate::failure::FailureSet;
 use crate::options::PlanOptions;
-use crate::plan::RrtParams;
-use crate::{assets, learn};
 use wasm_bindgen::prelude::*;
 
 /// The robot, gaits, failures and config that options describe.
@@ -28,28 +27,7 @@ pub(super) fn setup(
     let o: PlanOptions = strict(options, "plan options")?;
     let robot = assets::load_robot(robot_text, file).map_err(js_err)?;
     let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
-    let failures = FailureSet::parse(&o.failures, &robot).map_err(js_err)?;
-    let params = match o.physics {
-        Some(physics) => {
-            physics
-                .validate()
-                .map_err(|e| JsError::new(&format!("plan options: physics: {e}")))?;
-            physics
-        }
-        // The physics the gaits were learned with, as `cosmo plan` plans them.
-        None => learn::recorded_physics(&gaits, "gait").map_err(js_err)?,
-    };
-    let config = p::CosmoPlanConfig {
-        rrt: RrtParams {
-            max_iterations: o.iterations,
-            max_expansions: o.expansions,
-            seed: o.seed,
-            ..RrtParams::default()
-        },
-        primitive_seconds: o.seconds,
-        params,
-        ..p::CosmoPlanConfig::default()
-    };
+    let (failures, config) = o.config(&robot, &gaits).map_err(js_err)?;
     Ok((robot, gaits, failures, config))
 }
 

@@ -2,10 +2,9 @@
 //! evaluations of each iteration in parallel.
 
 use crate::common::{evaluate_on, load_robot, read_input, thread_pool, write_file, PhysicsArgs};
-use anyhow::{Context, Result};
-use cosmo::cpg::{GaitFile, Primitive};
+use anyhow::Result;
+use cosmo::cpg::GaitFile;
 use cosmo::failure::FailureSet;
-use cosmo::learn::OptimizerChoice;
 use cosmo::robot::Robot;
 use std::time::Instant;
 
@@ -73,35 +72,25 @@ pub fn run(a: Args) -> Result<()> {
         physics,
     } = a;
     let r = load_robot(&robot)?;
-    let failures = FailureSet::parse(&fail, &r).context("--fail")?;
-    let mut config = cosmo::learn::LearnConfig::new(&r);
-    if primitive != "all" {
-        let p: Primitive = primitive.parse().map_err(anyhow::Error::msg)?;
-        if !Primitive::for_robot(&r).contains(&p) {
-            anyhow::bail!(
-                "{} is line-shaped: it has forward and backward primitives only",
-                r.name
-            );
-        }
-        config.primitives = vec![p];
-    }
-    config.optimizer = if optimizer == "cmaes" {
-        OptimizerChoice::Cmaes(cosmo::optimize::CmaesParams {
-            population: particles,
-            ..Default::default()
-        })
-    } else {
-        OptimizerChoice::Pso(cosmo::optimize::PsoParams {
-            particles,
-            ..Default::default()
-        })
+    // The flags as the core's options: the same checks and messages as node's and the
+    // browser's (the warm start is read here, so its errors name its path).
+    let options = cosmo::options::LearnOptions {
+        primitives: if primitive == "all" {
+            Vec::new()
+        } else {
+            vec![primitive]
+        },
+        optimizer,
+        particles,
+        iterations,
+        seed,
+        seconds,
+        failures: fail,
+        max_hinge_separation_mm,
+        warm_start: String::new(),
+        physics: Some(physics.params()),
     };
-    config.iterations = iterations;
-    config.seed = seed;
-    config.seconds = seconds;
-    config.max_hinge_separation_m = max_hinge_separation_mm * 1e-3;
-    config.params = physics.params();
-    config.params.validate()?;
+    let (failures, mut config) = options.config(&r)?;
     if no_guard {
         config.guard = None;
     }

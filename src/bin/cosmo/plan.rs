@@ -5,13 +5,10 @@ use crate::common::{
     gait_physics, load_gaits, load_robot, parse_point, thread_pool, write_file, PhysicsArgs,
 };
 use crate::svg::{top_view, TopView};
-use anyhow::{Context, Result};
-use cosmo::cosmo_plan::{
-    plan_cosmo, CosmoPlanConfig, CosmoState, PlanFile, PlanInputs, PlanReport,
-};
+use anyhow::Result;
+use cosmo::cosmo_plan::{plan_cosmo, CosmoState, PlanFile, PlanInputs, PlanReport};
 use cosmo::cpg::Primitive;
-use cosmo::failure::FailureSet;
-use cosmo::plan::{CoverageGrid, RrtParams, Termination};
+use cosmo::plan::{CoverageGrid, Termination};
 use serde::Serialize;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
@@ -73,23 +70,24 @@ pub fn run(a: Args) -> Result<()> {
     use indicatif::{ProgressBar, ProgressStyle};
     use rayon::prelude::*;
     let robot = &load_robot(&a.robot)?;
-    let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
     let gaits = load_gaits(a.gait.as_deref(), robot)?;
-    let config = CosmoPlanConfig {
-        rrt: RrtParams {
-            max_iterations: a.iterations,
-            max_expansions: a.max_expansions,
-            goal_bias: 0.0,
-            seed: a.seed,
-        },
-        primitive_seconds: a.seconds,
-        params: gait_physics(&gaits, &a.physics)?,
-        goal: a
-            .goal
-            .as_deref()
-            .map(|g| parse_point(g, "--goal"))
-            .transpose()?,
+    // The flags as the core's options (the same checks and messages as node's and the
+    // browser's), the gait file's physics with the physics flags over it.
+    let options = cosmo::options::PlanOptions {
+        iterations: a.iterations,
+        expansions: a.max_expansions,
+        seed: a.seed,
+        seconds: a.seconds,
+        failures: a.fail.clone(),
+        physics: Some(gait_physics(&gaits, &a.physics)?),
     };
+    let (failures, mut config) = options.config(robot, &gaits)?;
+    config.goal = a
+        .goal
+        .as_deref()
+        .map(|g| parse_point(g, "--goal"))
+        .transpose()?;
+    config.validate()?;
     let pool = thread_pool(a.threads)?;
     let threads = pool.current_num_threads();
     let physics_ns = AtomicU64::new(0);

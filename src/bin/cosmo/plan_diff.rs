@@ -2,10 +2,9 @@
 
 use crate::common::{read_input, write_file};
 use crate::svg::{top_view, TopView};
-use anyhow::{bail, Context, Result};
-use cosmo::plan::diff::{DiffDriveParams, DiffDriveProblem};
+use anyhow::{Context, Result};
 use cosmo::plan::polygon::{parse_map, ObstacleMap};
-use cosmo::plan::{plan, CoverageGrid, RrtParams, Status, Termination};
+use cosmo::plan::{plan, CoverageGrid, Status, Termination};
 use std::time::Instant;
 
 /// Options of `cosmo plan-diff`.
@@ -42,34 +41,13 @@ fn load_map(arg: &str) -> Result<ObstacleMap> {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    cosmo::limits::GOAL_BIAS.check("--goal-bias", a.goal_bias)?;
     let map = load_map(&a.map)?;
-    let problem = DiffDriveProblem {
-        map,
-        robot: DiffDriveParams::default(),
-    };
-    if !problem.is_free(&problem.map.start) {
-        bail!(
-            "{}:{}: the robot does not fit at the start ({}, {}): it overlaps an obstacle or the edge",
-            a.map,
-            problem.map.start_line,
-            problem.map.start[0],
-            problem.map.start[1]
-        );
-    }
-    if !cosmo::limits::PLAN_ITERATIONS.contains(a.iterations as f64) {
-        bail!(
-            "--iterations {}: expected {} (as cosmo plan)",
-            a.iterations,
-            cosmo::limits::PLAN_ITERATIONS
-        );
-    }
-    let params = RrtParams {
-        max_iterations: a.iterations,
-        max_expansions: 1,
-        goal_bias: a.goal_bias,
+    let options = cosmo::options::PlanDiffOptions {
+        iterations: a.iterations,
         seed: a.seed,
+        goal_bias: a.goal_bias,
     };
+    let (problem, params) = options.setup(&map, &a.map)?;
     let t = Termination {
         stop_at_goal: true,
         cancel: None,

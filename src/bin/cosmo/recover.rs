@@ -3,10 +3,8 @@
 use crate::common::{
     evaluate_on, gait_physics, load_gaits, load_robot, run_on, thread_pool, PhysicsArgs,
 };
-use anyhow::{bail, Context, Result};
-use cosmo::cosmo_plan::{CosmoPlanConfig, CosmoState};
-use cosmo::failure::FailureSet;
-use cosmo::plan::RrtParams;
+use anyhow::Result;
+use cosmo::cosmo_plan::CosmoState;
 use std::time::Instant;
 
 /// Options of `cosmo recover`.
@@ -63,43 +61,27 @@ pub struct Args {
 
 /// `cosmo recover`: A5 with progress on stderr.
 pub fn run(a: Args) -> Result<()> {
-    use cosmo::recovery::run::{recover_robot, RecoverConfig, RecoverPhase};
+    use cosmo::recovery::run::{recover_robot, RecoverPhase};
     use cosmo::recovery::RecoveryStep;
     let robot = &load_robot(&a.robot)?;
-    let failures = FailureSet::parse(&a.fail, robot).context("--fail")?;
-    if failures.is_empty() {
-        bail!("--fail: name the broken modules, e.g. 1:fix,2:fix");
-    }
-    if let Some(t) = a.threshold {
-        if !(0.0..=100.0).contains(&t) {
-            bail!("--threshold must be a coverage percentage from 0 to 100, not {t}");
-        }
-    }
     let gaits = load_gaits(a.gait.as_deref(), robot)?;
-    let config = RecoverConfig {
-        plan: CosmoPlanConfig {
-            rrt: RrtParams {
-                max_iterations: a.iterations,
-                max_expansions: a.max_expansions,
-                seed: a.seed,
-                ..RrtParams::default()
-            },
-            primitive_seconds: a.seconds,
-            params: gait_physics(&gaits, &a.physics)?,
-            goal: None,
-        },
+    // The flags as the core's options: the same checks and messages as node's and the
+    // browser's.
+    let options = cosmo::options::RecoverOptions {
+        failures: a.fail.clone(),
+        threshold: a.threshold,
+        seed: a.seed,
+        plan_iterations: a.iterations,
+        expansions: a.max_expansions,
+        seconds: a.seconds,
         learn_iterations: a.learn_iterations,
         particles: a.particles,
-        seed: a.seed,
-        max_rounds: a.rounds,
-        threshold_percent: a.threshold,
+        rounds: a.rounds,
         healthy_runs: a.healthy_runs,
         margin_percent: a.margin,
-        ..RecoverConfig::default()
+        always_detach: false,
     };
-    // Every number checked before the healthy plans start (crate::limits, as node and the
-    // browser check them).
-    config.validate()?;
+    let (failures, config) = options.config(robot, gait_physics(&gaits, &a.physics)?)?;
     let pool = thread_pool(a.threads)?;
     let parallel =
         |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);

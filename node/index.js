@@ -115,7 +115,7 @@ function plan(robot, gaitText, options = {}, onIteration = () => {}) {
  * Its plans and learning runs run one after the other in this thread.
  */
 function recover(robot, gaitText, options) {
-  const rec = new core.Recoverer(robot.text, robot.file, gaitText, options);
+  const rec = new core.RecoveryRun(robot.text, robot.file, gaitText, options);
   try {
     for (;;) {
       const req = rec.ask();

@@ -5,7 +5,14 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-source scripts/wasm-tools.sh
+# wasm-bindgen-cli takes minutes to build on a fresh machine: it builds in the background while
+# the npm packages install and the native checks and the first wasm build run, and is waited for
+# before its first use.
+mkdir -p target
+rustup target add wasm32-unknown-unknown >/dev/null 2>&1 || rustup target add wasm32-unknown-unknown
+bash scripts/wasm-tools.sh > target/wasm-tools.log 2>&1 &
+tools=$!
+trap 'pkill -P "$tools" 2>/dev/null || true' EXIT
 npm ci --no-audit --no-fund
 if [ -z "${CHROMIUM:-}" ] && [ ! -x /usr/bin/chromium ]; then
   # Debian's Chromium: a test tool's own browser download does not work on our machines.
@@ -22,6 +29,8 @@ cargo clippy --all-targets -- -D warnings
 # profiles. `node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo`
 # checks a release build by hand; a release build would add a third of this run.)
 cargo build --target wasm32-unknown-unknown --lib
+wait "$tools" || { cat target/wasm-tools.log; exit 1; }
+source scripts/wasm-tools.sh
 wasm-bindgen --target nodejs --out-dir target/pkg-node target/wasm32-unknown-unknown/debug/cosmo.wasm
 cargo build --bin cosmo
 node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo

@@ -15,7 +15,7 @@ use crate::learn::{recorded_physics, LearnConfig, OptimizerChoice};
 use crate::plan::diff::{DiffDriveParams, DiffDriveProblem};
 use crate::plan::polygon::{MapError, MapErrorKind, ObstacleMap};
 use crate::plan::RrtParams;
-use crate::recovery::RecoverConfig;
+use crate::recovery::RecoveryRunConfig;
 use crate::robot::Robot;
 use crate::sim::SimParams;
 use crate::{OptionError, Result};
@@ -171,7 +171,7 @@ pub struct RecoverOptions {
 
 impl Default for RecoverOptions {
     fn default() -> Self {
-        let d = crate::recovery::RecoverConfig::default();
+        let d = crate::recovery::RecoveryRunConfig::default();
         RecoverOptions {
             failures: String::new(),
             threshold: None,
@@ -322,8 +322,12 @@ impl RecoverOptions {
     /// The recovery these options ask for, of `robot` whose healthy gaits plan and re-learn at
     /// `params` (the gait file's physics, [`recorded_physics`], with the CLI's flags over it):
     /// its failures (at least one), the budgets and the threshold, every number checked
-    /// ([`RecoverConfig::validate`]).
-    pub fn config(&self, robot: &Robot, params: SimParams) -> Result<(FailureSet, RecoverConfig)> {
+    /// ([`RecoveryRunConfig::validate`]).
+    pub fn config(
+        &self,
+        robot: &Robot,
+        params: SimParams,
+    ) -> Result<(FailureSet, RecoveryRunConfig)> {
         let failures = FailureSet::parse(&self.failures, robot)?;
         if failures.is_empty() {
             return Err(OptionError {
@@ -332,7 +336,7 @@ impl RecoverOptions {
             }
             .into());
         }
-        let config = RecoverConfig {
+        let config = RecoveryRunConfig {
             plan: CosmoPlanConfig {
                 rrt: RrtParams {
                     max_iterations: self.plan_iterations,

@@ -111,10 +111,12 @@ fn learned_cross_gaits_beat_the_default_wave_in_every_direction() {
     }
 }
 
-/// Every shipped gait keeps its recorded fitness at every physics of the learning guard (the
-/// reference, and the reference at half its step) within the guard's tolerance, max(0.5 units,
-/// 15 %): the gaits do not live in the solver's error (docs/physics.md). The gaits learned
-/// before the convergence study failed it at the reference 18 times in 20.
+/// Every shipped gait keeps its recorded fitness at the reference physics within the guard's
+/// tolerance, max(0.5 units, 15 %): the gaits do not live in the solver's error
+/// (docs/physics.md). The gaits learned before the convergence study failed it at the reference
+/// 18 times in 20. (The guard also checks the reference at half its step while learning, and
+/// `cosmo bench --convergence` checks the reference against half its step for every gait; here
+/// the reference alone, which is a third of the cost.)
 #[test]
 fn shipped_gaits_hold_at_the_guards_physics() {
     use std::thread;
@@ -123,11 +125,12 @@ fn shipped_gaits_hold_at_the_guards_physics() {
         guard.params,
         [SimParams::reference(), SimParams::reference_half_step()]
     );
-    // Forty 15 s runs at the two finer steps: in parallel, one thread per robot.
+    let reference = &guard.params[0];
+    // Twenty 15 s runs at the reference: in parallel, one thread per robot.
     let handles: Vec<_> = with_gaits()
         .into_iter()
         .map(|name| {
-            let guard = guard.clone();
+            let reference = reference.clone();
             thread::spawn(move || {
                 let robot = builtin(name).unwrap().unwrap();
                 let file = shipped(name);
@@ -135,15 +138,13 @@ fn shipped_gaits_hold_at_the_guards_physics() {
                 let mut off = Vec::new();
                 for (&p, g) in &file.primitives {
                     let recorded = g.fitness.unwrap();
-                    for params in &guard.params {
-                        let problem = FitnessProblem::new(&robot, &failures, params, p, 15.0);
-                        let f = problem.evaluate(&g.params);
-                        if f.diverged || f.inaccurate || !converged(recorded, f.value) {
-                            off.push(format!(
-                                "{name} {p}: recorded {recorded:.3}, {:.3} at dt {:.5} s ({f:?})",
-                                f.value, params.dt_s
-                            ));
-                        }
+                    let problem = FitnessProblem::new(&robot, &failures, &reference, p, 15.0);
+                    let f = problem.evaluate(&g.params);
+                    if f.diverged || f.inaccurate || !converged(recorded, f.value) {
+                        off.push(format!(
+                            "{name} {p}: recorded {recorded:.3}, {:.3} at the reference ({f:?})",
+                            f.value
+                        ));
                     }
                 }
                 off

@@ -12,7 +12,7 @@
 // Matrix-vector code reads best with indices, as the tutorial's equations are written.
 #![allow(clippy::needless_range_loop)]
 
-use super::{Best, OptimizeError, Optimizer, Search};
+use super::{AskTell, Best, OptimizeError, Optimizer};
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,7 +43,7 @@ impl Default for CmaesParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cmaes {
     params: CmaesParams,
-    search: Search,
+    search: AskTell,
     lambda: usize,
     mu: usize,
     weights: Vec<f64>,
@@ -85,7 +85,7 @@ impl Cmaes {
         upper: Vec<f64>,
         seed: u64,
     ) -> Result<Cmaes, OptimizeError> {
-        let search = Search::new(lower, upper, true)?;
+        let search = AskTell::new(lower, upper, true)?;
         if !(params.initial_sigma.is_finite()
             && params.initial_sigma > 0.0
             && params.initial_sigma <= 1.0)

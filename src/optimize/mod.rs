@@ -61,7 +61,7 @@ pub enum OptimizeError {
 /// best candidate so far and the count of batches told. The optimisers keep their own state
 /// beside it and call it from their `ask` and `tell`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub(crate) struct Search {
+pub(crate) struct AskTell {
     lower: Vec<f64>,
     upper: Vec<f64>,
     best: Option<Best>,
@@ -79,14 +79,14 @@ fn sane(f: f64) -> f64 {
     }
 }
 
-impl Search {
+impl AskTell {
     /// A search over the box [lower, upper]: at least one dimension, finite bounds, lower ≤
     /// upper (lower < upper with `positive_width`).
     pub(crate) fn new(
         lower: Vec<f64>,
         upper: Vec<f64>,
         positive_width: bool,
-    ) -> Result<Search, OptimizeError> {
+    ) -> Result<AskTell, OptimizeError> {
         if lower.is_empty() || lower.len() != upper.len() {
             return Err(OptimizeError::Bounds(format!(
                 "{} lower and {} upper bounds: expected the same number, at least one",
@@ -115,7 +115,7 @@ impl Search {
                 }
             )));
         }
-        Ok(Search {
+        Ok(AskTell {
             lower,
             upper,
             best: None,

@@ -3,7 +3,7 @@
 //! Per particle and dimension: v ← ω·v + φ_p·r_p·(p_i − x) + φ_g·r_g·(p_g − x), r ~ U[0, 1],
 //! v clamped to ±V_d, x ← x + v, x clamped to the bounds (method §5).
 
-use super::{Best, OptimizeError, Optimizer, Search};
+use super::{AskTell, Best, OptimizeError, Optimizer};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -79,7 +79,7 @@ impl PsoParams {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Pso {
     params: PsoParams,
-    search: Search,
+    search: AskTell,
     rng: ChaCha8Rng,
     positions: Vec<Vec<f64>>,
     velocities: Vec<Vec<f64>>,
@@ -97,7 +97,7 @@ impl Pso {
         seed: u64,
     ) -> Result<Pso, OptimizeError> {
         params.validate()?;
-        let search = Search::new(lower, upper, false)?;
+        let search = AskTell::new(lower, upper, false)?;
         let (lower, upper) = (search.lower(), search.upper());
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let vmax: Vec<f64> = (0..lower.len())

@@ -158,7 +158,7 @@ pub struct PlanStats {
 type Outcome<const K: usize> = (Option<[f64; K]>, Option<usize>);
 
 /// Per vertex, the outcomes of every control, once propagated.
-type Memo<const K: usize> = Option<Vec<Outcome<K>>>;
+type ExpansionMemo<const K: usize> = Option<Vec<Outcome<K>>>;
 
 /// Told the tree after every iteration.
 pub type Progress<'a, S, C, const K: usize> = dyn FnMut(&Tree<S, C, K>) + 'a;
@@ -175,7 +175,7 @@ pub struct Tree<S, C, const K: usize> {
     nn: Neighbours<K>,
     /// Memoised outcomes per vertex: per control, the projection of its valid result (`None`:
     /// invalid) and the vertex it led to, if one was added.
-    memo: Vec<Memo<K>>,
+    memo: Vec<ExpansionMemo<K>>,
 }
 
 impl<S, C: Copy, const K: usize> Tree<S, C, K> {
@@ -577,7 +577,10 @@ impl<S, C: Copy, const K: usize> Search<S, C, K> {
 }
 
 /// The control whose valid outcome is nearest `target` (first of equals) and that outcome.
-fn best_of_memo<const K: usize>(memo: &Memo<K>, target: &[f64; K]) -> Option<(usize, [f64; K])> {
+fn best_of_memo<const K: usize>(
+    memo: &ExpansionMemo<K>,
+    target: &[f64; K],
+) -> Option<(usize, [f64; K])> {
     let mut best: Option<(usize, [f64; K], f64)> = None;
     for (c, (p, _)) in memo.as_ref()?.iter().enumerate() {
         let Some(p) = p else { continue };

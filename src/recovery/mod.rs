@@ -14,5 +14,6 @@ pub use procedure::{
 };
 pub use reconfigure::{detach, ModuleFate, Reconfiguration};
 pub use run::{
-    recover_robot, Memo, RecoverConfig, RecoverNeed, RecoverPhase, RecoverReport, RecoverRun,
+    recover_robot, RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunConfig, RecoveryRunNeed,
+    RecoveryRunReport,
 };

@@ -20,7 +20,7 @@ use std::sync::Mutex;
 
 /// How to recover.
 #[derive(Debug, Clone)]
-pub struct RecoverConfig {
+pub struct RecoveryRunConfig {
     /// Every plan's budget (default 300 iterations, 10 expansions, 15 s primitives). Every plan
     /// uses the same RRT seed, so coverages differ by the robot and its gaits, not the samples.
     pub plan: CosmoPlanConfig,
@@ -43,9 +43,9 @@ pub struct RecoverConfig {
     pub always_detach: bool,
 }
 
-impl Default for RecoverConfig {
+impl Default for RecoveryRunConfig {
     fn default() -> Self {
-        RecoverConfig {
+        RecoveryRunConfig {
             plan: CosmoPlanConfig::default(),
             learn_iterations: 200,
             particles: 20,
@@ -59,7 +59,7 @@ impl Default for RecoverConfig {
     }
 }
 
-impl RecoverConfig {
+impl RecoveryRunConfig {
     /// Check every number against [`crate::limits`] before anything runs (a budget that would
     /// fail at the first re-learning, after the healthy plans, is refused at once).
     pub fn validate(&self) -> Result<()> {
@@ -79,7 +79,7 @@ impl RecoverConfig {
 
 /// A recovery and where its threshold came from.
 #[derive(Debug, Clone, Serialize)]
-pub struct RecoverReport {
+pub struct RecoveryRunReport {
     /// Coverages of the healthy plans the threshold came from (empty when it was given).
     pub healthy_coverage_percent: Vec<f64>,
     /// The recovery.
@@ -89,7 +89,7 @@ pub struct RecoverReport {
 
 /// What a recovery is doing, for progress reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RecoverPhase {
+pub enum RecoveryPhase {
     /// Planning the healthy robot for the threshold.
     HealthyPlan,
     /// Planning.
@@ -105,14 +105,14 @@ pub enum RecoverPhase {
 /// help before detaching, both carry the same gaits onto it, so everything after detaching is
 /// the same work. Shared by parallel runs (the maps are locked only to look up and insert).
 #[derive(Debug, Default)]
-pub struct Memo {
+pub struct RecoveryMemo {
     plans: Mutex<HashMap<String, f64>>,
     learned: Mutex<HashMap<String, GaitFile>>,
     hits: AtomicUsize,
     misses: AtomicUsize,
 }
 
-impl Memo {
+impl RecoveryMemo {
     /// The exact inputs of a plan or a learning run as a key.
     fn key(
         robot: &Robot,
@@ -163,16 +163,16 @@ impl Memo {
     }
 }
 
-/// What a [`RecoverRun`] needs next.
+/// What a [`RecoveryRun`] needs next.
 // One at a time, never stored in bulk: the size difference costs nothing.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
-pub enum RecoverNeed<'a> {
+pub enum RecoveryRunNeed<'a> {
     /// The coverage of a plan of `robot` with `failures` and `gaits` under `config`: answer
-    /// with [`RecoverRun::tell_plan`].
+    /// with [`RecoveryRun::tell_plan`].
     Plan {
         /// What the plan is for.
-        phase: RecoverPhase,
+        phase: RecoveryPhase,
         /// The robot.
         robot: &'a Robot,
         /// Its failures.
@@ -183,7 +183,7 @@ pub enum RecoverNeed<'a> {
         config: CosmoPlanConfig,
     },
     /// Gaits learned for `robot` with `failures` under `config` (warm-started): answer with
-    /// [`RecoverRun::tell_learned`].
+    /// [`RecoveryRun::tell_learned`].
     Learn {
         /// The robot.
         robot: &'a Robot,
@@ -194,7 +194,7 @@ pub enum RecoverNeed<'a> {
         /// Which round of which phase.
         round: Round,
     },
-    /// Finished: [`RecoverRun::finish`] gives the report.
+    /// Finished: [`RecoveryRun::finish`] gives the report.
     Done,
 }
 
@@ -202,8 +202,8 @@ pub enum RecoverNeed<'a> {
 /// when not given, each round's learning seed), as a state machine: the browser answers its
 /// needs from the worker pool, [`recover_robot`] natively.
 #[derive(Debug, Clone)]
-pub struct RecoverRun {
-    config: RecoverConfig,
+pub struct RecoveryRun {
+    config: RecoveryRunConfig,
     robot: Robot,
     gaits: GaitFile,
     failures: FailureSet,
@@ -211,16 +211,16 @@ pub struct RecoverRun {
     recovery: Option<Recovery>,
 }
 
-impl RecoverRun {
+impl RecoveryRun {
     /// A recovery of `robot` broken as `failures`, from `gaits` (the healthy robot's).
     pub fn new(
         robot: &Robot,
         gaits: &GaitFile,
         failures: &FailureSet,
-        config: &RecoverConfig,
-    ) -> Result<RecoverRun> {
+        config: &RecoveryRunConfig,
+    ) -> Result<RecoveryRun> {
         config.validate()?;
-        let mut run = RecoverRun {
+        let mut run = RecoveryRun {
             config: config.clone(),
             robot: robot.clone(),
             gaits: gaits.clone(),
@@ -276,7 +276,7 @@ impl RecoverRun {
     }
 
     /// What the run needs next.
-    pub fn need(&self) -> RecoverNeed<'_> {
+    pub fn need(&self) -> RecoveryRunNeed<'_> {
         let Some(rec) = &self.recovery else {
             let mut c = self.config.plan.clone();
             c.rrt.seed = self
@@ -285,8 +285,8 @@ impl RecoverRun {
                 .rrt
                 .seed
                 .wrapping_add(self.healthy.len() as u64);
-            return RecoverNeed::Plan {
-                phase: RecoverPhase::HealthyPlan,
+            return RecoveryRunNeed::Plan {
+                phase: RecoveryPhase::HealthyPlan,
                 robot: &self.robot,
                 failures: FailureSet::healthy_ref(),
                 gaits: &self.gaits,
@@ -298,8 +298,8 @@ impl RecoverRun {
                 robot,
                 failures,
                 gaits,
-            } => RecoverNeed::Plan {
-                phase: RecoverPhase::Plan,
+            } => RecoveryRunNeed::Plan {
+                phase: RecoveryPhase::Plan,
                 robot,
                 failures,
                 gaits,
@@ -324,14 +324,14 @@ impl RecoverRun {
                 lc.seconds = config.plan.primitive_seconds;
                 lc.params = config.plan.params.clone();
                 lc.warm_start = Some(gaits.clone());
-                RecoverNeed::Learn {
+                RecoveryRunNeed::Learn {
                     robot,
                     failures,
                     config: lc,
                     round,
                 }
             }
-            Need::Done => RecoverNeed::Done,
+            Need::Done => RecoveryRunNeed::Done,
         }
     }
 
@@ -366,12 +366,12 @@ impl RecoverRun {
     }
 
     /// The report, once done.
-    pub fn finish(self) -> Result<RecoverReport> {
+    pub fn finish(self) -> Result<RecoveryRunReport> {
         let recovery = self
             .recovery
             .ok_or(crate::RequestError::NotFinished("the recovery"))?
             .finish()?;
-        Ok(RecoverReport {
+        Ok(RecoveryRunReport {
             healthy_coverage_percent: if self.config.threshold_percent.is_some() {
                 Vec::new()
             } else {
@@ -390,28 +390,28 @@ fn plan_key(
     c: &CosmoPlanConfig,
     base: &CosmoPlanConfig,
 ) -> String {
-    Memo::key(r, f, g, c.rrt.seed, &format!("plan {base:?}"))
+    RecoveryMemo::key(r, f, g, c.rrt.seed, &format!("plan {base:?}"))
 }
 
 /// Recover `robot` broken as `failures` from `gaits` (the healthy robot's, as A5 starts).
 /// Plans run their primitives through `parallel`, learning its batches through
 /// `evaluate_batch`; `memo` serves plans and learning runs already done with the same inputs
-/// (one memo per `config`); `progress` hears each phase as it starts. Drives a [`RecoverRun`].
+/// (one memo per `config`); `progress` hears each phase as it starts. Drives a [`RecoveryRun`].
 #[allow(clippy::too_many_arguments)]
 pub fn recover_robot(
     robot: &Robot,
     gaits: &GaitFile,
     failures: &FailureSet,
-    config: &RecoverConfig,
+    config: &RecoveryRunConfig,
     parallel: &Parallel<'_>,
     evaluate_batch: &mut BatchEvaluator<'_>,
-    memo: &Memo,
-    progress: &mut dyn FnMut(RecoverPhase),
-) -> Result<RecoverReport> {
-    let mut run = RecoverRun::new(robot, gaits, failures, config)?;
+    memo: &RecoveryMemo,
+    progress: &mut dyn FnMut(RecoveryPhase),
+) -> Result<RecoveryRunReport> {
+    let mut run = RecoveryRun::new(robot, gaits, failures, config)?;
     loop {
         match run.need() {
-            RecoverNeed::Plan {
+            RecoveryRunNeed::Plan {
                 phase,
                 robot: r,
                 failures: f,
@@ -426,15 +426,15 @@ pub fn recover_robot(
                 })?;
                 run.tell_plan(coverage)?;
             }
-            RecoverNeed::Learn {
+            RecoveryRunNeed::Learn {
                 robot: r,
                 failures: f,
                 config: lc,
                 ..
             } => {
-                progress(RecoverPhase::Relearn);
+                progress(RecoveryPhase::Relearn);
                 let warm = lc.warm_start.as_ref().unwrap_or(gaits);
-                let key = Memo::key(
+                let key = RecoveryMemo::key(
                     r,
                     f,
                     warm,
@@ -449,7 +449,7 @@ pub fn recover_robot(
                 })?;
                 run.tell_learned(learned);
             }
-            RecoverNeed::Done => return run.finish(),
+            RecoveryRunNeed::Done => return run.finish(),
         }
     }
 }
@@ -466,7 +466,7 @@ mod tests {
         let robot = crate::robot::builtin("snake").unwrap().unwrap();
         let gaits = crate::assets::shipped_gaits("snake").unwrap().unwrap();
         let failures = FailureSet::parse("2:fix", &robot).unwrap();
-        let config = RecoverConfig {
+        let config = RecoveryRunConfig {
             plan: CosmoPlanConfig {
                 rrt: RrtParams {
                     max_iterations: 2,
@@ -481,7 +481,7 @@ mod tests {
             max_rounds: 1,
             // Out of reach: every phase runs.
             threshold_percent: Some(100.0),
-            ..RecoverConfig::default()
+            ..RecoveryRunConfig::default()
         };
         let mut phases = Vec::new();
         let r = recover_robot(
@@ -491,7 +491,7 @@ mod tests {
             &config,
             &crate::cosmo_plan::sequential,
             &mut |p, b| p.evaluate_all(b),
-            &Memo::default(),
+            &RecoveryMemo::default(),
             &mut |p| phases.push(p),
         )
         .unwrap();
@@ -502,7 +502,7 @@ mod tests {
             .iter()
             .any(|s| matches!(s, RecoveryStep::Detach { .. })));
         assert_eq!(rec.robot.len(), 5, "the middle module was substituted");
-        assert!(phases.contains(&RecoverPhase::Relearn));
+        assert!(phases.contains(&RecoveryPhase::Relearn));
         assert!(rec.initial_coverage_percent > 0.0);
         // The final gaits fit the detached robot.
         let g = rec.gaits.gait(Primitive::Forward, rec.robot.len()).unwrap();

@@ -28,7 +28,9 @@ use crate::failure::FailureSet;
 use crate::learn::{Fitness, FitnessProblem};
 use crate::limits::{self, Limit};
 use crate::plan::{RrtParams, Termination};
-use crate::recovery::run::{recover_robot, Memo, RecoverConfig, RecoverPhase, RecoverRun};
+use crate::recovery::run::{
+    recover_robot, RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunConfig,
+};
 use crate::recovery::{
     threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep, ThresholdError,
 };
@@ -129,7 +131,7 @@ mod tests {
 
     #[test]
     fn units_run_one_by_one_and_resumed_give_run_experiments_results() {
-        use crate::recovery::run::RecoverNeed;
+        use crate::recovery::run::RecoveryRunNeed;
         let text = include_str!("../../robots/experiments/tiny.experiment");
         let mut exp = parse_experiment(text, "tiny.experiment").unwrap();
         // No threshold: it comes from the healthy runs (which cover little at this budget: a
@@ -146,7 +148,7 @@ mod tests {
             &crate::cosmo_plan::sequential,
             &|p, b| p.evaluate_all(b),
             &units_in_order,
-            &Memo::default(),
+            &RecoveryMemo::default(),
             &|_| {},
         )
         .unwrap();
@@ -186,7 +188,7 @@ mod tests {
             let mut rec = run.recovery(u).unwrap();
             loop {
                 match rec.need() {
-                    RecoverNeed::Plan {
+                    RecoveryRunNeed::Plan {
                         robot: r,
                         failures: f,
                         gaits: g,
@@ -196,7 +198,7 @@ mod tests {
                         let c = plan(r, f, g, &c);
                         rec.tell_plan(c).unwrap();
                     }
-                    RecoverNeed::Learn {
+                    RecoveryRunNeed::Learn {
                         robot: r,
                         failures: f,
                         config: lc,
@@ -212,7 +214,7 @@ mod tests {
                         .unwrap();
                         rec.tell_learned(g);
                     }
-                    RecoverNeed::Done => break,
+                    RecoveryRunNeed::Done => break,
                 }
             }
             let r = run

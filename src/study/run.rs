@@ -42,7 +42,7 @@ pub struct ExperimentProgress {
     /// The work unit reporting (healthy runs first, then this shard's recovery runs).
     pub unit: usize,
     /// What that unit is doing.
-    pub phase: RecoverPhase,
+    pub phase: RecoveryPhase,
 }
 
 /// A learning batch evaluator that parallel runs can share.
@@ -81,7 +81,7 @@ pub fn units_in_order(
 /// (every shard runs them all: the threshold depends on them), then this shard's recovery runs,
 /// each through `units`. Plans run their primitives through `parallel`, learning batches
 /// through `evaluate`. Plans and re-learnings with the same inputs are computed once (a
-/// [`Memo`] shared by the runs); the results do not depend on the order the units run in.
+/// [`RecoveryMemo`] shared by the runs); the results do not depend on the order the units run in.
 #[allow(clippy::too_many_arguments)]
 pub fn run_experiment(
     exp: &Experiment,
@@ -91,7 +91,7 @@ pub fn run_experiment(
     parallel: &Parallel<'_>,
     evaluate: &SharedEvaluator<'_>,
     units: &UnitMap<'_>,
-    memo: &Memo,
+    memo: &RecoveryMemo,
     progress: &(dyn Fn(ExperimentProgress) + Sync),
 ) -> Result<ExperimentResults> {
     let cases = exp.check_cases(robot, &exp.name)?;
@@ -102,7 +102,7 @@ pub fn run_experiment(
         .collect();
     let total = exp.runs + mine.len();
     let done = AtomicUsize::new(0);
-    let report = |unit: usize, phase: RecoverPhase| {
+    let report = |unit: usize, phase: RecoveryPhase| {
         progress(ExperimentProgress {
             done: done.load(Ordering::Relaxed),
             total,
@@ -112,7 +112,7 @@ pub fn run_experiment(
     };
     let healthy_job = |run: usize| -> Result<UnitResult> {
         let seed = exp.seed.wrapping_add(run as u64);
-        report(run, RecoverPhase::HealthyPlan);
+        report(run, RecoveryPhase::HealthyPlan);
         let p = plan_cosmo(
             robot,
             gaits,
@@ -236,9 +236,9 @@ fn recover_config(
     params: &SimParams,
     threshold: f64,
     seed: u64,
-) -> RecoverConfig {
+) -> RecoveryRunConfig {
     let b = &exp.budget;
-    RecoverConfig {
+    RecoveryRunConfig {
         plan: plan_config(exp, params, seed),
         learn_iterations: b.learn_iterations,
         particles: b.particles,
@@ -272,7 +272,7 @@ fn run_result(r: &RecoveryReport, run: usize, seed: u64) -> RunResult {
 
 /// An experiment whose work units run elsewhere (the browser's worker pool), one at a time or
 /// resumed from stored results: it says what each unit is (a healthy plan, or a recovery as a
-/// [`RecoverRun`]) and gathers their results into the [`ExperimentResults`] that
+/// [`RecoveryRun`]) and gathers their results into the [`ExperimentResults`] that
 /// [`run_experiment`] gives for the same file. Units: the healthy runs first (0..runs), then
 /// case c's run r as runs + c·runs + r.
 #[derive(Debug, Clone)]
@@ -400,7 +400,7 @@ impl ExperimentRun {
     }
 
     /// The recovery of unit `u`, once the threshold is known.
-    pub fn recovery(&self, u: usize) -> Result<RecoverRun> {
+    pub fn recovery(&self, u: usize) -> Result<RecoveryRun> {
         let bad = |expected| crate::RequestError::NoSuch {
             what: "unit",
             index: u,
@@ -413,7 +413,7 @@ impl ExperimentRun {
             .threshold()
             .ok_or(bad("the healthy runs done first (they set the threshold)"))??;
         let seed = self.exp.seed.wrapping_add(run as u64);
-        RecoverRun::new(
+        RecoveryRun::new(
             &self.robot,
             &self.gaits,
             &self.cases[c],

@@ -1,4 +1,4 @@
-//! Bindings of recovery (A5) in the browser: a [`Recoverer`] on the page says what it needs
+//! Bindings of recovery (A5) in the browser: a `RecoveryRun` ([`Recoverer`]) on the page says what it needs
 //! next, a plan or a learning run, with the exact options a [`super::plan::Planner`] or a
 //! [`super::Learner`] takes; the page runs them in its worker pool and tells the results back.
 //! The same state machine as `cosmo recover`, so the same options give the same steps.
@@ -7,16 +7,17 @@ use super::{js_err, strict, to_js};
 use crate::assets;
 use crate::cpg::GaitFile;
 use crate::options::{LearnOptions, PlanOptions, RecoverOptions};
-use crate::recovery::run::{RecoverNeed, RecoverPhase, RecoverRun};
+use crate::recovery::run::{RecoveryPhase, RecoveryRun, RecoveryRunNeed};
 use wasm_bindgen::prelude::*;
 
 /// A5 driven from JavaScript. `ask` returns null when done, or {type: "plan", phase
 /// ("healthy" or "plan"), robot (text), gaits (text), options (a Planner's)} (answer with
 /// `tellPlan(coverage)`), or {type: "learn", robot, round, detached, options (a Learner's,
 /// warm start included)} (answer with `tellLearned(gait text)`).
-#[wasm_bindgen]
+/// A recovery run ([`RecoveryRun`] of the core), as JavaScript's `RecoveryRun`.
+#[wasm_bindgen(js_name = RecoveryRun)]
 pub struct Recoverer {
-    run: Option<RecoverRun>,
+    run: Option<RecoveryRun>,
     file: String,
 }
 
@@ -26,7 +27,7 @@ fn set(o: &js_sys::Object, k: &str, v: &JsValue) -> Result<(), JsError> {
         .map_err(|_| JsError::new("recover: cannot build the request"))
 }
 
-#[wasm_bindgen]
+#[wasm_bindgen(js_class = RecoveryRun)]
 impl Recoverer {
     /// A recovery of a robot file's robot from a gait file's (healthy) gaits.
     #[wasm_bindgen(constructor)]
@@ -42,7 +43,7 @@ impl Recoverer {
         // The physics the gaits were learned with, as `cosmo recover` runs them.
         let params = crate::learn::recorded_physics(&gaits, "gait").map_err(js_err)?;
         let (failures, config) = o.config(&robot, params).map_err(js_err)?;
-        let run = RecoverRun::new(&robot, &gaits, &failures, &config).map_err(js_err)?;
+        let run = RecoveryRun::new(&robot, &gaits, &failures, &config).map_err(js_err)?;
         Ok(Recoverer {
             run: Some(run),
             file: file.to_string(),
@@ -57,8 +58,8 @@ impl Recoverer {
             .ok_or_else(|| JsError::new("ask: the recovery is finished"))?;
         let out = js_sys::Object::new();
         match run.need() {
-            RecoverNeed::Done => return Ok(JsValue::NULL),
-            RecoverNeed::Plan {
+            RecoveryRunNeed::Done => return Ok(JsValue::NULL),
+            RecoveryRunNeed::Plan {
                 phase,
                 robot,
                 failures,
@@ -66,7 +67,7 @@ impl Recoverer {
                 config,
             } => {
                 set(&out, "type", &"plan".into())?;
-                let phase = if phase == RecoverPhase::HealthyPlan {
+                let phase = if phase == RecoveryPhase::HealthyPlan {
                     "healthy"
                 } else {
                     "plan"
@@ -82,7 +83,7 @@ impl Recoverer {
                     &to_js(&PlanOptions::of(&config, failures))?,
                 )?;
             }
-            RecoverNeed::Learn {
+            RecoveryRunNeed::Learn {
                 robot,
                 failures,
                 config,
@@ -314,7 +315,7 @@ impl ExperimentRunner {
     }
 
     /// The recovery of unit `u`, to drive like any [`Recoverer`].
-    pub fn recoverer(&self, u: usize) -> Result<Recoverer, JsError> {
+    pub fn recovery(&self, u: usize) -> Result<Recoverer, JsError> {
         Ok(Recoverer {
             run: Some(self.run.recovery(u).map_err(js_err)?),
             file: self.file.clone(),

@@ -5,8 +5,8 @@
 // uninterrupted run, number for number.
 import { get as idbGet, set as idbSet, del as idbDel } from "idb-keyval";
 import type { WorkerPool } from "./pool";
-import { loadCore, planInPool } from "./plan";
-import { driveRecoverer, type RecoverMemo } from "./recover";
+import { loadFullCore, planInPool } from "./plan";
+import { driveRecovery, type RecoveryMemo } from "./recover";
 
 export interface ExperimentOverrides {
   runs?: number;
@@ -80,7 +80,7 @@ export async function runExperiment(
   onProgress: (p: ExperimentProgress) => void,
   signal?: AbortSignal,
 ): Promise<string> {
-  const { ExperimentRunner } = await loadCore();
+  const { ExperimentRunner } = await loadFullCore();
   const runner = new ExperimentRunner(text, file, overrides, robotText);
   try {
     const info = runner.info() as { runs: number; cases: { name: string; failures: string }[] };
@@ -101,7 +101,7 @@ export async function runExperiment(
     } catch {
       // nothing persists
     }
-    const memo: RecoverMemo = new Map();
+    const memo: RecoveryMemo = new Map();
     const units = runner.units();
     const report = (unit: number, label: string, phase: string) =>
       onProgress({ done: runner.done(), units, unit, label, phase, restored, results: runner.results() });
@@ -121,9 +121,9 @@ export async function runExperiment(
         runner.tellHealthy(u, c);
         s.healthy[u] = c;
       } else {
-        const rec = runner.recoverer(u);
+        const rec = runner.recovery(u);
         try {
-          await driveRecoverer(rec, pool, {
+          await driveRecovery(rec, pool, {
             onRequest: (r) => report(u, label, r.type === "learn" ? `re-learning (round ${r.round}${r.detached ? ", detached" : ""})` : "planning"),
           }, signal, memo);
           s.runs[u] = runner.tellRecovery(u, rec);

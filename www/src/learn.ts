@@ -32,7 +32,7 @@ export interface LearnProgress {
 type Core = typeof import("../pkg/cosmo.js");
 let core: Promise<Core> | null = null;
 /** The core on this thread, loaded on first use (the page does not need it to open). */
-function loadCore(): Promise<Core> {
+function loadSlimCore(): Promise<Core> {
   core ??= import("../pkg/cosmo.js").then(async (m) => {
     await m.default();
     return m;
@@ -52,7 +52,7 @@ export async function learnInPool(
   onProgress: (p: LearnProgress) => void,
   signal?: AbortSignal,
 ): Promise<string> {
-  const { Learner } = await loadCore();
+  const { Learner } = await loadSlimCore();
   const learner = new Learner(robotText, file, { ...options, warmStart: options.warmStart ?? "" });
   const abort = () => pool.cancel();
   signal?.addEventListener("abort", abort);

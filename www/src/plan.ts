@@ -21,7 +21,7 @@ export type Planner = InstanceType<Core["Planner"]>;
 
 let core: Promise<Core> | null = null;
 /** The full core on this thread, loaded on first use. */
-export function loadCore(): Promise<Core> {
+export function loadFullCore(): Promise<Core> {
   core ??= import("../pkg-full/cosmo.js").then(async (m) => {
     await m.default();
     return m;
@@ -53,7 +53,7 @@ export async function planInPool(
   onIteration: (planner: Planner, p: PlanProgress) => void,
   signal?: AbortSignal,
 ): Promise<Planner> {
-  const { Planner } = await loadCore();
+  const { Planner } = await loadFullCore();
   const planner = new Planner(robotText, file, gaitText, options);
   const problem = planner.problem();
   let propagations = 0;

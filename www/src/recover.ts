@@ -1,8 +1,8 @@
-// Recovery (A5) in the browser: the core's `Recoverer` (the state machine `cosmo recover` runs)
+// Recovery (A5) in the browser: the core's `RecoveryRun` (the state machine `cosmo recover` runs)
 // says what it needs next, a plan or a learning run, with their exact options; plans run in the
 // pool through `planInPool`, learning through `learnInPool`. Same options, same steps.
 import type { WorkerPool } from "./pool";
-import { loadCore, planInPool, type PlanOptions, type PlanProgress } from "./plan";
+import { loadFullCore, planInPool, type PlanOptions, type PlanProgress } from "./plan";
 import { learnInPool, type LearnOptions, type LearnProgress } from "./learn";
 
 export interface RecoverOptions {
@@ -47,9 +47,9 @@ export interface CurrentRobot {
 
 /** Results of plans and learning runs by their exact request: both are deterministic, so a
  * request seen before gets its result without simulating (as the CLI's memo). */
-export type RecoverMemo = Map<string, number | string>;
+export type RecoveryMemo = Map<string, number | string>;
 
-type Recoverer = InstanceType<Awaited<ReturnType<typeof loadCore>>["Recoverer"]>;
+type RecoveryRun = InstanceType<Awaited<ReturnType<typeof loadFullCore>>["RecoveryRun"]>;
 
 /** Run A5 for a robot file's robot from its healthy gaits; resolves with the report's JSON
  * text (as `cosmo recover --json` writes it). `signal` cancels (an AbortError). */
@@ -61,12 +61,12 @@ export async function recoverInPool(
   pool: WorkerPool,
   events: RecoverEvents = {},
   signal?: AbortSignal,
-  memo: RecoverMemo = new Map(),
+  memo: RecoveryMemo = new Map(),
 ): Promise<string> {
-  const { Recoverer } = await loadCore();
-  const rec = new Recoverer(robotText, file, gaitText, options);
+  const { RecoveryRun } = await loadFullCore();
+  const rec = new RecoveryRun(robotText, file, gaitText, options);
   try {
-    await driveRecoverer(rec, pool, events, signal, memo);
+    await driveRecovery(rec, pool, events, signal, memo);
     return rec.finish();
   } finally {
     rec.free();
@@ -74,12 +74,12 @@ export async function recoverInPool(
 }
 
 /** Answer a recoverer's requests until it is done (then `finish` it, or hand it on). */
-export async function driveRecoverer(
-  rec: Recoverer,
+export async function driveRecovery(
+  rec: RecoveryRun,
   pool: WorkerPool,
   events: RecoverEvents = {},
   signal?: AbortSignal,
-  memo: RecoverMemo = new Map(),
+  memo: RecoveryMemo = new Map(),
 ): Promise<void> {
   for (;;) {
     if (signal?.aborted) throw new DOMException("recovery cancelled", "AbortError");

@@ -8,7 +8,7 @@ import init, { resultsCsv, resultsDigested } from "../pkg-full/cosmo.js";
 import { boxPlot, downloadPng, downloadSvg, save, type BoxGroup } from "./boxplot";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
-import { loadCore } from "./plan";
+import { loadFullCore } from "./plan";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 interface Run { run: number; seed: number; initial_percent: number; before_detaching_percent: number; after_detaching_percent: number | null; outcome: string; modules_after_detaching: number | null }
@@ -107,7 +107,7 @@ const BUDGET: [string, string][] = [
 /** Read an experiment file into the form (its budget as the starting values); errors say where. */
 async function useExperiment(text: string, file: string) {
   $("exp-error").textContent = "";
-  const { ExperimentRunner } = await loadCore();
+  const { ExperimentRunner } = await loadFullCore();
   try {
     const r = new ExperimentRunner(text, file, {}, expRobot);
     const info = r.info() as { runs: number; budget: Record<string, number>; units: number; cases: unknown[]; robot: string };
@@ -167,7 +167,7 @@ async function run(text: string, file: string, o: ExperimentOverrides, robotText
   }
 }
 
-void Promise.all([ready, loadCore()]).then(async ([, { shippedExperiments, shippedExperimentText }]) => {
+void Promise.all([ready, loadFullCore()]).then(async ([, { shippedExperiments, shippedExperimentText }]) => {
   const sel = $<HTMLSelectElement>("exp-name");
   sel.replaceChildren(
     ...shippedExperiments().map((n) => {

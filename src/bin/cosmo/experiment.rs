@@ -7,7 +7,7 @@ use crate::common::{
 use crate::svg::{box_plot, BoxGroup};
 use anyhow::{bail, Context, Result};
 use cosmo::cosmo_plan::CosmoState;
-use cosmo::recovery::run::{Memo, RecoverPhase};
+use cosmo::recovery::run::{RecoveryMemo, RecoveryPhase};
 use cosmo::study::{
     parse_experiment, run_experiment, to_csv, units_in_order, ExperimentOverrides,
     ExperimentResults, Shard, UnitResult,
@@ -200,7 +200,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     let started = Instant::now();
-    let memo = Memo::default();
+    let memo = RecoveryMemo::default();
     let results = run_experiment(
         &exp,
         &robot,
@@ -218,9 +218,9 @@ pub fn run(a: Args) -> Result<()> {
                 p.total,
                 p.unit,
                 match p.phase {
-                    RecoverPhase::HealthyPlan => "healthy plan",
-                    RecoverPhase::Plan => "plan",
-                    RecoverPhase::Relearn => "re-learning",
+                    RecoveryPhase::HealthyPlan => "healthy plan",
+                    RecoveryPhase::Plan => "plan",
+                    RecoveryPhase::Relearn => "re-learning",
                 }
             );
         },

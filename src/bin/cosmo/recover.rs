@@ -61,7 +61,7 @@ pub struct Args {
 
 /// `cosmo recover`: A5 with progress on stderr.
 pub fn run(a: Args) -> Result<()> {
-    use cosmo::recovery::run::{recover_robot, RecoverPhase};
+    use cosmo::recovery::run::{recover_robot, RecoveryPhase};
     use cosmo::recovery::RecoveryStep;
     let robot = &load_robot(&a.robot)?;
     let gaits = load_gaits(a.gait.as_deref(), robot)?;
@@ -97,13 +97,13 @@ pub fn run(a: Args) -> Result<()> {
         &config,
         &parallel,
         &mut evaluate,
-        &cosmo::recovery::run::Memo::default(),
+        &cosmo::recovery::run::RecoveryMemo::default(),
         &mut |phase| {
             step += 1;
             let what = match phase {
-                RecoverPhase::HealthyPlan => "planning the healthy robot (threshold)",
-                RecoverPhase::Plan => "planning",
-                RecoverPhase::Relearn => "re-learning every primitive (warm start)",
+                RecoveryPhase::HealthyPlan => "planning the healthy robot (threshold)",
+                RecoveryPhase::Plan => "planning",
+                RecoveryPhase::Relearn => "re-learning every primitive (warm start)",
             };
             eprintln!(
                 "recover [{:>6.1} s] step {step}: {what}",

@@ -5,11 +5,11 @@
 
 use crate::optimize::functions::ackley;
 use crate::optimize::{Optimizer, Pso, PsoParams};
-use crate::plan::basic::BasicProblem;
+use crate::plan::basic::{Ball, BasicProblem, Region};
 use crate::plan::coverage::CoverageGrid;
 use crate::plan::polygon::ObstacleMap;
 use crate::plan::{plan, RrtParams, Space, Status, Termination, Tree};
-use crate::Result;
+use crate::{OptionError, Result};
 use serde::Serialize;
 
 /// A tree to draw: vertex points, each vertex's parent (`None` for the root), the path to the
@@ -113,6 +113,7 @@ pub fn diff_drive(
         seed,
         goal_bias,
     };
+    check_demo_iterations(iterations)?;
     let (problem, mut params) = options.setup(map, &map.name)?;
     params.max_iterations = iterations;
     let t = Termination {
@@ -165,6 +166,99 @@ pub fn diff_drive(
     })
 }
 
+/// The demos' options errors: what the page asked for that is none of its values.
+fn bad(option: &'static str, message: impl Into<String>) -> crate::Error {
+    OptionError {
+        option,
+        message: message.into(),
+    }
+    .into()
+}
+
+/// The most iterations a demo runs (a plan's limit, [`crate::limits::PLAN_ITERATIONS`]).
+fn check_demo_iterations(iterations: usize) -> Result<()> {
+    // 0 draws the problem alone (the demos page calls it so).
+    if iterations > 0 {
+        crate::limits::PLAN_ITERATIONS.check_count("iterations", iterations)?;
+    }
+    Ok(())
+}
+
+/// Balls from a flat array: K centre coordinates then the radius, each.
+fn balls<const K: usize>(what: &'static str, flat: &[f64]) -> Result<Vec<Ball<K>>> {
+    if !flat.len().is_multiple_of(K + 1) || flat.iter().any(|x| !x.is_finite()) {
+        return Err(bad(
+            what,
+            format!(
+                "{} numbers is not a whole number of {K}-D balls ({} finite numbers each)",
+                flat.len(),
+                K + 1
+            ),
+        ));
+    }
+    Ok(flat
+        .chunks_exact(K + 1)
+        .map(|c| {
+            let mut centre = [0.0; K];
+            centre.copy_from_slice(&c[..K]);
+            Ball {
+                centre,
+                radius: c[K],
+            }
+        })
+        .collect())
+}
+
+/// The basic RRT demo as the page asks for it: in a `region` ("box": [0, size]^K; "bowl": the
+/// lower half of the ball of diameter `size` whose rim is at height `size`), with ball
+/// obstacles and an optional goal ball (flat arrays: centre then radius), grown from `root`.
+#[allow(clippy::too_many_arguments)]
+pub fn basic_rrt_in<const K: usize>(
+    region: &str,
+    size: f64,
+    obstacles: &[f64],
+    goal: &[f64],
+    root: &[f64],
+    iterations: usize,
+    seed: u64,
+    stop_at_goal: bool,
+) -> Result<TreeDrawing> {
+    if !(size.is_finite() && size > 0.0) {
+        return Err(bad("size", format!("{size}: expected a positive size")));
+    }
+    check_demo_iterations(iterations)?;
+    let root: [f64; K] = root
+        .try_into()
+        .map_err(|_| bad("root", format!("{} numbers, expected {K}", root.len())))?;
+    let region = match region {
+        "box" => Region::Box {
+            lower: [0.0; K],
+            upper: [size; K],
+        },
+        "bowl" => {
+            let mut centre = [size / 2.0; K];
+            centre[K - 1] = size;
+            Region::Bowl {
+                centre,
+                radius: size / 2.0,
+            }
+        }
+        other => {
+            return Err(bad(
+                "region",
+                format!("expected box or bowl, not '{other}'"),
+            ))
+        }
+    };
+    let mut p = BasicProblem::new(region);
+    p.obstacles = balls::<K>("obstacles", obstacles)?;
+    p.goal = balls::<K>("goal", goal)?.first().copied();
+    if !p.is_free(&root) {
+        return Err(bad("root", "outside the region or in an obstacle"));
+    }
+    Ok(basic_rrt(&p, root, iterations, seed, stop_at_goal))
+}
+
 /// PSO on Ackley: per iteration the best value so far, and (kept when `keep_positions`) every
 /// particle's position, flattened.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -187,6 +281,8 @@ pub fn pso_ackley(
     seed: u64,
     keep_positions: bool,
 ) -> Result<PsoTrace> {
+    crate::limits::BENCH_DIM.check_count("dim", dim)?;
+    check_demo_iterations(iterations)?;
     let r = 32.768;
     let mut pso = Pso::new(
         PsoParams {
@@ -273,5 +369,60 @@ mod tests {
         assert!((ackley(&t.best_point) - t.best[29]).abs() < 1e-12);
         let t32 = pso_ackley(32, 20, 20, 5, false).unwrap();
         assert!(t32.positions.is_empty() && t32.best.len() == 20);
+    }
+
+    #[test]
+    fn the_basic_demo_names_what_the_page_got_wrong() {
+        let ok = basic_rrt_in::<2>(
+            "box",
+            100.0,
+            &[50.0, 50.0, 10.0],
+            &[],
+            &[5.0, 5.0],
+            20,
+            1,
+            false,
+        );
+        assert!(ok.is_ok());
+        let err = |r: Result<TreeDrawing>| r.err().map(|e| e.to_string()).unwrap_or_default();
+        let cases = [
+            (
+                basic_rrt_in::<2>("cube", 100.0, &[], &[], &[5.0, 5.0], 20, 1, false),
+                "region: expected box or bowl",
+            ),
+            (
+                basic_rrt_in::<2>("box", -1.0, &[], &[], &[5.0, 5.0], 20, 1, false),
+                "size: -1",
+            ),
+            (
+                basic_rrt_in::<2>("box", 100.0, &[1.0, 2.0], &[], &[5.0, 5.0], 20, 1, false),
+                "obstacles: 2 numbers",
+            ),
+            (
+                basic_rrt_in::<2>("box", 100.0, &[], &[], &[5.0], 20, 1, false),
+                "root: 1 numbers, expected 2",
+            ),
+            (
+                basic_rrt_in::<2>(
+                    "box",
+                    100.0,
+                    &[5.0, 5.0, 3.0],
+                    &[],
+                    &[5.0, 5.0],
+                    20,
+                    1,
+                    false,
+                ),
+                "root: outside the region or in an obstacle",
+            ),
+            (
+                basic_rrt_in::<2>("box", 100.0, &[], &[], &[5.0, 5.0], 200_000, 1, false),
+                "iterations = 200000 is out of range",
+            ),
+        ];
+        for (r, want) in cases {
+            let e = err(r);
+            assert!(e.starts_with(want), "{e}, expected {want}");
+        }
     }
 }

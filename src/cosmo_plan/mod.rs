@@ -502,8 +502,28 @@ pub fn plan_cosmo(
     Ok(CosmoPlan { tree, report })
 }
 
-/// The path from the root to the vertex nearest `goal`.
-pub fn path_to_goal<S>(tree: &Tree<S, Primitive, 2>, goal: [f64; 2]) -> PlanPath {
+/// The path from the root to the vertex nearest `goal`, a finite point.
+pub fn path_to_goal<S>(tree: &Tree<S, Primitive, 2>, goal: [f64; 2]) -> Result<PlanPath> {
+    check_goal(goal)?;
+    Ok(path_of(tree, goal))
+}
+
+/// A goal is a finite point (units).
+pub(crate) fn check_goal(goal: [f64; 2]) -> Result<()> {
+    for (name, v) in [("goal x", goal[0]), ("goal y", goal[1])] {
+        if !v.is_finite() {
+            return Err(crate::limits::OutOfRange {
+                name: name.into(),
+                value: v,
+                expected: "a finite point (units)".into(),
+            }
+            .into());
+        }
+    }
+    Ok(())
+}
+
+fn path_of<S>(tree: &Tree<S, Primitive, 2>, goal: [f64; 2]) -> PlanPath {
     let vertex = tree.nearest(&goal);
     let end = tree.vertices[vertex].point;
     PlanPath {
@@ -558,7 +578,7 @@ fn report<S: Placed>(
                 primitive,
             })
             .collect(),
-        path: config.goal.map(|goal| path_to_goal(tree, goal)),
+        path: config.goal.map(|goal| path_of(tree, goal)),
     }
 }
 
@@ -618,17 +638,20 @@ pub struct ReplayFrames {
     pub end: ReplayReport,
 }
 
-/// [`replay`], recording the poses every `every` steps (and at the start and the end of each
-/// primitive). The end is the same state bit for bit: the recording only reads.
+/// [`replay`], recording the poses every `frame_s` seconds of simulated time, rounded to whole
+/// steps (and at the start and the end of each primitive). The end is the same state bit for bit: the recording only reads.
 pub fn replay_frames(
     robot: &Robot,
     gaits: &GaitFile,
     failures: &FailureSet,
     config: &CosmoPlanConfig,
     primitives: &[Primitive],
-    every: usize,
+    frame_s: f64,
 ) -> Result<ReplayFrames> {
     config.validate()?;
+    crate::limits::FRAME_SECONDS.check("frame_s", frame_s)?;
+    // A frame every `frame_s` of simulated time, rounded to whole steps (at least one).
+    let every = (libm::round(frame_s / config.params.dt_s) as usize).max(1);
     let mut sim = Simulation::new(robot, failures, &config.params)?;
     let pose_floats = 2 * sim.modules() * POSE_FLOATS;
     let mut frame = vec![0f32; pose_floats];
@@ -734,9 +757,17 @@ mod tests {
         // The path to the last vertex added (the goal given was only to check it is reported).
         assert!(plan.report.path.is_some());
         let last = plan.tree.vertices.last().unwrap().point;
-        let path = path_to_goal(&plan.tree, last);
+        let path = path_to_goal(&plan.tree, last).unwrap();
         assert!(path.primitives.len() >= 2, "{path:?}");
-        let r = replay_frames(&robot, &gaits, &failures, &config, &path.primitives, 4).unwrap();
+        let r = replay_frames(
+            &robot,
+            &gaits,
+            &failures,
+            &config,
+            &path.primitives,
+            4.0 * config.params.dt_s,
+        )
+        .unwrap();
         assert_eq!(r.end.pose_hash, plan.report.vertices[path.vertex].pose_hash);
         assert_eq!(
             r.end,

@@ -165,16 +165,19 @@ impl RemotePlan {
     }
 
     /// The report of the tree so far, with the path to `goal` if given (else the config's).
-    pub fn report(&self, goal: Option<[f64; 2]>) -> PlanReport {
+    pub fn report(&self, goal: Option<[f64; 2]>) -> Result<PlanReport> {
+        if let Some(g) = goal {
+            check_goal(g)?;
+        }
         let mut config = self.config.clone();
         config.goal = goal.or(config.goal);
-        report(
+        Ok(report(
             &self.robot,
             &self.spec.failures,
             &self.space,
             self.search.tree(),
             &config,
-        )
+        ))
     }
 }
 
@@ -270,7 +273,7 @@ mod tests {
         }
         assert_eq!(iterated, 4);
         assert!(requests >= 4);
-        let report = remote.report(None);
+        let report = remote.report(None).unwrap();
         assert_eq!(report.vertices, native.report.vertices);
         assert_eq!(report.path, native.report.path);
         assert_eq!(report.stats, native.report.stats);

@@ -2,79 +2,7 @@
 
 use super::{js_err, to_js};
 use crate::demo;
-use crate::plan::basic::{Ball, BasicProblem, Region};
 use wasm_bindgen::prelude::*;
-
-/// Obstacles and goal of a basic RRT: flat arrays of balls, K centre coordinates then the
-/// radius each.
-fn balls<const K: usize>(flat: &[f64]) -> Result<Vec<Ball<K>>, JsError> {
-    if !flat.len().is_multiple_of(K + 1) {
-        return Err(JsError::new(&format!(
-            "balls: {} numbers is not a whole number of {K}-D balls ({} numbers each)",
-            flat.len(),
-            K + 1
-        )));
-    }
-    Ok(flat
-        .chunks_exact(K + 1)
-        .map(|c| {
-            let mut centre = [0.0; K];
-            centre.copy_from_slice(&c[..K]);
-            Ball {
-                centre,
-                radius: c[K],
-            }
-        })
-        .collect())
-}
-
-#[allow(clippy::too_many_arguments)]
-fn basic<const K: usize>(
-    region: &str,
-    size: f64,
-    obstacles: &[f64],
-    goal: &[f64],
-    root: &[f64],
-    iterations: usize,
-    seed: u64,
-    stop_at_goal: bool,
-) -> Result<JsValue, JsError> {
-    if !(size.is_finite() && size > 0.0) || iterations > 100_000 || root.len() != K {
-        return Err(JsError::new(
-            "basic RRT: size must be positive, iterations at most 100000, the root K numbers",
-        ));
-    }
-    let region = match region {
-        "box" => Region::Box {
-            lower: [0.0; K],
-            upper: [size; K],
-        },
-        "bowl" => {
-            let mut centre = [size / 2.0; K];
-            centre[K - 1] = size;
-            Region::Bowl {
-                centre,
-                radius: size / 2.0,
-            }
-        }
-        other => {
-            return Err(JsError::new(&format!(
-                "basic RRT: region must be box or bowl, not '{other}'"
-            )))
-        }
-    };
-    let mut p = BasicProblem::new(region);
-    p.obstacles = balls::<K>(obstacles)?;
-    p.goal = balls::<K>(goal)?.first().copied();
-    let mut r = [0.0; K];
-    r.copy_from_slice(root);
-    if !p.is_free(&r) {
-        return Err(JsError::new(
-            "basic RRT: the root is outside the region or in an obstacle",
-        ));
-    }
-    to_js(&demo::basic_rrt(&p, r, iterations, seed, stop_at_goal))
-}
 
 /// The basic RRT (A2) in 2D or 3D (`dim`), in a box [0, size]^dim or a bowl (the lower half of
 /// the ball of diameter `size` whose rim is at height `size`), with ball obstacles and an
@@ -94,25 +22,31 @@ pub fn basic_rrt(
     stop_at_goal: bool,
 ) -> Result<JsValue, JsError> {
     match dim {
-        2 => basic::<2>(
-            region,
-            size,
-            obstacles,
-            goal,
-            root,
-            iterations,
-            seed,
-            stop_at_goal,
+        2 => to_js(
+            &demo::basic_rrt_in::<2>(
+                region,
+                size,
+                obstacles,
+                goal,
+                root,
+                iterations,
+                seed,
+                stop_at_goal,
+            )
+            .map_err(js_err)?,
         ),
-        3 => basic::<3>(
-            region,
-            size,
-            obstacles,
-            goal,
-            root,
-            iterations,
-            seed,
-            stop_at_goal,
+        3 => to_js(
+            &demo::basic_rrt_in::<3>(
+                region,
+                size,
+                obstacles,
+                goal,
+                root,
+                iterations,
+                seed,
+                stop_at_goal,
+            )
+            .map_err(js_err)?,
         ),
         _ => Err(JsError::new("basic RRT: dim must be 2 or 3")),
     }
@@ -129,11 +63,6 @@ pub fn diff_drive(
     goal_bias: f64,
 ) -> Result<JsValue, JsError> {
     let map = crate::plan::polygon::parse_map(map_text, file).map_err(js_err)?;
-    if iterations > 100_000 {
-        return Err(JsError::new(
-            "differential drive: at most 100000 iterations",
-        ));
-    }
     to_js(&demo::diff_drive(&map, iterations, seed, goal_bias).map_err(js_err)?)
 }
 
@@ -147,11 +76,6 @@ pub fn pso_ackley(
     seed: u64,
     keep_positions: bool,
 ) -> Result<JsValue, JsError> {
-    if !(1..=256).contains(&dim) || iterations > 100_000 {
-        return Err(JsError::new(
-            "PSO on Ackley: dim from 1 to 256, iterations at most 100000",
-        ));
-    }
     to_js(&demo::pso_ackley(dim, particles, iterations, seed, keep_positions).map_err(js_err)?)
 }
 

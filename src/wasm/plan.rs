@@ -210,21 +210,15 @@ impl Planner {
     /// The path from the root to the vertex nearest (x, y): {goal, vertex, end, distance,
     /// primitives (names), vertices}.
     pub fn path(&self, x: f64, y: f64) -> Result<JsValue, JsError> {
-        if !(x.is_finite() && y.is_finite()) {
-            return Err(JsError::new("path: the goal must be a finite point"));
-        }
-        to_js(&p::path_to_goal(self.plan.tree(), [x, y]))
+        to_js(&p::path_to_goal(self.plan.tree(), [x, y]).map_err(js_err)?)
     }
 
     /// The plan file, as `cosmo plan --out` writes it (without its timings) and `cosmo replay`
     /// replays it, with the path to (x, y) when both are given.
     pub fn report(&self, x: Option<f64>, y: Option<f64>) -> Result<String, JsError> {
-        let goal = x.zip(y);
-        if goal.is_some_and(|(x, y)| !(x.is_finite() && y.is_finite())) {
-            return Err(JsError::new("report: the goal must be a finite point"));
-        }
+        let goal = x.zip(y).map(|(x, y)| [x, y]);
         let file = p::PlanFile {
-            report: self.plan.report(goal.map(|(x, y)| [x, y])),
+            report: self.plan.report(goal).map_err(js_err)?,
             inputs: self.inputs.clone(),
             measured: None,
         };

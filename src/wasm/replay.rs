@@ -44,12 +44,6 @@ pub fn replay_frames(
     frame_s: f64,
 ) -> Result<JsValue, JsError> {
     let (robot, gaits, failures, config) = setup(robot_text, file, gait_text, options)?;
-    if !(frame_s.is_finite() && frame_s > 0.0 && frame_s <= 10.0) {
-        return Err(JsError::new(&format!(
-            "replay: frame_s must be more than 0 and at most 10 seconds, not {frame_s}"
-        )));
-    }
-    let every = ((frame_s / config.params.dt_s).round() as usize).max(1);
     let mut list = Vec::new();
     for name in &primitives {
         list.push(
@@ -57,7 +51,7 @@ pub fn replay_frames(
                 .map_err(|e: String| JsError::new(&e))?,
         );
     }
-    let r = p::replay_frames(&robot, &gaits, &failures, &config, &list, every).map_err(js_err)?;
+    let r = p::replay_frames(&robot, &gaits, &failures, &config, &list, frame_s).map_err(js_err)?;
     let out = js_sys::Object::new();
     let set = |k: &str, v: &JsValue| {
         js_sys::Reflect::set(&out, &k.into(), v)

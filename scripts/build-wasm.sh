@@ -5,14 +5,14 @@
 # the headless API in node/).
 # Usage: scripts/build-wasm.sh [release|dev] [web|node]   (release: the wasm-release profile,
 # small and fast, as `npm run build` ships; dev: the test profile, optimised dependencies,
-# quick to build)
+# quick to build, the opening build over the full build's dependencies)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/wasm-tools.sh
 profile=${1:-release}
 case "$profile" in
-  release) flags=(--profile wasm-release); dir=wasm-release; strip=(--remove-name-section --remove-producers-section) ;;
-  dev)     flags=(); dir=debug; strip=() ;;
+  release) flags=(--profile wasm-release); dir=wasm-release; strip=(--remove-name-section --remove-producers-section); slim=() ;;
+  dev)     flags=(); dir=debug; strip=(); slim=(--features snapshots) ;;
   *) echo "build-wasm.sh: profile must be release or dev, not '$profile'" >&2; exit 2 ;;
 esac
 # build TARGET OUT [CARGO FLAGS...]: one cargo build, bound for TARGET into OUT.
@@ -24,7 +24,9 @@ build() {
   echo "$out: $(du -h "$out/cosmo_bg.wasm" | cut -f1) wasm ($profile), $(gzip -9c "$out/cosmo_bg.wasm" | wc -c) bytes gzipped"
 }
 case "${2:-web}" in
-  web)  build web www/pkg --no-default-features
+  # The opening build has no planning bindings; dev builds keep rapier's serde in it (`slim`),
+  # so it reuses the dependencies the full build compiles (the same bindings, minutes less).
+  web)  build web www/pkg --no-default-features "${slim[@]}"
         build web www/pkg-full ;;
   node) build nodejs node/pkg ;;
   *) echo "build-wasm.sh: target must be web or node, not '$2'" >&2; exit 2 ;;

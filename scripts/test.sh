@@ -29,6 +29,9 @@ cargo clippy --all-targets -- -D warnings
 # profiles. `node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo`
 # checks a release build by hand; a release build would add a third of this run.)
 cargo build --target wasm32-unknown-unknown --lib
+# The browser's opening build as shipped (no planning, no snapshots) compiles; the tests below
+# run it over the full build's dependencies (scripts/build-wasm.sh dev).
+cargo check --target wasm32-unknown-unknown --lib --no-default-features
 wait "$tools" || { cat target/wasm-tools.log; exit 1; }
 source scripts/wasm-tools.sh
 wasm-bindgen --target nodejs --out-dir target/pkg-node target/wasm32-unknown-unknown/debug/cosmo.wasm

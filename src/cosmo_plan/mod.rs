@@ -22,10 +22,10 @@ use serde::Serialize;
 use std::sync::Mutex;
 
 mod file;
-#[cfg(feature = "planning")]
+#[cfg(feature = "snapshots")]
 mod remote;
 pub use file::{PlanFile, PlanFileError, PlanInputs, MAX_PLAN_VERTICES};
-#[cfg(feature = "planning")]
+#[cfg(feature = "snapshots")]
 pub use remote::{Propagator, RemotePlan};
 
 /// A vertex's state: the simulation where a chain of primitives left it.
@@ -121,10 +121,10 @@ impl Placed for CosmoState {
 
 /// A vertex's state in bytes ([`Snapshot::to_bytes`]), as it travels between Web Workers.
 #[derive(Debug, Clone, PartialEq)]
-#[cfg_attr(feature = "planning", derive(Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "snapshots", derive(Serialize, serde::Deserialize))]
 pub struct WireState {
     /// The snapshot.
-    #[cfg_attr(feature = "planning", serde(with = "serde_bytes"))]
+    #[cfg_attr(feature = "snapshots", serde(with = "serde_bytes"))]
     pub snapshot: Vec<u8>,
     /// The robot's position, units.
     pub position: [f64; 2],

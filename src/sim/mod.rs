@@ -9,7 +9,7 @@
 pub mod mjcf;
 mod params;
 pub mod scene;
-#[cfg(feature = "planning")]
+#[cfg(feature = "snapshots")]
 mod wire;
 
 pub use params::{DivergenceParams, ServoParams, SimParams, MIN_DT_S};
@@ -190,7 +190,7 @@ const LIMIT_MARGIN_RAD: f64 = 0.3;
 
 /// The part of the state rapier owns: everything a snapshot must copy.
 #[derive(Clone)]
-#[cfg_attr(feature = "planning", derive(Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "snapshots", derive(Serialize, serde::Deserialize))]
 struct Physics {
     islands: IslandManager,
     broad_phase: BroadPhaseBvh,

@@ -24,7 +24,7 @@ pub struct Fitness {
     /// run is not trusted and scored [`DIVERGED_FITNESS`].
     pub inaccurate: bool,
     /// Whether the learning's convergence guard re-simulated it at the reference physics and
-    /// found another progress, so it is scored [`DIVERGED_FITNESS`] (set by [`Learning`] only).
+    /// found another progress, so it is scored [`DIVERGED_FITNESS`] (set by [`super::Learning`] only).
     pub unconverged: bool,
 }
 

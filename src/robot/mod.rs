@@ -283,7 +283,7 @@ impl HalfId {
 }
 
 /// A valid robot: at least one module, distinct cells and labels, docks only between adjacent
-/// docking faces, connected. Build one with [`parse_robot`] or [`Robot::new`].
+/// docking faces, connected. Build one with [`parse_robot`].
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Robot {
     /// The robot's name.

@@ -5,6 +5,10 @@
 //! Docked halves are merged into one rigid body with a compound collider, so docks are exact;
 //! each module's hinge is a revolute impulse joint between the bodies of its two halves, driven
 //! by a speed- and torque-limited position servo.
+//!
+//! (About 900 lines of code: [`Simulation`]'s building, stepping, failures, snapshots,
+//! divergence and accuracy all read and write the same private rapier state, so they stay in
+//! one file; the parameters, scene, MJCF export and wire format are in their own.)
 
 pub mod mjcf;
 mod params;

@@ -5,6 +5,8 @@
 //! shipped gait, and N seeded random gaits per robot (uniform in the CPG bounds, primitives in
 //! turn). Each setting of the ladder plays all of them for 15 s; every run is compared with
 //! the reference setting, whose own convergence is checked by playing it again at half its step.
+//! (One study in one file, about 650 lines: the ladder, the runs, the table and the saved
+//! outcomes it reuses share its types.)
 
 use anyhow::{Context, Result};
 use cosmo::assets;

@@ -4,8 +4,10 @@ import { defineConfig } from "@playwright/test";
 // a test tool's own browser download does not work on our machines.
 export default defineConfig({
   testDir: "tests",
-  timeout: 60_000,
-  workers: 1,
+  // Two files at a time (the 2-core machines of CI: the suite takes 4.7 minutes instead of about
+  // 7); each test's limit allows for sharing the machine with the other.
+  timeout: 120_000,
+  workers: 2,
   reporter: [["list"]],
   outputDir: "../test-results",
   use: {

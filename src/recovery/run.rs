@@ -408,7 +408,21 @@ pub fn recover_robot(
     memo: &RecoveryMemo,
     progress: &mut dyn FnMut(RecoveryPhase),
 ) -> Result<RecoveryRunReport> {
-    let mut run = RecoveryRun::new(robot, gaits, failures, config)?;
+    let run = RecoveryRun::new(robot, gaits, failures, config)?;
+    drive(run, parallel, evaluate_batch, memo, progress)
+}
+
+/// Drive `run` to its end: what [`recover_robot`] does once it has built the run (an
+/// experiment's units come as runs, [`crate::study::ExperimentRun::recovery`]).
+pub fn drive(
+    mut run: RecoveryRun,
+    parallel: &Parallel<'_>,
+    evaluate_batch: &mut BatchEvaluator<'_>,
+    memo: &RecoveryMemo,
+    progress: &mut dyn FnMut(RecoveryPhase),
+) -> Result<RecoveryRunReport> {
+    let config = run.config.clone();
+    let gaits = run.gaits.clone();
     loop {
         match run.need() {
             RecoveryRunNeed::Plan {
@@ -433,7 +447,7 @@ pub fn recover_robot(
                 ..
             } => {
                 progress(RecoveryPhase::Relearn);
-                let warm = lc.warm_start.as_ref().unwrap_or(gaits);
+                let warm = lc.warm_start.as_ref().unwrap_or(&gaits);
                 let key = RecoveryMemo::key(
                     r,
                     f,

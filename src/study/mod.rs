@@ -28,9 +28,7 @@ use crate::failure::FailureSet;
 use crate::learn::{Fitness, FitnessProblem};
 use crate::limits::{self, Limit};
 use crate::plan::{RrtParams, Termination};
-use crate::recovery::run::{
-    recover_robot, RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunConfig,
-};
+use crate::recovery::run::{RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunConfig};
 use crate::recovery::{
     threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep, ThresholdError,
 };

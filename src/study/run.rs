@@ -94,10 +94,10 @@ pub fn run_experiment(
     memo: &RecoveryMemo,
     progress: &(dyn Fn(ExperimentProgress) + Sync),
 ) -> Result<ExperimentResults> {
-    let cases = exp.check_cases(robot, &exp.name)?;
-    let params = physics_of(exp, gaits)?;
-    let plan_config = |seed: u64| plan_config(exp, &params, seed);
-    let mine: Vec<usize> = (0..cases.len() * exp.runs)
+    // The state machine the browser drives, driven here with the units in parallel: its
+    // configs are read shared by the jobs, their results told to it in unit order.
+    let mut state = ExperimentRun::new(exp, robot, gaits, &exp.name)?;
+    let mine: Vec<usize> = (0..state.cases.len() * exp.runs)
         .filter(|&u| shard.owns(u))
         .collect();
     let total = exp.runs + mine.len();
@@ -110,80 +110,64 @@ pub fn run_experiment(
             phase,
         })
     };
-    let healthy_job = |run: usize| -> Result<UnitResult> {
-        let seed = exp.seed.wrapping_add(run as u64);
-        report(run, RecoveryPhase::HealthyPlan);
-        let p = plan_cosmo(
-            robot,
-            gaits,
-            &FailureSet::healthy(),
-            &plan_config(seed),
-            parallel,
-            Termination::default(),
-            &mut |_| {},
-        )?;
-        done.fetch_add(1, Ordering::Relaxed);
-        Ok(UnitResult::Healthy(HealthyRun {
-            run,
-            seed,
-            coverage_percent: p.report.coverage_percent,
-            digest: String::new(),
-        }))
+    let healthy = {
+        let state = &state;
+        let healthy_job = |run: usize| -> Result<UnitResult> {
+            let config = state.healthy_plan(run)?;
+            report(run, RecoveryPhase::HealthyPlan);
+            let p = plan_cosmo(
+                robot,
+                gaits,
+                &FailureSet::healthy(),
+                &config,
+                parallel,
+                Termination::default(),
+                &mut |_| {},
+            )?;
+            done.fetch_add(1, Ordering::Relaxed);
+            Ok(UnitResult::Healthy(HealthyRun {
+                run,
+                seed: exp.seed.wrapping_add(run as u64),
+                coverage_percent: p.report.coverage_percent,
+                digest: String::new(),
+            }))
+        };
+        units(exp.runs, &healthy_job)
     };
-    let mut healthy = Vec::new();
-    for r in units(exp.runs, &healthy_job) {
+    for r in healthy {
         if let UnitResult::Healthy(h) = r? {
-            healthy.push(h);
+            state.tell_healthy(h.run, h.coverage_percent)?;
         }
     }
-    let threshold = threshold_of(exp, &healthy)?;
-    let recovery_job = |i: usize| -> Result<UnitResult> {
-        let u = mine[i];
-        let (c, run) = (u / exp.runs, u % exp.runs);
-        let seed = exp.seed.wrapping_add(run as u64);
-        let config = recover_config(exp, &params, threshold, seed);
-        let mut eval = |p: &FitnessProblem, batch: &[Vec<f64>]| evaluate(p, batch);
-        let r = recover_robot(
-            robot,
-            gaits,
-            &cases[c],
-            &config,
-            parallel,
-            &mut eval,
-            memo,
-            &mut |phase| report(exp.runs + i, phase),
-        )?
-        .recovery;
-        done.fetch_add(1, Ordering::Relaxed);
-        Ok(UnitResult::Recovery {
-            case: c,
-            run: run_result(&r, run, seed),
-        })
+    if let Some(Err(e)) = state.threshold() {
+        return Err(e.into());
+    }
+    let recoveries = {
+        let state = &state;
+        let recovery_job = |i: usize| -> Result<UnitResult> {
+            let u = mine[i];
+            let (c, run) = (u / exp.runs, u % exp.runs);
+            let rec = state.recovery(exp.runs + u)?;
+            let mut eval = |p: &FitnessProblem, batch: &[Vec<f64>]| evaluate(p, batch);
+            let r = crate::recovery::run::drive(rec, parallel, &mut eval, memo, &mut |phase| {
+                report(exp.runs + i, phase)
+            })?
+            .recovery;
+            done.fetch_add(1, Ordering::Relaxed);
+            Ok(UnitResult::Recovery {
+                case: c,
+                run: run_result(&r, run, exp.seed.wrapping_add(run as u64)),
+            })
+        };
+        units(mine.len(), &recovery_job)
     };
-    let mut results: Vec<CaseResult> = exp
-        .cases
-        .iter()
-        .map(|c| CaseResult {
-            name: c.name.clone(),
-            failures: c.failures.clone(),
-            runs: Vec::new(),
-        })
-        .collect();
-    for r in units(mine.len(), &recovery_job) {
+    for r in recoveries {
         if let UnitResult::Recovery { case, run } = r? {
-            results[case].runs.push(run);
+            state.restore_recovery(exp.runs + case * exp.runs + run.run, run)?;
         }
     }
-    let mut r = ExperimentResults {
-        experiment: exp.clone(),
-        robot: robot.name.clone(),
-        modules: robot.len(),
-        threshold_percent: threshold,
-        healthy,
-        cases: results,
-        shard: (shard.count > 1).then_some(shard),
-        physics: Some(params),
-    };
+    let mut r = state.results();
+    r.shard = (shard.count > 1).then_some(shard);
     seal(&mut r);
     Ok(r)
 }

@@ -4,6 +4,7 @@
 // libraries that draw box plots (Observable Plot, Vega) style through an inline <style> or
 // style attributes, which the app's Content-Security-Policy (style-src 'self') refuses.
 
+import { saveBlob } from "./download";
 const NS = "http://www.w3.org/2000/svg";
 
 export interface BoxGroup {
@@ -85,7 +86,7 @@ export function boxPlot(title: string, groups: BoxGroup[], threshold: number): S
 
 /** Download an SVG element as a file. */
 export function downloadSvg(svg: SVGSVGElement, name: string) {
-  save(new Blob([new XMLSerializer().serializeToString(svg)], { type: "image/svg+xml" }), name);
+  saveBlob(new Blob([new XMLSerializer().serializeToString(svg)], { type: "image/svg+xml" }), name);
 }
 
 /** Download an SVG element drawn into a PNG at twice its size. */
@@ -102,16 +103,9 @@ export async function downloadPng(svg: SVGSVGElement, name: string) {
     ctx.scale(2, 2);
     ctx.drawImage(img, 0, 0);
     const blob = await new Promise<Blob | null>((r) => c.toBlob(r, "image/png"));
-    if (blob) save(blob, name);
+    if (blob) saveBlob(blob, name);
   } finally {
     URL.revokeObjectURL(url);
   }
 }
 
-export function save(blob: Blob, name: string) {
-  const a = document.createElement("a");
-  a.href = URL.createObjectURL(blob);
-  a.download = name;
-  a.click();
-  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
-}

@@ -7,7 +7,7 @@ import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import uPlot from "uplot";
 import { downloadUplot } from "./export";
 import { isCurrent, PROTOCOL_VERSION, type FromDemo, type ToDemo } from "./protocol";
-import { save } from "./boxplot";
+import { saveBlob } from "./download";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const q = new URLSearchParams(location.search);
@@ -439,7 +439,7 @@ $("png").addEventListener("click", () => {
     three.renderer.render(three.scene, three.camera);
     c = three.renderer.domElement;
   }
-  c.toBlob((b) => b && save(b, `cosmo-${demo}-seed${seed()}-${shown}.png`), "image/png");
+  c.toBlob((b) => b && saveBlob(b, `cosmo-${demo}-seed${seed()}-${shown}.png`), "image/png");
 });
 // The PSO demo's convergence curve, as SVG or PNG.
 for (const kind of ["svg", "png"] as const)

@@ -2,7 +2,7 @@
 // and SVG (the same series written as vector paths over the same scales). uPlot draws on a
 // canvas and has no SVG output; the SVG is written here from its data, scales and series.
 import type uPlot from "uplot";
-import { save } from "./boxplot";
+import { saveBlob } from "./download";
 
 const esc = (s: string) => s.replace(/&/g, "&amp;").replace(/</g, "&lt;").replace(/>/g, "&gt;");
 
@@ -108,9 +108,9 @@ export function uplotPng(u: uPlot, title: string): Promise<Blob | null> {
 }
 
 export async function downloadUplot(u: uPlot, kind: "svg" | "png", name: string, title: string, xLabel: string, yLabel: string) {
-  if (kind === "svg") save(new Blob([uplotSvg(u, title, xLabel, yLabel)], { type: "image/svg+xml" }), `${name}.svg`);
+  if (kind === "svg") saveBlob(new Blob([uplotSvg(u, title, xLabel, yLabel)], { type: "image/svg+xml" }), `${name}.svg`);
   else {
     const b = await uplotPng(u, title);
-    if (b) save(b, `${name}.png`);
+    if (b) saveBlob(b, `${name}.png`);
   }
 }

@@ -14,6 +14,7 @@ import type { ReplayData } from "./protocol";
 import { recoverInPool, type RecoverOptions, type RecoveryStep } from "./recover";
 import { timeline } from "./timeline";
 import { downloadPng, downloadSvg } from "./boxplot";
+import { saveBlob } from "./download";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 const params = new URLSearchParams(location.search);
@@ -415,14 +416,7 @@ $("gait-shipped").addEventListener("click", async () => {
   load();
 });
 function download(name: string, text: string, type = "application/json") {
-  downloadBlob(name, new Blob([text], { type }));
-}
-function downloadBlob(name: string, blob: Blob) {
-  const a = document.createElement("a");
-  a.href = URL.createObjectURL(blob);
-  a.download = name;
-  a.click();
-  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+  saveBlob(new Blob([text], { type }), name);
 }
 
 // Planning: the RRT here, every expansion's primitives in the pool; the tree grows in 3D and in
@@ -631,7 +625,7 @@ $("replay-live").addEventListener("click", stopReplay);
 $("plan-svg").addEventListener("click", () => download(`${robot?.name ?? "plan"}-plan.svg`, topView.svg(), "image/svg+xml"));
 $("plan-png").addEventListener("click", async () => {
   const b = await topView.png();
-  if (b) downloadBlob(`${robot?.name ?? "plan"}-plan.png`, b);
+  if (b) saveBlob(b, `${robot?.name ?? "plan"}-plan.png`);
 });
 $("plan-json").addEventListener("click", () => {
   if (planner) download(`${robot?.name ?? "plan"}-plan.json`, planner.report(planGoal?.goal[0], planGoal?.goal[1]) + "\n");

@@ -5,7 +5,8 @@
 // runs finish, kept in IndexedDB as they go and resumed after a reload.
 // The full build: results, experiments (the page opens on them, so it loads it at once).
 import init, { resultsCsv, resultsDigested } from "../pkg-full/cosmo.js";
-import { boxPlot, downloadPng, downloadSvg, save, type BoxGroup } from "./boxplot";
+import { boxPlot, downloadPng, downloadSvg, type BoxGroup } from "./boxplot";
+import { saveBlob } from "./download";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
 import { loadFullCore } from "./plan";
@@ -84,7 +85,7 @@ window.addEventListener("drop", async (e) => {
 });
 $("svg").addEventListener("click", () => svg && downloadSvg(svg, `${name}.svg`));
 $("png").addEventListener("click", () => svg && void downloadPng(svg, `${name}.png`));
-$("csv").addEventListener("click", () => save(new Blob([csv], { type: "text/csv" }), `${name}.csv`));
+$("csv").addEventListener("click", () => saveBlob(new Blob([csv], { type: "text/csv" }), `${name}.csv`));
 
 // Running experiments.
 const pool = new WorkerPool(WorkerPool.defaultSize(), () => new Worker(new URL("./eval-worker.ts", import.meta.url), { type: "module" }));
@@ -211,7 +212,7 @@ $("exp-stop").addEventListener("click", () => {
   pool.cancel();
   void forgetActive();
 });
-$("exp-json").addEventListener("click", () => lastResults && save(new Blob([lastResults], { type: "application/json" }), `${name}.json`));
+$("exp-json").addEventListener("click", () => lastResults && saveBlob(new Blob([lastResults], { type: "application/json" }), `${name}.json`));
 
 // For tests: where a run is, its results, the pool (to kill a worker mid-task).
 (window as unknown as { cosmoResults: unknown }).cosmoResults = {

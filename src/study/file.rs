@@ -278,6 +278,35 @@ impl Experiment {
         Ok(())
     }
 
+    /// The robot the experiment names and the healthy gaits it starts from: `given` when the
+    /// caller found a robot file for it (beside the experiment file, or loaded with it in the
+    /// browser), else the shipped robot of that name; the gaits are the robot's shipped ones.
+    /// Errors name the file and the robot's line.
+    pub fn robot_and_gaits(&self, file: &str, given: Option<Robot>) -> Result<(Robot, GaitFile)> {
+        let err = |message: String| ExperimentError {
+            file: file.to_string(),
+            line: self.robot_line,
+            message,
+        };
+        let robot = match given {
+            Some(r) => r,
+            None => crate::assets::shipped_robot(&self.robot).ok_or_else(|| {
+                err(format!(
+                    "robot '{}' is neither a shipped robot nor a robot file with the experiment \
+                     (beside its file, or loaded with it)",
+                    self.robot
+                ))
+            })??,
+        };
+        let gaits = crate::assets::shipped_gaits(&robot.name).ok_or_else(|| {
+            err(format!(
+                "robot '{}' has no shipped gaits to start from",
+                robot.name
+            ))
+        })??;
+        Ok((robot, gaits))
+    }
+
     /// Check every case's failures against the robot; the error names the case's line.
     pub fn check_cases(&self, robot: &Robot, file: &str) -> Result<Vec<FailureSet>> {
         self.cases

@@ -213,28 +213,12 @@ impl ExperimentRunner {
         let o: crate::study::ExperimentOverrides = strict(overrides, "experiment overrides")?;
         o.apply(&mut exp)
             .map_err(|e| JsError::new(&format!("experiment overrides: {e}")))?;
-        let robot = if robot_text.trim().is_empty() {
-            match assets::shipped_robot(&exp.robot) {
-                Some(r) => r.map_err(js_err)?,
-                None => {
-                    return Err(JsError::new(&format!(
-                        "{file}: robot '{}' is not a shipped robot: load its robot file with the experiment",
-                        exp.robot
-                    )))
-                }
-            }
+        let given = if robot_text.trim().is_empty() {
+            None
         } else {
-            assets::load_robot(robot_text, &exp.robot).map_err(js_err)?
+            Some(assets::load_robot(robot_text, &exp.robot).map_err(js_err)?)
         };
-        let gaits = match assets::shipped_gaits(&robot.name) {
-            Some(g) => g.map_err(js_err)?,
-            None => {
-                return Err(JsError::new(&format!(
-                    "{file}: robot '{}' has no shipped gaits to start from",
-                    robot.name
-                )))
-            }
-        };
+        let (robot, gaits) = exp.robot_and_gaits(file, given).map_err(js_err)?;
         let run = ExperimentRun::new(&exp, &robot, &gaits, file).map_err(js_err)?;
         Ok(ExperimentRunner {
             run,

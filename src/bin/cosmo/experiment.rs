@@ -1,9 +1,7 @@
 //! `cosmo experiment`: run a failure experiment from its file, whole or one shard, with JSON, CSV
 //! and box-plot outputs.
 
-use crate::common::{
-    evaluate_on, load_gaits, read_input, run_on, thread_pool, write_file, PhysicsArgs,
-};
+use crate::common::{evaluate_on, read_input, run_on, thread_pool, write_file, PhysicsArgs};
 use crate::svg::{box_plot, BoxGroup};
 use anyhow::{bail, Context, Result};
 use cosmo::cosmo_plan::CosmoState;
@@ -160,22 +158,14 @@ pub fn run(a: Args) -> Result<()> {
         .parent()
         .unwrap_or(Path::new("."))
         .join(&exp.robot);
-    let robot = if beside.is_file() {
+    let given = if beside.is_file() {
         let t = read_input(&beside.to_string_lossy(), "robot file")?;
-        cosmo::assets::load_robot(&t, &beside.to_string_lossy())?
+        Some(cosmo::assets::load_robot(&t, &beside.to_string_lossy())?)
     } else {
-        match cosmo::assets::shipped_robot(&exp.robot) {
-            Some(r) => r?,
-            None => bail!(
-                "{}:{}: robot '{}' is neither a file beside the experiment nor a shipped robot",
-                a.file,
-                exp.robot_line,
-                exp.robot
-            ),
-        }
+        None
     };
+    let (robot, gaits) = exp.robot_and_gaits(&a.file, given)?;
     exp.check_cases(&robot, &a.file)?;
-    let gaits = load_gaits(None, &robot)?;
     // Physics flags override what the gaits were learned with; only a real change is recorded
     // in the experiment (so results without flags are the browser's, byte for byte).
     let recorded = cosmo::learn::recorded_physics(&gaits, "gait file")?;

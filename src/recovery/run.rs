@@ -142,6 +142,60 @@ impl RecoveryMemo {
         self.misses.load(Ordering::Relaxed)
     }
 
+    fn cached<T: Clone>(&self, map: &Mutex<HashMap<String, T>>, key: &str) -> Option<T> {
+        let v = map
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(key)
+            .cloned();
+        if v.is_some() {
+            self.hits.fetch_add(1, Ordering::Relaxed);
+        }
+        v
+    }
+
+    fn insert<T>(&self, map: &Mutex<HashMap<String, T>>, key: String, v: T) {
+        self.misses.fetch_add(1, Ordering::Relaxed);
+        map.lock().unwrap_or_else(|e| e.into_inner()).insert(key, v);
+    }
+
+    /// Everything remembered, as JSON text (the browser keeps it with a stored experiment, so a
+    /// reload reuses it).
+    pub fn to_json(&self) -> String {
+        let plans = self.plans.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        let learned = self
+            .learned
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
+        serde_json::to_string(&MemoFile {
+            plans: plans.into_iter().collect(),
+            learned: learned.into_iter().collect(),
+        })
+        .expect("plain data serialises")
+    }
+
+    /// Remember what [`RecoveryMemo::to_json`] wrote (`file` names it in errors), beside what
+    /// is remembered already.
+    pub fn restore(&self, text: &str, file: &str) -> Result<()> {
+        let m: MemoFile = crate::json::read(text, file)?;
+        for (i, (_, c)) in m.plans.iter().enumerate() {
+            crate::json::finite(*c, file, &format!("plans[{i}]"))?;
+        }
+        for (i, (_, g)) in m.learned.iter().enumerate() {
+            g.validate(&format!("{file}: learned[{i}]"))?;
+        }
+        self.plans
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .extend(m.plans);
+        self.learned
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .extend(m.learned);
+        Ok(())
+    }
+
     fn get_or<T: Clone>(
         &self,
         map: &Mutex<HashMap<String, T>>,
@@ -161,6 +215,14 @@ impl RecoveryMemo {
             .insert(key, v.clone());
         Ok(v)
     }
+}
+
+/// A memo as JSON: its entries sorted by key, so equal memos write equal text.
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MemoFile {
+    plans: std::collections::BTreeMap<String, f64>,
+    learned: std::collections::BTreeMap<String, GaitFile>,
 }
 
 /// What a [`RecoveryRun`] needs next.
@@ -275,6 +337,68 @@ impl RecoveryRun {
             .map_or((&self.robot, &self.failures), |r| r.current())
     }
 
+    /// The memo key of what the run needs now (`None` when it is done): a plan's or a learning
+    /// run's exact inputs and budget.
+    fn need_key(&self) -> Option<(NeedKind, String)> {
+        match self.need() {
+            RecoveryRunNeed::Plan {
+                robot,
+                failures,
+                gaits,
+                config,
+                ..
+            } => Some((
+                NeedKind::Plan,
+                plan_key(robot, failures, gaits, &config, &self.config.plan),
+            )),
+            RecoveryRunNeed::Learn {
+                robot,
+                failures,
+                config,
+                ..
+            } => Some((
+                NeedKind::Learn,
+                learn_key(robot, failures, &config, &self.gaits, &self.config),
+            )),
+            RecoveryRunNeed::Done => None,
+        }
+    }
+
+    /// Answer every need `memo` holds the result of, so that what [`RecoveryRun::need`] says
+    /// next is new work (or done). The browser's driver calls it before each request.
+    pub fn answer_from(&mut self, memo: &RecoveryMemo) -> Result<()> {
+        loop {
+            match self.need_key() {
+                Some((NeedKind::Plan, key)) => match memo.cached(&memo.plans, &key) {
+                    Some(c) => self.tell_plan(c)?,
+                    None => return Ok(()),
+                },
+                Some((NeedKind::Learn, key)) => match memo.cached(&memo.learned, &key) {
+                    Some(g) => self.tell_learned(g),
+                    None => return Ok(()),
+                },
+                None => return Ok(()),
+            }
+        }
+    }
+
+    /// [`RecoveryRun::tell_plan`], remembering the coverage in `memo`.
+    pub fn tell_plan_to(&mut self, coverage: f64, memo: &RecoveryMemo) -> Result<()> {
+        crate::limits::PERCENT.check("coverage_percent", coverage)?;
+        if let Some((NeedKind::Plan, key)) = self.need_key() {
+            memo.insert(&memo.plans, key, coverage);
+        }
+        self.tell_plan(coverage)
+    }
+
+    /// [`RecoveryRun::tell_learned`], remembering the gaits in `memo`.
+    pub fn tell_learned_to(&mut self, gaits: GaitFile, memo: &RecoveryMemo) {
+        if let Some((NeedKind::Learn, key)) = self.need_key() {
+            memo.insert(&memo.learned, key, gaits.clone());
+        }
+        self.tell_learned(gaits);
+    }
+
     /// What the run needs next.
     pub fn need(&self) -> RecoveryRunNeed<'_> {
         let Some(rec) = &self.recovery else {
@@ -382,6 +506,34 @@ impl RecoveryRun {
     }
 }
 
+/// Which need a memo key is of.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum NeedKind {
+    Plan,
+    Learn,
+}
+
+/// The memo key of a learning run's inputs (its warm start, else the healthy gaits).
+fn learn_key(
+    r: &Robot,
+    f: &FailureSet,
+    lc: &LearnConfig,
+    gaits: &GaitFile,
+    config: &RecoveryRunConfig,
+) -> String {
+    let warm = lc.warm_start.as_ref().unwrap_or(gaits);
+    RecoveryMemo::key(
+        r,
+        f,
+        warm,
+        lc.seed,
+        &format!(
+            "learn {} x {} for {:?}",
+            config.particles, config.learn_iterations, config.plan
+        ),
+    )
+}
+
 /// The memo key of a plan's inputs.
 fn plan_key(
     r: &Robot,
@@ -447,17 +599,7 @@ pub fn drive(
                 ..
             } => {
                 progress(RecoveryPhase::Relearn);
-                let warm = lc.warm_start.as_ref().unwrap_or(&gaits);
-                let key = RecoveryMemo::key(
-                    r,
-                    f,
-                    warm,
-                    lc.seed,
-                    &format!(
-                        "learn {} x {} for {:?}",
-                        config.particles, config.learn_iterations, config.plan
-                    ),
-                );
+                let key = learn_key(r, f, &lc, &gaits, &config);
                 let learned = memo.get_or(&memo.learned, key, || {
                     learn(r, f, &lc, evaluate_batch, &mut |_| {})
                 })?;
@@ -521,5 +663,95 @@ mod tests {
         // The final gaits fit the detached robot.
         let g = rec.gaits.gait(Primitive::Forward, rec.robot.len()).unwrap();
         assert_eq!(g.params().len(), 20);
+    }
+
+    #[test]
+    fn a_driver_that_asks_only_for_new_work_gets_the_same_recovery_and_a_memo_that_keeps() {
+        let robot = crate::robot::builtin("snake").unwrap().unwrap();
+        let gaits = crate::assets::shipped_gaits("snake").unwrap().unwrap();
+        let failures = FailureSet::parse("2:free", &robot).unwrap();
+        let config = RecoveryRunConfig {
+            plan: CosmoPlanConfig {
+                rrt: RrtParams {
+                    max_iterations: 2,
+                    max_expansions: 1,
+                    ..RrtParams::default()
+                },
+                primitive_seconds: 1.0,
+                ..CosmoPlanConfig::default()
+            },
+            learn_iterations: 1,
+            particles: 2,
+            max_rounds: 1,
+            threshold_percent: Some(100.0),
+            ..RecoveryRunConfig::default()
+        };
+        let reference = recover_robot(
+            &robot,
+            &gaits,
+            &failures,
+            &config,
+            &crate::cosmo_plan::sequential,
+            &mut |p, b| p.evaluate_all(b),
+            &RecoveryMemo::default(),
+            &mut |_| {},
+        )
+        .unwrap();
+        // The browser's way: answer from the memo, then do (and remember) the new work.
+        let run_with = |memo: &RecoveryMemo| {
+            let mut run = RecoveryRun::new(&robot, &gaits, &failures, &config).unwrap();
+            let mut work = 0;
+            loop {
+                run.answer_from(memo).unwrap();
+                match run.need() {
+                    RecoveryRunNeed::Plan {
+                        robot: r,
+                        failures: f,
+                        gaits: g,
+                        config: c,
+                        ..
+                    } => {
+                        let p = plan_cosmo(
+                            r,
+                            g,
+                            f,
+                            &c,
+                            &crate::cosmo_plan::sequential,
+                            Termination::default(),
+                            &mut |_| {},
+                        )
+                        .unwrap();
+                        work += 1;
+                        run.tell_plan_to(p.report.coverage_percent, memo).unwrap();
+                    }
+                    RecoveryRunNeed::Learn {
+                        robot: r,
+                        failures: f,
+                        config: lc,
+                        ..
+                    } => {
+                        let g =
+                            learn(r, f, &lc, &mut |p, b| p.evaluate_all(b), &mut |_| {}).unwrap();
+                        work += 1;
+                        run.tell_learned_to(g, memo);
+                    }
+                    RecoveryRunNeed::Done => return (run.finish().unwrap(), work),
+                }
+            }
+        };
+        let json = |r: &RecoveryRunReport| serde_json::to_string(r).unwrap();
+        let memo = RecoveryMemo::default();
+        let (first, work) = run_with(&memo);
+        assert_eq!(json(&first), json(&reference));
+        assert!(work >= 3, "{work} plans and learning runs");
+        // Kept as text and read back (a reload), the memo answers everything.
+        let again = RecoveryMemo::default();
+        again.restore(&memo.to_json(), "memo").unwrap();
+        assert_eq!(again.to_json(), memo.to_json());
+        let (second, work) = run_with(&again);
+        assert_eq!((json(&second), work), (json(&reference), 0));
+        assert!(again
+            .restore("{\"plans\": {\"k\": null}, \"learned\": {}}", "m")
+            .is_err());
     }
 }

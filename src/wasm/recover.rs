@@ -7,7 +7,7 @@ use super::{js_err, strict, to_js};
 use crate::assets;
 use crate::cpg::GaitFile;
 use crate::options::{LearnOptions, PlanOptions, RecoverOptions};
-use crate::recovery::run::{RecoveryPhase, RecoveryRun, RecoveryRunNeed};
+use crate::recovery::run::{RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunNeed};
 use wasm_bindgen::prelude::*;
 
 /// A5 driven from JavaScript. `ask` returns null when done, or {type: "plan", phase
@@ -19,6 +19,8 @@ use wasm_bindgen::prelude::*;
 pub struct Recoverer {
     run: Option<RecoveryRun>,
     file: String,
+    /// Plans and learning runs done, by their inputs: the run's own, or its experiment's.
+    memo: std::rc::Rc<RecoveryMemo>,
 }
 
 fn set(o: &js_sys::Object, k: &str, v: &JsValue) -> Result<(), JsError> {
@@ -47,15 +49,19 @@ impl Recoverer {
         Ok(Recoverer {
             run: Some(run),
             file: file.to_string(),
+            memo: Default::default(),
         })
     }
 
-    /// What the recovery needs next (see the type's documentation).
-    pub fn ask(&self) -> Result<JsValue, JsError> {
+    /// What the recovery needs next (see the type's documentation): new work only, what the
+    /// memo holds is answered from it first.
+    pub fn ask(&mut self) -> Result<JsValue, JsError> {
         let run = self
             .run
-            .as_ref()
+            .as_mut()
             .ok_or_else(|| JsError::new("ask: the recovery is finished"))?;
+        run.answer_from(&self.memo).map_err(js_err)?;
+        let run = &*run;
         let out = js_sys::Object::new();
         match run.need() {
             RecoveryRunNeed::Done => return Ok(JsValue::NULL),
@@ -110,7 +116,7 @@ impl Recoverer {
         self.run
             .as_mut()
             .ok_or_else(|| JsError::new("tellPlan: the recovery is finished"))?
-            .tell_plan(coverage)
+            .tell_plan_to(coverage, &self.memo)
             .map_err(js_err)
     }
 
@@ -121,7 +127,7 @@ impl Recoverer {
         self.run
             .as_mut()
             .ok_or_else(|| JsError::new("tellLearned: the recovery is finished"))?
-            .tell_learned(g);
+            .tell_learned_to(g, &self.memo);
         Ok(())
     }
 
@@ -195,6 +201,8 @@ pub fn shipped_experiment_text(name: &str) -> Option<String> {
 pub struct ExperimentRunner {
     run: crate::study::ExperimentRun,
     file: String,
+    /// Plans and re-learnings done by any of its recoveries, by their inputs.
+    memo: std::rc::Rc<RecoveryMemo>,
 }
 
 #[wasm_bindgen]
@@ -223,6 +231,7 @@ impl ExperimentRunner {
         Ok(ExperimentRunner {
             run,
             file: file.to_string(),
+            memo: Default::default(),
         })
     }
 
@@ -303,7 +312,20 @@ impl ExperimentRunner {
         Ok(Recoverer {
             run: Some(self.run.recovery(u).map_err(js_err)?),
             file: self.file.clone(),
+            memo: self.memo.clone(),
         })
+    }
+
+    /// The plans and re-learnings its recoveries did, as JSON text (to store with the
+    /// experiment: a reload reuses them).
+    pub fn memo(&self) -> String {
+        self.memo.to_json()
+    }
+
+    /// Reuse stored plans and re-learnings ([`ExperimentRunner::memo`]'s text).
+    #[wasm_bindgen(js_name = restoreMemo)]
+    pub fn restore_memo(&self, text: &str) -> Result<(), JsError> {
+        self.memo.restore(text, "stored memo").map_err(js_err)
     }
 
     /// Unit `u`'s finished recovery; returns the run's result as JSON text (to store).

@@ -6,7 +6,7 @@
 import { get as idbGet, set as idbSet, del as idbDel } from "idb-keyval";
 import type { WorkerPool } from "./pool";
 import { loadFullCore, planInPool } from "./plan";
-import { driveRecovery, type RecoveryMemo } from "./recover";
+import { driveRecovery } from "./recover";
 
 export interface ExperimentOverrides {
   runs?: number;
@@ -28,6 +28,8 @@ export interface StoredExperiment {
   healthy: (number | null)[];
   runs: Record<number, string>;
   finished: boolean;
+  /** The core's memo of the plans and re-learnings done (`ExperimentRunner.memo()`). */
+  memo?: string;
 }
 
 const ACTIVE = "experiment:active";
@@ -94,6 +96,7 @@ export async function runExperiment(
     const s: StoredExperiment = stored ?? { text, file, robotText, overrides, healthy: new Array(info.runs).fill(null), runs: {}, finished: false };
     s.healthy.forEach((c, run) => c !== null && runner.tellHealthy(run, c));
     for (const [u, json] of Object.entries(s.runs)) runner.restoreRecovery(Number(u), json);
+    if (s.memo) runner.restoreMemo(s.memo);
     const restored = runner.done();
     await save(key, s);
     try {
@@ -101,7 +104,6 @@ export async function runExperiment(
     } catch {
       // nothing persists
     }
-    const memo: RecoveryMemo = new Map();
     const units = runner.units();
     const report = (unit: number, label: string, phase: string) =>
       onProgress({ done: runner.done(), units, unit, label, phase, restored, results: runner.results() });
@@ -125,8 +127,9 @@ export async function runExperiment(
         try {
           await driveRecovery(rec, pool, {
             onRequest: (r) => report(u, label, r.type === "learn" ? `re-learning (round ${r.round}${r.detached ? ", detached" : ""})` : "planning"),
-          }, signal, memo);
+          }, signal);
           s.runs[u] = runner.tellRecovery(u, rec);
+          s.memo = runner.memo();
         } finally {
           rec.free();
         }

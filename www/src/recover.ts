@@ -45,10 +45,6 @@ export interface CurrentRobot {
   failures: string;
 }
 
-/** Results of plans and learning runs by their exact request: both are deterministic, so a
- * request seen before gets its result without simulating (as the CLI's memo). */
-export type RecoveryMemo = Map<string, number | string>;
-
 type RecoveryRun = InstanceType<Awaited<ReturnType<typeof loadFullCore>>["RecoveryRun"]>;
 
 /** Run A5 for a robot file's robot from its healthy gaits; resolves with the report's JSON
@@ -61,45 +57,41 @@ export async function recoverInPool(
   pool: WorkerPool,
   events: RecoverEvents = {},
   signal?: AbortSignal,
-  memo: RecoveryMemo = new Map(),
 ): Promise<string> {
   const { RecoveryRun } = await loadFullCore();
   const rec = new RecoveryRun(robotText, file, gaitText, options);
   try {
-    await driveRecovery(rec, pool, events, signal, memo);
+    await driveRecovery(rec, pool, events, signal);
     return rec.finish();
   } finally {
     rec.free();
   }
 }
 
-/** Answer a recoverer's requests until it is done (then `finish` it, or hand it on). */
+/** Answer a recovery's requests until it is done (then `finish` it, or hand it on). It asks
+ * only for new work: plans and learning runs done before with the same inputs (by this
+ * recovery, or by another of its experiment) are answered by the core's memo. */
 export async function driveRecovery(
   rec: RecoveryRun,
   pool: WorkerPool,
   events: RecoverEvents = {},
   signal?: AbortSignal,
-  memo: RecoveryMemo = new Map(),
 ): Promise<void> {
   for (;;) {
     if (signal?.aborted) throw new DOMException("recovery cancelled", "AbortError");
     const req = rec.ask() as RecoverRequest | null;
     if (req === null) return;
     events.onRequest?.(req);
-    const key = JSON.stringify(req);
-    let result = memo.get(key);
-    if (result === undefined) {
-      if (req.type === "plan") {
-        const planner = await planInPool(req.robot, req.file, req.gaits, req.options, pool, (_, p) => events.onPlanProgress?.(p), signal);
-        const [done, total] = planner.iterations();
-        const coverage = planner.coverage();
-        planner.free();
-        if (signal?.aborted || done < total) throw new DOMException("recovery cancelled", "AbortError");
-        result = coverage;
-      } else {
-        result = await learnInPool(req.robot, req.file, req.options, pool, (p) => events.onLearnProgress?.(p), signal);
-      }
-      memo.set(key, result);
+    let result: number | string;
+    if (req.type === "plan") {
+      const planner = await planInPool(req.robot, req.file, req.gaits, req.options, pool, (_, p) => events.onPlanProgress?.(p), signal);
+      const [done, total] = planner.iterations();
+      const coverage = planner.coverage();
+      planner.free();
+      if (signal?.aborted || done < total) throw new DOMException("recovery cancelled", "AbortError");
+      result = coverage;
+    } else {
+      result = await learnInPool(req.robot, req.file, req.options, pool, (p) => events.onLearnProgress?.(p), signal);
     }
     if (req.type === "plan") rec.tellPlan(result as number);
     else rec.tellLearned(result as string);

@@ -239,4 +239,18 @@ mod tests {
         resumed.restore_recovery(4, back).unwrap();
         assert!(resumed.is_done(4) && !resumed.is_done(5));
     }
+
+    #[test]
+    fn five_numbers_span_the_data() {
+        assert_eq!(five_numbers(&[]), None);
+        assert_eq!(five_numbers(&[3.0]), Some([3.0; 5]));
+        assert_eq!(
+            five_numbers(&[20.5, 23.5, 20.25]),
+            Some([20.25, 20.375, 20.5, 22.0, 23.5])
+        );
+        assert_eq!(
+            five_numbers(&[4.0, 1.0, 3.0, 2.0, 5.0]),
+            Some([1.0, 2.0, 3.0, 4.0, 5.0])
+        );
+    }
 }

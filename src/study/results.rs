@@ -434,3 +434,20 @@ pub fn to_csv(r: &ExperimentResults) -> String {
     }
     s
 }
+
+/// Quartiles by linear interpolation between order statistics, with the whiskers at the
+/// smallest and largest value: [min, q1, median, q3, max]. (plotters' `Quartiles` puts the
+/// whiskers at 1.5 interquartile ranges, past the data for a handful of runs.) The CLI's box
+/// plots and the browser's (`fiveNumbers`) both draw these.
+pub fn five_numbers(values: &[f64]) -> Option<[f64; 5]> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    let at = |p: f64| {
+        let i = p * (n - 1) as f64;
+        let lo = i.floor() as usize;
+        let hi = (lo + 1).min(n - 1);
+        v[lo] + (v[hi] - v[lo]) * (i - lo as f64)
+    };
+    (n > 0).then(|| [v[0], at(0.25), at(0.5), at(0.75), v[n - 1]])
+}

@@ -114,6 +114,13 @@ pub fn results_csv(json: &str, file: &str) -> Result<String, JsError> {
     Ok(crate::study::to_csv(&r))
 }
 
+/// The five numbers a box plot draws of `values` ([min, q1, median, q3, max], the CLI's
+/// rule); empty for no values.
+#[wasm_bindgen(js_name = fiveNumbers)]
+pub fn five_numbers(values: &[f64]) -> Vec<f64> {
+    crate::study::five_numbers(values).map_or_else(Vec::new, |f| f.to_vec())
+}
+
 /// Whether a results file's units carry digests (false: written before them, its numbers
 /// not checkable against hand edits). The file is checked as [`results_csv`] checks it.
 #[wasm_bindgen(js_name = resultsDigested)]

@@ -15,17 +15,6 @@ export interface BoxGroup {
   after: number[];
 }
 
-/** Quartiles by linear interpolation (the same rule as the CLI's plotters box plot). */
-export function quartiles(v: number[]): [number, number, number, number, number] {
-  const s = [...v].sort((a, b) => a - b);
-  const at = (p: number) => {
-    const i = p * (s.length - 1);
-    const lo = Math.floor(i);
-    return s[lo] + (s[Math.min(lo + 1, s.length - 1)] - s[lo]) * (i - lo);
-  };
-  return [s[0], at(0.25), at(0.5), at(0.75), s[s.length - 1]];
-}
-
 function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
   const e = document.createElementNS(NS, name);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
@@ -33,7 +22,9 @@ function el(name: string, attrs: Record<string, string | number>, text?: string)
   return e;
 }
 
-export function boxPlot(title: string, groups: BoxGroup[], threshold: number): SVGSVGElement {
+/** The box plot of `groups`; `fiveNumbers` is the core's (min, q1, median, q3, max of a
+ * group's values: the CLI's plots draw the same numbers). */
+export function boxPlot(title: string, groups: BoxGroup[], threshold: number, fiveNumbers: (v: Float64Array) => Float64Array): SVGSVGElement {
   const slot = 90;
   const left = 60;
   const top = 40;
@@ -57,7 +48,7 @@ export function boxPlot(title: string, groups: BoxGroup[], threshold: number): S
   svg.append(axis);
   const box = (values: number[], cx: number, colour: string) => {
     if (!values.length) return;
-    const [min, q1, med, q3, max] = quartiles(values);
+    const [min, q1, med, q3, max] = fiveNumbers(Float64Array.from(values));
     const w = 18;
     svg.append(el("line", { x1: cx, x2: cx, y1: y(max), y2: y(q3), stroke: colour, "stroke-width": 2 }));
     svg.append(el("line", { x1: cx, x2: cx, y1: y(q1), y2: y(min), stroke: colour, "stroke-width": 2 }));

@@ -4,7 +4,7 @@
 // Experiments also run here (shipped or uploaded files), in a pool of workers, plotted as their
 // runs finish, kept in IndexedDB as they go and resumed after a reload.
 // The full build: results, experiments (the page opens on them, so it loads it at once).
-import init, { resultsCsv, resultsDigested } from "../pkg-full/cosmo.js";
+import init, { fiveNumbers, resultsCsv, resultsDigested } from "../pkg-full/cosmo.js";
 import { boxPlot, downloadPng, downloadSvg, type BoxGroup } from "./boxplot";
 import { saveBlob } from "./download";
 import { WorkerPool } from "./pool";
@@ -49,7 +49,7 @@ async function show(text: string, file: string) {
     })),
   ];
   const shard = r.shard ? ` (shard ${r.shard.index}/${r.shard.count})` : "";
-  svg = boxPlot(`${r.experiment.name}: ${r.experiment.runs} runs per case${shard}`, groups, r.threshold_percent);
+  svg = boxPlot(`${r.experiment.name}: ${r.experiment.runs} runs per case${shard}`, groups, r.threshold_percent, fiveNumbers);
   $("plot").replaceChildren(svg);
   const table = $("table");
   const row = (cells: string[], tag = "td") => {

@@ -146,22 +146,6 @@ pub struct BoxGroup {
     pub after: Vec<f64>,
 }
 
-/// Quartiles by linear interpolation between order statistics, with the whiskers at the
-/// smallest and largest value: [min, q1, median, q3, max]. (plotters' `Quartiles` puts the
-/// whiskers at 1.5 interquartile ranges, past the data for a handful of runs.)
-pub fn five_numbers(values: &[f64]) -> Option<[f64; 5]> {
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    let at = |p: f64| {
-        let i = p * (n - 1) as f64;
-        let lo = i.floor() as usize;
-        let hi = (lo + 1).min(n - 1);
-        v[lo] + (v[hi] - v[lo]) * (i - lo as f64)
-    };
-    (n > 0).then(|| [v[0], at(0.25), at(0.5), at(0.75), v[n - 1]])
-}
-
 /// method §9's box plot: coverage per case, healthy first, before and after detaching side by
 /// side, the threshold as a line. Boxes span the quartiles, whiskers the whole range.
 pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<String> {
@@ -208,7 +192,7 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
         let after_style = RGBColor(214, 39, 40);
         // One box: whiskers, the quartile box and the median, centred at x.
         let boxes = |values: &[f64], x: f64, colour: RGBColor| -> Vec<PathElement<(f64, f64)>> {
-            let Some([min, q1, med, q3, max]) = five_numbers(values) else {
+            let Some([min, q1, med, q3, max]) = cosmo::study::five_numbers(values) else {
                 return Vec::new();
             };
             let (w, cap) = (0.1, 0.05);
@@ -281,23 +265,4 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
         root.present().map_err(|e| anyhow!("{e}"))?;
     }
     Ok(buf)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn five_numbers_span_the_data() {
-        assert_eq!(five_numbers(&[]), None);
-        assert_eq!(five_numbers(&[3.0]), Some([3.0; 5]));
-        assert_eq!(
-            five_numbers(&[20.5, 23.5, 20.25]),
-            Some([20.25, 20.375, 20.5, 22.0, 23.5])
-        );
-        assert_eq!(
-            five_numbers(&[4.0, 1.0, 3.0, 2.0, 5.0]),
-            Some([1.0, 2.0, 3.0, 4.0, 5.0])
-        );
-    }
 }

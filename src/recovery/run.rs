@@ -617,16 +617,13 @@ mod tests {
     use crate::plan::RrtParams;
     use crate::recovery::{RecoveryOutcome, RecoveryStep};
 
-    #[test]
-    fn a_tiny_recovery_runs_every_phase_with_the_real_planner_and_learner() {
-        let robot = crate::robot::builtin("snake").unwrap().unwrap();
-        let gaits = crate::assets::shipped_gaits("snake").unwrap().unwrap();
-        let failures = FailureSet::parse("2:fix", &robot).unwrap();
-        let config = RecoveryRunConfig {
+    /// A tiny budget whose threshold is out of reach, so every phase runs.
+    fn tiny(max_expansions: usize) -> RecoveryRunConfig {
+        RecoveryRunConfig {
             plan: CosmoPlanConfig {
                 rrt: RrtParams {
                     max_iterations: 2,
-                    max_expansions: 2,
+                    max_expansions,
                     ..RrtParams::default()
                 },
                 primitive_seconds: 1.0,
@@ -635,10 +632,17 @@ mod tests {
             learn_iterations: 1,
             particles: 2,
             max_rounds: 1,
-            // Out of reach: every phase runs.
             threshold_percent: Some(100.0),
             ..RecoveryRunConfig::default()
-        };
+        }
+    }
+
+    #[test]
+    fn a_tiny_recovery_runs_every_phase_with_the_real_planner_and_learner() {
+        let robot = crate::robot::builtin("snake").unwrap().unwrap();
+        let gaits = crate::assets::shipped_gaits("snake").unwrap().unwrap();
+        let failures = FailureSet::parse("2:fix", &robot).unwrap();
+        let config = tiny(2);
         let mut phases = Vec::new();
         let r = recover_robot(
             &robot,
@@ -670,22 +674,7 @@ mod tests {
         let robot = crate::robot::builtin("snake").unwrap().unwrap();
         let gaits = crate::assets::shipped_gaits("snake").unwrap().unwrap();
         let failures = FailureSet::parse("2:free", &robot).unwrap();
-        let config = RecoveryRunConfig {
-            plan: CosmoPlanConfig {
-                rrt: RrtParams {
-                    max_iterations: 2,
-                    max_expansions: 1,
-                    ..RrtParams::default()
-                },
-                primitive_seconds: 1.0,
-                ..CosmoPlanConfig::default()
-            },
-            learn_iterations: 1,
-            particles: 2,
-            max_rounds: 1,
-            threshold_percent: Some(100.0),
-            ..RecoveryRunConfig::default()
-        };
+        let config = tiny(1);
         let reference = recover_robot(
             &robot,
             &gaits,

@@ -1,5 +1,6 @@
-//! The WebAssembly adapter (wasm-bindgen): converts values between JavaScript and the
-//! [`crate::experiment`] facade, nothing else.
+//! The WebAssembly adapter (wasm-bindgen): converts values between JavaScript and the core's
+//! entry points (trials and learning, planning, recovery, experiments, the demos), nothing
+//! else: the options it receives are the core's types ([`crate::options`]), checked by the core.
 
 use crate::assets;
 use crate::cpg::{GaitFile, Primitive};

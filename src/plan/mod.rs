@@ -13,6 +13,7 @@
 pub mod basic;
 pub mod coverage;
 pub mod diff;
+pub mod map_edit;
 pub mod nn;
 pub mod polygon;
 pub mod rrt;

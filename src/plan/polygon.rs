@@ -200,6 +200,106 @@ pub struct MapError {
     pub kind: MapErrorKind,
 }
 
+/// One statement of a map file, read on its own (what it says with the others, such as a
+/// statement given twice or a point outside the space, is [`parse_map`]'s to check).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum MapStatement {
+    /// `name NAME`
+    Name(String),
+    /// `size W H`
+    Size([f64; 2]),
+    /// `start X Y [HEADING°]`, the heading in radians.
+    Start([f64; 3]),
+    /// `goal X Y`
+    Goal([f64; 2]),
+    /// `obstacle X Y X Y X Y ...`
+    Obstacle(Polygon),
+}
+
+/// Read one line of a map file: `None` for a blank or comment line. The one reader of the
+/// format's statements, shared by [`parse_map`] and the editor's sketch
+/// ([`super::map_edit::sketch`]).
+pub(crate) fn map_statement(raw: &str) -> Result<Option<MapStatement>, MapErrorKind> {
+    let words: Vec<&str> = raw
+        .split('#')
+        .next()
+        .unwrap_or("")
+        .split(|c: char| c.is_whitespace() || c == ',')
+        .filter(|w| !w.is_empty())
+        .collect();
+    let Some((&keyword, args)) = words.split_first() else {
+        return Ok(None);
+    };
+    let numbers = || -> Result<Vec<f64>, MapErrorKind> {
+        args.iter()
+            .map(|a| {
+                a.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| MapErrorKind::BadNumber(a.to_string()))
+            })
+            .collect()
+    };
+    let count = |statement, expected, ok: bool, found| {
+        if ok {
+            Ok(())
+        } else {
+            Err(MapErrorKind::WrongCount {
+                statement,
+                expected,
+                found,
+            })
+        }
+    };
+    Ok(Some(match keyword {
+        "name" => {
+            count("name", "one word", args.len() == 1, args.len())?;
+            MapStatement::Name(args[0].to_string())
+        }
+        "size" => {
+            let v = numbers()?;
+            count("size", "2 numbers", v.len() == 2, v.len())?;
+            if !(v[0] > 0.0 && v[1] > 0.0) {
+                return Err(MapErrorKind::BadSize);
+            }
+            MapStatement::Size([v[0], v[1]])
+        }
+        "start" => {
+            let v = numbers()?;
+            count(
+                "start",
+                "x y [heading°]",
+                v.len() == 2 || v.len() == 3,
+                v.len(),
+            )?;
+            let heading = v.get(2).copied().unwrap_or(0.0).to_radians();
+            MapStatement::Start([v[0], v[1], heading])
+        }
+        "goal" => {
+            let v = numbers()?;
+            count("goal", "x y", v.len() == 2, v.len())?;
+            MapStatement::Goal([v[0], v[1]])
+        }
+        "obstacle" => {
+            let v = numbers()?;
+            if v.len() % 2 == 1 {
+                return Err(MapErrorKind::OddCoordinates(v.len()));
+            }
+            if v.len() < 6 {
+                return Err(MapErrorKind::TooFewVertices(v.len() / 2));
+            }
+            let poly = Polygon {
+                vertices: v.chunks(2).map(|c| [c[0], c[1]]).collect(),
+            };
+            if let Some((a, b)) = poly.self_intersection() {
+                return Err(MapErrorKind::SelfIntersecting(a + 1, b + 1));
+            }
+            MapStatement::Obstacle(poly)
+        }
+        other => return Err(MapErrorKind::UnknownStatement(other.to_string())),
+    }))
+}
+
 /// Parse a map file. `file` names it in error messages.
 pub fn parse_map(text: &str, file: &str) -> Result<ObstacleMap, MapError> {
     let err = |line: usize, kind| MapError {
@@ -216,98 +316,33 @@ pub fn parse_map(text: &str, file: &str) -> Result<ObstacleMap, MapError> {
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         last = line;
-        let words: Vec<&str> = raw
-            .split('#')
-            .next()
-            .unwrap_or("")
-            .split(|c: char| c.is_whitespace() || c == ',')
-            .filter(|w| !w.is_empty())
-            .collect();
-        let Some((&keyword, args)) = words.split_first() else {
-            continue;
+        let statement = match map_statement(raw) {
+            Ok(Some(s)) => s,
+            Ok(None) => continue,
+            Err(kind) => return Err(err(line, kind)),
         };
-        let numbers = || -> Result<Vec<f64>, MapError> {
-            args.iter()
-                .map(|a| {
-                    a.parse::<f64>()
-                        .ok()
-                        .filter(|v| v.is_finite())
-                        .ok_or_else(|| err(line, MapErrorKind::BadNumber(a.to_string())))
-                })
-                .collect()
+        let twice = |what, first: Option<usize>| match first {
+            Some(first) => Err(err(line, MapErrorKind::Duplicate(what, first))),
+            None => Ok(()),
         };
-        let count = |statement, expected, ok: bool, found| {
-            if ok {
-                Ok(())
-            } else {
-                Err(err(
-                    line,
-                    MapErrorKind::WrongCount {
-                        statement,
-                        expected,
-                        found,
-                    },
-                ))
+        match statement {
+            MapStatement::Name(n) => {
+                twice("name", name.as_ref().map(|n| n.1))?;
+                name = Some((n, line));
             }
-        };
-        match keyword {
-            "name" => {
-                count("name", "one word", args.len() == 1, args.len())?;
-                if let Some((_, first)) = name {
-                    return Err(err(line, MapErrorKind::Duplicate("name", first)));
-                }
-                name = Some((args[0].to_string(), line));
+            MapStatement::Size(v) => {
+                twice("size", size.map(|s| s.1))?;
+                size = Some((v, line));
             }
-            "size" => {
-                let v = numbers()?;
-                count("size", "2 numbers", v.len() == 2, v.len())?;
-                if let Some((_, first)) = size {
-                    return Err(err(line, MapErrorKind::Duplicate("size", first)));
-                }
-                if !(v[0] > 0.0 && v[1] > 0.0) {
-                    return Err(err(line, MapErrorKind::BadSize));
-                }
-                size = Some(([v[0], v[1]], line));
+            MapStatement::Start(v) => {
+                twice("start", start.map(|s| s.1))?;
+                start = Some((v, line));
             }
-            "start" => {
-                let v = numbers()?;
-                count(
-                    "start",
-                    "x y [heading°]",
-                    v.len() == 2 || v.len() == 3,
-                    v.len(),
-                )?;
-                if let Some((_, first)) = start {
-                    return Err(err(line, MapErrorKind::Duplicate("start", first)));
-                }
-                let heading = v.get(2).copied().unwrap_or(0.0).to_radians();
-                start = Some(([v[0], v[1], heading], line));
+            MapStatement::Goal(v) => {
+                twice("goal", goal.map(|s| s.1))?;
+                goal = Some((v, line));
             }
-            "goal" => {
-                let v = numbers()?;
-                count("goal", "x y", v.len() == 2, v.len())?;
-                if let Some((_, first)) = goal {
-                    return Err(err(line, MapErrorKind::Duplicate("goal", first)));
-                }
-                goal = Some(([v[0], v[1]], line));
-            }
-            "obstacle" => {
-                let v = numbers()?;
-                if v.len() % 2 == 1 {
-                    return Err(err(line, MapErrorKind::OddCoordinates(v.len())));
-                }
-                if v.len() < 6 {
-                    return Err(err(line, MapErrorKind::TooFewVertices(v.len() / 2)));
-                }
-                let poly = Polygon {
-                    vertices: v.chunks(2).map(|c| [c[0], c[1]]).collect(),
-                };
-                if let Some((a, b)) = poly.self_intersection() {
-                    return Err(err(line, MapErrorKind::SelfIntersecting(a + 1, b + 1)));
-                }
-                obstacles.push((poly, line));
-            }
-            other => return Err(err(line, MapErrorKind::UnknownStatement(other.to_string()))),
+            MapStatement::Obstacle(poly) => obstacles.push((poly, line)),
         }
     }
     let [w, h] = size.map_or([100.0, 100.0], |s| s.0);

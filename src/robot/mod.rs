@@ -5,6 +5,7 @@
 //! numbers.
 
 mod builtin;
+pub mod edit;
 mod parse;
 
 pub use builtin::{builtin, builtin_names, BUILTIN_ROBOTS};

@@ -179,6 +179,53 @@ pub struct ParseError {
     pub kind: ParseErrorKind,
 }
 
+/// The keyword and words of a statement, with the comment cut: the one tokeniser of the
+/// format, shared by [`parse_robot`] and the editor's [`super::edit::scan_modules`].
+pub(super) fn statement(raw: &str) -> Option<(&str, Vec<&str>)> {
+    let content = raw.split('#').next().unwrap_or("");
+    let mut words = content.split_whitespace();
+    let keyword = words.next()?;
+    Some((keyword, words.collect()))
+}
+
+/// A `module` statement's label, cell and orientation, read on its own (what it says about
+/// other modules, such as a taken cell, is [`parse_robot`]'s to check).
+pub(super) fn module_statement<'a>(
+    args: &[&'a str],
+) -> Result<(&'a str, Cell, Orientation), ParseErrorKind> {
+    if args.len() != 4 && args.len() != 5 {
+        return Err(ParseErrorKind::WrongArity {
+            statement: "module",
+            usage: "module ID X Y [Z] ORIENTATION",
+        });
+    }
+    let label = args[0];
+    let number = |axis: &str, value: &str| {
+        value
+            .parse::<i32>()
+            .ok()
+            .filter(|v| v.abs() <= MAX_COORDINATE)
+            .ok_or_else(|| ParseErrorKind::BadNumber {
+                what: format!("{axis} of module '{label}'"),
+                value: value.to_string(),
+            })
+    };
+    let x = number("x", args[1])?;
+    let y = number("y", args[2])?;
+    let z = if args.len() == 5 {
+        number("z", args[3])?
+    } else {
+        0
+    };
+    let o = args[args.len() - 1];
+    let orientation = Orientation::KEYWORDS
+        .iter()
+        .find(|(k, _)| *k == o)
+        .map(|(_, o)| *o)
+        .ok_or_else(|| ParseErrorKind::UnknownOrientation(o.to_string()))?;
+    Ok((label, Cell { x, y, z }, orientation))
+}
+
 /// Parse a robot file. `file` names the source in error messages; without a `name` statement
 /// the robot is named after the file's stem.
 pub fn parse_robot(text: &str, file: &str) -> Result<Robot, ParseError> {
@@ -197,9 +244,7 @@ pub fn parse_robot(text: &str, file: &str) -> Result<Robot, ParseError> {
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         last_line = line;
-        let content = raw.split('#').next().unwrap_or("");
-        let words: Vec<&str> = content.split_whitespace().collect();
-        let Some((&keyword, args)) = words.split_first() else {
+        let Some((keyword, args)) = statement(raw) else {
             continue;
         };
         match keyword {
@@ -219,45 +264,8 @@ pub fn parse_robot(text: &str, file: &str) -> Result<Robot, ParseError> {
                 name = Some((args.join(" "), line));
             }
             "module" => {
-                const USAGE: &str = "module ID X Y [Z] ORIENTATION";
-                if args.len() != 4 && args.len() != 5 {
-                    return Err(err(
-                        line,
-                        ParseErrorKind::WrongArity {
-                            statement: "module",
-                            usage: USAGE,
-                        },
-                    ));
-                }
-                let label = args[0];
-                let number = |axis: &str, value: &str| {
-                    value
-                        .parse::<i32>()
-                        .ok()
-                        .filter(|v| v.abs() <= MAX_COORDINATE)
-                        .ok_or_else(|| {
-                            err(
-                                line,
-                                ParseErrorKind::BadNumber {
-                                    what: format!("{axis} of module '{label}'"),
-                                    value: value.to_string(),
-                                },
-                            )
-                        })
-                };
-                let x = number("x", args[1])?;
-                let y = number("y", args[2])?;
-                let z = if args.len() == 5 {
-                    number("z", args[3])?
-                } else {
-                    0
-                };
-                let o = args[args.len() - 1];
-                let orientation = Orientation::KEYWORDS
-                    .iter()
-                    .find(|(k, _)| *k == o)
-                    .map(|(_, o)| *o)
-                    .ok_or_else(|| err(line, ParseErrorKind::UnknownOrientation(o.to_string())))?;
+                let (label, cell, orientation) =
+                    module_statement(&args).map_err(|k| err(line, k))?;
                 if let Some(&j) = by_label.get(label) {
                     return Err(err(
                         line,
@@ -267,7 +275,6 @@ pub fn parse_robot(text: &str, file: &str) -> Result<Robot, ParseError> {
                         },
                     ));
                 }
-                let cell = Cell { x, y, z };
                 if let Some(&j) = by_cell.get(&cell) {
                     return Err(err(
                         line,

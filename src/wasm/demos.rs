@@ -94,6 +94,31 @@ pub fn shipped_map_text(name: &str) -> Option<String> {
         .map(|(_, t)| (*t).to_string())
 }
 
+/// What a map's readable lines say, valid map or not: {size, start, goal, obstacles} (the map
+/// editor draws it while the user types).
+#[wasm_bindgen(js_name = mapSketch)]
+pub fn map_sketch(text: &str) -> Result<JsValue, JsError> {
+    to_js(&crate::plan::map_edit::sketch(text))
+}
+
+/// The map's text with the start at (x, y), heading in degrees.
+#[wasm_bindgen(js_name = mapSetStart)]
+pub fn map_set_start(text: &str, x: f64, y: f64, heading_degrees: f64) -> String {
+    crate::plan::map_edit::set_start(text, x, y, heading_degrees)
+}
+
+/// The map's text with the goal at (x, y).
+#[wasm_bindgen(js_name = mapSetGoal)]
+pub fn map_set_goal(text: &str, x: f64, y: f64) -> String {
+    crate::plan::map_edit::set_goal(text, x, y)
+}
+
+/// The map's text with an obstacle appended: its vertices as x, y pairs.
+#[wasm_bindgen(js_name = mapAddObstacle)]
+pub fn map_add_obstacle(text: &str, vertices: &[f64]) -> Result<String, JsError> {
+    crate::plan::map_edit::add_obstacle(text, vertices).map_err(js_err)
+}
+
 /// Ackley's function (2D) on an n × n grid over [−r, r]², rows from y = −r up: for contour
 /// plots.
 #[wasm_bindgen(js_name = ackleyGrid)]

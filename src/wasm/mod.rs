@@ -308,6 +308,31 @@ pub fn robot_error(text: &str, file: &str) -> JsValue {
     }
 }
 
+/// The `module` lines of a robot file's text that read on their own, valid robot or not:
+/// [{line, id, x, y, z, orientation}] (the grid editor draws them).
+#[wasm_bindgen(js_name = robotModules)]
+pub fn robot_modules(text: &str) -> Result<JsValue, JsError> {
+    to_js(&crate::robot::edit::scan_modules(text))
+}
+
+/// The text with a module added in ground cell (x, y) (see [`crate::robot::edit::add_module`]).
+#[wasm_bindgen(js_name = robotAddModule)]
+pub fn robot_add_module(text: &str, x: i32, y: i32) -> String {
+    crate::robot::edit::add_module(text, x, y)
+}
+
+/// The text without module `id` and its dock lines.
+#[wasm_bindgen(js_name = robotRemoveModule)]
+pub fn robot_remove_module(text: &str, id: &str) -> String {
+    crate::robot::edit::remove_module(text, id)
+}
+
+/// The text with module `id`'s hinge turned to the next orientation.
+#[wasm_bindgen(js_name = robotRotateModule)]
+pub fn robot_rotate_module(text: &str, id: &str) -> String {
+    crate::robot::edit::rotate_module(text, id)
+}
+
 /// A learning run (A1 over A3) driven from JavaScript: `ask` gives the next batch, whoever
 /// evaluates it (the page's worker pool, through [`Evaluator`]) hands the scores to `tell`,
 /// until `ask` returns null; `finish` gives the gait file, the same text `cosmo learn` writes

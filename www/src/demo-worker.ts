@@ -1,10 +1,10 @@
 // The teaching demos' worker: one wasm instance answering calls to the core's demo functions,
 // so the page only draws.
-import init, { ackleyGrid, basicRrt, diffDrive, psoAckley, shippedMapText } from "../pkg-full/cosmo.js";
+import init, { ackleyGrid, basicRrt, diffDrive, mapAddObstacle, mapSetGoal, mapSetStart, mapSketch, psoAckley, shippedMapText } from "../pkg-full/cosmo.js";
 import { isCurrent, PROTOCOL_VERSION, type FromDemo, type ToDemo } from "./protocol";
 
 const post = (m: FromDemo) => (self as unknown as Worker).postMessage(m);
-const FNS = { basicRrt, diffDrive, psoAckley, ackleyGrid, shippedMapText } as unknown as Record<string, (...a: unknown[]) => unknown>;
+const FNS = { basicRrt, diffDrive, psoAckley, ackleyGrid, shippedMapText, mapSketch, mapSetStart, mapSetGoal, mapAddObstacle } as unknown as Record<string, (...a: unknown[]) => unknown>;
 const ready = init();
 
 self.onmessage = async (e: MessageEvent<ToDemo>) => {

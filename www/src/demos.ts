@@ -191,40 +191,18 @@ let polygon: [number, number][] = [];
 /** The map's file name in error messages: an uploaded file's, else the drawn map. */
 let mapFile = "drawn.map";
 
-function mapLines(): string[] {
-  return mapBox.value.split("\n");
-}
-function setStatement(word: string, line: string) {
-  const lines = mapLines();
-  const i = lines.findIndex((l) => l.split("#")[0].trim().split(/\s+/)[0] === word);
-  if (i >= 0) lines[i] = line;
-  else lines.push(line);
-  mapBox.value = lines.join("\n");
-}
-/** Obstacles, start and goal as far as the text reads (for drawing; the core parses for real). */
-function scanMap() {
-  const obstacles: number[][] = [];
-  let start: number[] | null = null;
-  let goal: number[] | null = null;
-  for (const raw of mapLines()) {
-    const w = raw.split("#")[0].trim().split(/[\s,]+/);
-    const nums = w.slice(1).map(Number);
-    if (w[0] === "obstacle" && nums.every(Number.isFinite)) obstacles.push(nums);
-    if (w[0] === "start") start = nums;
-    if (w[0] === "goal") goal = nums;
-  }
-  return { obstacles, start, goal };
-}
+/** What the map's readable lines say (the core reads them; drawn before the map is valid). */
+interface MapSketch { size: [number, number]; start: [number, number, number] | null; goal: [number, number] | null; obstacles: [number, number][][] }
 
 async function diff(n: number) {
-  const m = scanMap();
+  const m = await call<MapSketch>("mapSketch", mapBox.value);
   ctx.clearRect(0, 0, W, W);
   ctx.fillStyle = "#f3f5f8";
   ctx.fillRect(0, 0, W, W);
   ctx.fillStyle = "#9aa3af";
   for (const o of m.obstacles) {
     ctx.beginPath();
-    for (let i = 0; i + 1 < o.length; i += 2) (i ? ctx.lineTo : ctx.moveTo).call(ctx, px(o[i]), py(o[i + 1]));
+    o.forEach(([x, y], i) => (i ? ctx.lineTo : ctx.moveTo).call(ctx, px(x), py(y)));
     ctx.closePath();
     ctx.fill();
   }
@@ -284,20 +262,21 @@ function robotAt(x: number, y: number, phi: number, size: number) {
   ctx.stroke();
   ctx.restore();
 }
-canvas.addEventListener("click", (e) => {
+canvas.addEventListener("click", async (e) => {
   if (demo !== "diff") return;
   // Whole units: as fine as a drawing by hand needs, and map files stay readable.
   const r = canvas.getBoundingClientRect();
   const x = Math.round(((e.clientX - r.left - canvas.clientLeft) / canvas.clientWidth) * 100);
   const y = Math.round(100 - ((e.clientY - r.top - canvas.clientTop) / canvas.clientHeight) * 100);
   const mode = (document.querySelector('input[name="click"]:checked') as HTMLInputElement).value;
+  // The core edits the map's text, so the editor writes what the parser reads.
   if (mode === "obstacle") polygon.push([x, y]);
-  else if (mode === "start") setStatement("start", `start ${x} ${y} 0`);
-  else setStatement("goal", `goal ${x} ${y}`);
+  else if (mode === "start") mapBox.value = await call<string>("mapSetStart", mapBox.value, x, y, 0);
+  else mapBox.value = await call<string>("mapSetGoal", mapBox.value, x, y);
   void show(shown);
 });
-$("close-polygon").addEventListener("click", () => {
-  if (polygon.length >= 3) mapBox.value += `\nobstacle ${polygon.map(([x, y]) => `${x} ${y}`).join("  ")}`;
+$("close-polygon").addEventListener("click", async () => {
+  if (polygon.length >= 3) mapBox.value = await call<string>("mapAddObstacle", mapBox.value, new Float64Array(polygon.flat()));
   polygon = [];
   void show(shown);
 });

@@ -28,6 +28,8 @@ export type ToSim =
   | { v: 1; type: "primitive"; primitive: Primitive }
   /** Validate a robot file's text (the editor, as the user types). */
   | { v: 1; type: "check"; text: string; file: string }
+  /** Edit a robot file's text from the grid: add a module in a ground cell, remove or turn one. */
+  | { v: 1; type: "edit"; text: string; edit: GridEdit }
   /** The size of the failure space (E2.2) of a robot of `modules` modules. */
   | { v: 1; type: "space"; modules: number; maxBroken: number }
   | { v: 1; type: "pause"; paused: boolean }
@@ -44,6 +46,19 @@ export type ToSim =
       primitives: string[];
       frameSeconds: number;
     };
+
+/** A grid editor's edit of a robot file (the core edits the text). */
+export type GridEdit = { op: "add"; x: number; y: number } | { op: "remove"; id: string } | { op: "rotate"; id: string };
+
+/** A `module` line of a robot file as the core reads it on its own (line from 1). */
+export interface ModuleLine {
+  line: number;
+  id: string;
+  x: number;
+  y: number;
+  z: number;
+  orientation: string;
+}
 
 /** A recorded replay: poses frame after frame, each frame's time, each primitive's first frame,
  * and where it ended (with the pose hash, to check against the planned vertex). */
@@ -93,7 +108,10 @@ export type FromSim =
       /** The hinge states, when they changed (a failure at a chosen second happened). */
       states?: string[];
     }
-  | { v: 1; type: "checked"; error: { line: number; message: string; text: string } | null }
+  /** A checked text: its error (null: a valid robot) and the module lines that read on their own. */
+  | { v: 1; type: "checked"; text: string; error: { line: number; message: string; text: string } | null; modules: ModuleLine[] }
+  /** An edited text (the grid's edit, made by the core). */
+  | { v: 1; type: "edited"; text: string }
   /** Failure-space sizes for one kind (fix) and two kinds (fix, free), decimal strings. */
   | { v: 1; type: "space"; modules: number; maxBroken: number; oneKind: string; twoKinds: string }
   | { v: 1; type: "replayed"; id: number; replay: ReplayData }
@@ -128,7 +146,7 @@ export type FromEval =
   | { v: 1; type: "error"; task: number | null; message: string };
 
 /** Page → demo worker: call one of the core's demo functions with its arguments. */
-export type ToDemo = { v: 1; type: "call"; id: number; fn: "basicRrt" | "diffDrive" | "psoAckley" | "ackleyGrid" | "shippedMapText"; args: unknown[] };
+export type ToDemo = { v: 1; type: "call"; id: number; fn: "basicRrt" | "diffDrive" | "psoAckley" | "ackleyGrid" | "shippedMapText" | "mapSketch" | "mapSetStart" | "mapSetGoal" | "mapAddObstacle"; args: unknown[] };
 /** Demo worker → page: the call's result, or its error. */
 export type FromDemo =
   | { v: 1; type: "ready" }

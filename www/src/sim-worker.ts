@@ -4,14 +4,18 @@ import init, {
   LiveSim,
   failureSpaceSize,
   halfGeometry,
+  robotAddModule,
   robotError,
+  robotModules,
+  robotRemoveModule,
+  robotRotateModule,
   moduleSize,
   replayFrames,
   shippedGaitText,
   shippedRobotText,
   shippedRobots,
 } from "../pkg/cosmo.js";
-import { isCurrent, PROTOCOL_VERSION, type FromSim, type ReplayData, type ToSim } from "./protocol";
+import { isCurrent, PROTOCOL_VERSION, type FromSim, type ModuleLine, type ReplayData, type ToSim } from "./protocol";
 
 const post = (m: FromSim, transfer: Transferable[] = []) =>
   (self as unknown as Worker).postMessage(m, transfer);
@@ -138,8 +142,14 @@ self.onmessage = (e: MessageEvent<ToSim>) => {
         sim?.setPrimitive(m.primitive);
         break;
       case "check":
-        post({ v: PROTOCOL_VERSION, type: "checked", error: robotError(m.text, m.file) ?? null });
+        post({ v: PROTOCOL_VERSION, type: "checked", text: m.text, error: robotError(m.text, m.file) ?? null, modules: robotModules(m.text) as ModuleLine[] });
         break;
+      case "edit": {
+        const g = m.edit;
+        const text = g.op === "add" ? robotAddModule(m.text, g.x, g.y) : g.op === "remove" ? robotRemoveModule(m.text, g.id) : robotRotateModule(m.text, g.id);
+        post({ v: PROTOCOL_VERSION, type: "edited", text });
+        break;
+      }
       case "space":
         post({
           v: PROTOCOL_VERSION,

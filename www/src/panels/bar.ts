@@ -1,0 +1,57 @@
+// The bar over the view: the robot picker, the primitives (buttons and arrow keys), pause,
+// the follow camera and the link to what is shown.
+import { $, type App } from "../app";
+import { PROTOCOL_VERSION, type Primitive } from "../protocol";
+
+const KEYS: Record<string, Primitive> = { ArrowUp: "forward", ArrowDown: "backward", ArrowLeft: "left", ArrowRight: "right" };
+
+export function barPanel(app: App) {
+  const { state, view } = app;
+  const picker = $<HTMLSelectElement>("robot");
+  app.listen((m) => {
+    if (m.type === "ready") {
+      picker.replaceChildren(
+        ...m.robots.map((n) => {
+          const o = document.createElement("option");
+          o.value = o.textContent = n;
+          return o;
+        }),
+      );
+      picker.value = state.robot;
+      void app.restoreGait().then(() => app.load());
+    } else if (m.type === "loaded") {
+      for (const b of document.querySelectorAll<HTMLButtonElement>("[data-primitive]")) b.disabled = !m.robot.primitives.includes(b.dataset.primitive!);
+      app.setPrimitive(state.primitive);
+    }
+  });
+  picker.addEventListener("change", () => {
+    state.robot = picker.value;
+    state.robotText = null;
+    state.failures.clear();
+    app.syncUrl();
+    void app.restoreGait().then(() => app.load());
+  });
+  for (const b of document.querySelectorAll<HTMLButtonElement>("[data-primitive]")) b.addEventListener("click", () => app.setPrimitive(b.dataset.primitive as Primitive));
+  window.addEventListener("keydown", (e) => {
+    if (e.target instanceof HTMLTextAreaElement || e.target instanceof HTMLInputElement) return;
+    const p = KEYS[e.key];
+    if (p) {
+      e.preventDefault();
+      app.setPrimitive(p);
+    }
+  });
+  $("pause").addEventListener("click", () => {
+    app.paused = !app.paused;
+    $("pause").textContent = app.paused ? "run" : "pause";
+    app.send({ v: PROTOCOL_VERSION, type: "pause", paused: app.paused });
+  });
+  const follow = $<HTMLInputElement>("follow");
+  follow.addEventListener("change", () => (view.follow = follow.checked));
+  view.controls.addEventListener("start", () => (follow.checked = false));
+  $("copy-link").addEventListener("click", () => {
+    void navigator.clipboard?.writeText(location.href).then(
+      () => ($("copy-link").textContent = "copied"),
+      () => app.showError("the clipboard is not available here; copy the address bar"),
+    );
+  });
+}

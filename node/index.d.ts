@@ -122,6 +122,6 @@ export interface RecoverOptions {
 
 /** The plan `cosmo plan` makes for the same options, tree bit for bit. */
 export function plan(robot: Robot | { text: string; file: string }, gaitText: string, options?: PlanOptions, onIteration?: (p: { done: number; total: number; vertices: number; coverage: number }) => void): PlanReport;
-/** The report `cosmo recover --json` writes for the same options. */
-export function recover(robot: Robot, gaitText: string, options: RecoverOptions): { outcome: string; steps: unknown[]; [more: string]: unknown };
+/** The recovery file `cosmo recover --json` writes for the same options: the report with its inputs (`cosmo recover --rerun` runs it again). */
+export function recover(robot: Robot, gaitText: string, options: RecoverOptions): { outcome: string; steps: unknown[]; inputs: { robot_text: string; gait: unknown; options: RecoverOptions; physics: unknown }; [more: string]: unknown };
 export function failureSpaceSize(modules: number, maxBroken: number, kinds?: ("fix" | "free")[]): bigint;

@@ -111,7 +111,7 @@ function plan(robot, gaitText, options = {}, onIteration = () => {}) {
 }
 
 /**
- * Recover a broken robot (A5): the report `cosmo recover --json` writes for the same options.
+ * Recover a broken robot (A5): the recovery file `cosmo recover --json` writes for the same options (the report with its inputs; `cosmo recover --rerun` runs it again).
  * Its plans and learning runs run one after the other in this thread.
  */
 function recover(robot, gaitText, options) {

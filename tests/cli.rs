@@ -268,6 +268,49 @@ fn recover_reports_every_step_with_progress_on_stderr() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("re-learning"));
     let bad = cosmo(&["recover", "snake", "--fail", "0:free", "--threshold", "120"]);
     assert_eq!(bad.status.code(), Some(2));
+
+    // The JSON is the recovery file: run again from its inputs alone, the same report.
+    assert_eq!(v["inputs"]["options"]["failures"], "0:free");
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-recover-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("recovery.json");
+    std::fs::write(&file, &o.stdout).unwrap();
+    let again = cosmo(&["recover", "--rerun", file.to_str().unwrap(), "--json"]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(again.status.success(), "{err}");
+    assert!(err.contains("the same report bit for bit"), "{err}");
+    let w: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(w["steps"], v["steps"]);
+    assert_eq!(w["inputs"], v["inputs"]);
+    // A report edited out of agreement with its own steps is refused at its path; one edited
+    // consistently is read, run again, and found to differ.
+    let mut edited = v.clone();
+    edited["steps"][0]["coverage_percent"] = serde_json::json!(42.0);
+    std::fs::write(&file, edited.to_string()).unwrap();
+    let refused = cosmo(&["recover", "--rerun", file.to_str().unwrap()]);
+    assert_eq!(refused.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("initial_coverage_percent"));
+    edited["initial_coverage_percent"] = serde_json::json!(42.0);
+    edited["best_before_detaching_percent"] = serde_json::json!(42.0);
+    std::fs::write(&file, edited.to_string()).unwrap();
+    let differs = cosmo(&["recover", "--rerun", file.to_str().unwrap()]);
+    assert!(!differs.status.success());
+    let err = String::from_utf8_lossy(&differs.stderr);
+    assert!(
+        err.contains("differs from the file's at best_before_detaching_percent"),
+        "{err}"
+    );
+    // The inputs must still make a recovery.
+    let mut unknown = v.clone();
+    unknown["inputs"]["options"]["particels"] = serde_json::json!(3);
+    std::fs::write(&file, unknown.to_string()).unwrap();
+    let refused = cosmo(&["recover", "--rerun", file.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains("inputs.options") && err.contains("particels"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

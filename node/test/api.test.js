@@ -42,6 +42,8 @@ test("a plan is the native one, tree bit for bit, and a recovery its report", ()
   const nativeRec = JSON.parse(cli("recover", "snake", "--fail", "2:fix", "--threshold", "99", "--iterations", "2", "--seconds", "1", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--json"));
   assert.deepEqual(rec.steps, nativeRec.steps);
   assert.equal(rec.outcome, "not_recovered");
+  // It is the CLI's recovery file: the same inputs, so `cosmo recover --rerun` runs it again.
+  assert.deepEqual(rec.inputs, nativeRec.inputs);
 });
 
 test("a gait file learned at other physics plans and recovers at that physics, as the CLI does", () => {

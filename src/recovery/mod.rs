@@ -2,12 +2,14 @@
 //! capabilities its driver provides ([`procedure`]), detaching broken modules with
 //! self-reconfiguration where a broken module holds the robot together ([`reconfigure`]), and
 //! the recovery run that drives the procedure with the CoSMO planner and the learner, with its
-//! memo ([`run`]).
+//! memo ([`run`]), and the recovery file that records a run with its inputs ([`file`]).
 
+pub mod file;
 pub mod procedure;
 pub mod reconfigure;
 pub mod run;
 
+pub use file::{RecoveryFile, RecoveryInputs};
 pub use procedure::{
     map_gaits, recover, threshold_from_healthy, Need, Recovery, RecoveryOutcome, RecoveryParams,
     RecoveryReport, RecoveryStep, Round, ThresholdError,

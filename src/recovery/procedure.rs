@@ -37,8 +37,8 @@ pub enum RecoveryOutcome {
 }
 
 /// One step of a recovery.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(tag = "step", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(tag = "step", rename_all = "snake_case", deny_unknown_fields)]
 pub enum RecoveryStep {
     /// A plan, and the coverage it reached (percent).
     Plan {
@@ -102,7 +102,8 @@ impl Default for RecoveryParams {
 }
 
 /// A recovery: its outcome, its steps, and where it left the robot.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RecoveryReport {
     /// How it ended.
     pub outcome: RecoveryOutcome,

@@ -20,8 +20,8 @@ use serde::Serialize;
 use std::collections::BTreeSet;
 
 /// What happened to a module of the original robot.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-#[serde(tag = "fate", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(tag = "fate", rename_all = "snake_case", deny_unknown_fields)]
 pub enum ModuleFate {
     /// Healthy and where it was.
     Stays,

@@ -78,7 +78,7 @@ impl RecoveryRunConfig {
 }
 
 /// A recovery and where its threshold came from.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RecoveryRunReport {
     /// Coverages of the healthy plans the threshold came from (empty when it was given).
     pub healthy_coverage_percent: Vec<f64>,

@@ -8,6 +8,7 @@ use crate::assets;
 use crate::cpg::GaitFile;
 use crate::options::{LearnOptions, PlanOptions, RecoverOptions};
 use crate::recovery::run::{RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunNeed};
+use crate::recovery::{RecoveryFile, RecoveryInputs};
 use wasm_bindgen::prelude::*;
 
 /// A5 driven from JavaScript. `ask` returns null when done, or {type: "plan", phase
@@ -18,6 +19,9 @@ use wasm_bindgen::prelude::*;
 #[wasm_bindgen(js_name = RecoveryRun)]
 pub struct Recoverer {
     run: Option<RecoveryRun>,
+    /// What it runs from, for the recovery file (none for an experiment's unit, whose result
+    /// goes to its runner).
+    inputs: Option<RecoveryInputs>,
     file: String,
     /// Plans and learning runs done, by their inputs: the run's own, or its experiment's.
     memo: std::rc::Rc<RecoveryMemo>,
@@ -44,10 +48,16 @@ impl Recoverer {
         let gaits = GaitFile::read_for(gait_text, "gait", &robot).map_err(js_err)?;
         // The physics the gaits were learned with, as `cosmo recover` runs them.
         let params = crate::learn::recorded_physics(&gaits, "gait").map_err(js_err)?;
-        let (failures, config) = o.config(&robot, params).map_err(js_err)?;
+        let (failures, config) = o.config(&robot, params.clone()).map_err(js_err)?;
         let run = RecoveryRun::new(&robot, &gaits, &failures, &config).map_err(js_err)?;
         Ok(Recoverer {
             run: Some(run),
+            inputs: Some(RecoveryInputs {
+                robot_text: robot.to_text(),
+                gait: gaits,
+                options: o,
+                physics: params,
+            }),
             file: file.to_string(),
             memo: Default::default(),
         })
@@ -164,14 +174,22 @@ impl Recoverer {
         }))
     }
 
-    /// The report (JSON text, as `cosmo recover --json` writes it); the run cannot go on after.
+    /// The recovery file (JSON text: the report with its inputs, as `cosmo recover --json`
+    /// writes it, which `cosmo recover --rerun` runs again); the run cannot go on after.
     pub fn finish(&mut self) -> Result<String, JsError> {
         let run = self
             .run
             .take()
             .ok_or_else(|| JsError::new("finish: the recovery is already finished"))?;
-        let report = run.finish().map_err(js_err)?;
-        serde_json::to_string_pretty(&report).map_err(js_err)
+        let inputs = self.inputs.clone().ok_or_else(|| {
+            JsError::new("finish: an experiment's recovery is told to its runner (tellRecovery)")
+        })?;
+        let file = RecoveryFile {
+            report: run.finish().map_err(js_err)?,
+            inputs,
+            measured: None,
+        };
+        Ok(file.to_json())
     }
 }
 
@@ -311,6 +329,7 @@ impl ExperimentRunner {
     pub fn recovery(&self, u: usize) -> Result<Recoverer, JsError> {
         Ok(Recoverer {
             run: Some(self.run.recovery(u).map_err(js_err)?),
+            inputs: None,
             file: self.file.clone(),
             memo: self.memo.clone(),
         })

@@ -1,8 +1,9 @@
 // Recovery in the browser: the A5 state machine on the page, its plans and learning runs in the
 // worker pool. A tiny recovery with an unreachable threshold runs every phase, draws its
-// timeline, detaches the broken module in 3D, and reports what `cosmo recover` reports.
+// timeline, detaches the broken module in 3D, and reports what `cosmo recover` reports, in a
+// recovery file `cosmo recover --rerun` runs again to the same report.
 import { expect, test, type Page } from "@playwright/test";
-import { execFileSync } from "node:child_process";
+import { execFileSync, spawnSync } from "node:child_process";
 import { resolve } from "node:path";
 import { download, expectPng, expectSvg } from "./download";
 
@@ -44,7 +45,13 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   // The timeline exports as SVG and PNG; the report as the CLI's JSON.
   expectSvg(await download(page, "#rec-svg", info.outputPath("timeline.svg")), "rect", 5);
   expectPng(await download(page, "#rec-png", info.outputPath("timeline.png")), 400, 200);
-  expect(JSON.parse((await download(page, "#rec-json", info.outputPath("recovery.json"))).toString("utf8")).steps).toEqual(cli.steps);
+  // The browser's recovery file has the CLI's inputs, and the CLI runs it again to the same report.
+  expect(browser.inputs).toEqual(cli.inputs);
+  const saved = info.outputPath("recovery.json");
+  expect(JSON.parse((await download(page, "#rec-json", saved)).toString("utf8")).steps).toEqual(cli.steps);
+  const again = spawnSync(COSMO, ["recover", "--rerun", saved], { encoding: "utf8" });
+  expect(again.status, again.stderr).toBe(0);
+  expect(again.stderr).toContain("the same report bit for bit");
   await page.screenshot({ path: info.outputPath("recovery.png") });
   expect(errors).toEqual([]);
 });

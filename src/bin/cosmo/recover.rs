@@ -1,23 +1,27 @@
-//! `cosmo recover`: recover a broken robot (A5): plan, re-learn, detach, re-learn.
+//! `cosmo recover`: recover a broken robot (A5): plan, re-learn, detach, re-learn; write the
+//! recovery file; run a recovery file's recovery again and check it gives the same report.
 
 use crate::common::{
-    evaluate_on, gait_physics, load_gaits, load_robot, run_on, thread_pool, PhysicsArgs,
+    evaluate_on, gait_physics, load_gaits, load_robot, read_input, run_on, thread_pool, write_file,
+    PhysicsArgs,
 };
 use anyhow::Result;
 use cosmo::cosmo_plan::CosmoState;
+use cosmo::recovery::{RecoveryFile, RecoveryInputs};
 use std::time::Instant;
 
 /// Options of `cosmo recover`.
 #[derive(clap::Args)]
 pub struct Args {
     /// A robot file, or the name of a shipped robot.
-    pub robot: String,
+    #[arg(required_unless_present = "rerun")]
+    pub robot: Option<String>,
     /// Its healthy gaits (default: the shipped gaits of a shipped robot).
     #[arg(long)]
     pub gait: Option<String>,
     /// Broken modules, e.g. 1:fix,2:fix.
-    #[arg(long)]
-    pub fail: String,
+    #[arg(long, required_unless_present = "rerun")]
+    pub fail: Option<String>,
     /// The coverage to reach, percent (default: 2 points under the lowest of
     /// --healthy-runs plans of the healthy robot).
     #[arg(long)]
@@ -52,9 +56,16 @@ pub struct Args {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Print the report as JSON.
+    /// Print the recovery file (the report with its inputs) as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Write the recovery file (JSON, with what --rerun needs) here.
+    #[arg(long)]
+    pub out: Option<String>,
+    /// Run a recovery file's recovery again from its inputs (they replace every flag but
+    /// --threads, --json and --out) and check that the report is the same, bit for bit.
+    #[arg(long, conflicts_with_all = ["robot", "fail", "gait", "threshold"])]
+    pub rerun: Option<String>,
     #[command(flatten)]
     pub physics: PhysicsArgs,
 }
@@ -63,25 +74,49 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     use cosmo::recovery::run::{recover_robot, RecoveryPhase};
     use cosmo::recovery::RecoveryStep;
-    let robot = &load_robot(&a.robot)?;
-    let gaits = load_gaits(a.gait.as_deref(), robot)?;
-    // The flags as the core's options: the same checks and messages as node's and the
-    // browser's.
-    let options = cosmo::options::RecoverOptions {
-        failures: a.fail.clone(),
-        threshold: a.threshold,
-        seed: a.seed,
-        plan_iterations: a.iterations,
-        expansions: a.max_expansions,
-        seconds: a.seconds,
-        learn_iterations: a.learn_iterations,
-        particles: a.particles,
-        rounds: a.rounds,
-        healthy_runs: a.healthy_runs,
-        margin_percent: a.margin,
-        always_detach: false,
+    let again = match &a.rerun {
+        Some(path) => Some(RecoveryFile::from_json(
+            &read_input(path, "recovery file")?,
+            path,
+        )?),
+        None => None,
     };
-    let (failures, config) = options.config(robot, gait_physics(&gaits, &a.physics)?)?;
+    let (robot, gaits, failures, config, inputs) = match &again {
+        Some(file) => {
+            let (robot, gaits, failures, config) = file.setup()?;
+            (robot, gaits, failures, config, file.inputs.clone())
+        }
+        None => {
+            let robot = load_robot(a.robot.as_deref().unwrap_or_default())?;
+            let gaits = load_gaits(a.gait.as_deref(), &robot)?;
+            // The flags as the core's options: the same checks and messages as node's and
+            // the browser's.
+            let options = cosmo::options::RecoverOptions {
+                failures: a.fail.clone().unwrap_or_default(),
+                threshold: a.threshold,
+                seed: a.seed,
+                plan_iterations: a.iterations,
+                expansions: a.max_expansions,
+                seconds: a.seconds,
+                learn_iterations: a.learn_iterations,
+                particles: a.particles,
+                rounds: a.rounds,
+                healthy_runs: a.healthy_runs,
+                margin_percent: a.margin,
+                always_detach: false,
+            };
+            let physics = gait_physics(&gaits, &a.physics)?;
+            let (failures, config) = options.config(&robot, physics.clone())?;
+            let inputs = RecoveryInputs {
+                robot_text: robot.to_text(),
+                gait: gaits.clone(),
+                options,
+                physics,
+            };
+            (robot, gaits, failures, config, inputs)
+        }
+    };
+    let robot = &robot;
     let pool = thread_pool(a.threads)?;
     let parallel =
         |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
@@ -111,10 +146,32 @@ pub fn run(a: Args) -> Result<()> {
             );
         },
     )?;
+    let wall_s = started.elapsed().as_secs_f64();
+    let file = RecoveryFile {
+        report,
+        inputs,
+        measured: Some(
+            serde_json::json!({ "threads": pool.current_num_threads(), "wall_s": wall_s }),
+        ),
+    };
+    let json = file.to_json() + "\n";
+    if let Some(path) = &a.out {
+        write_file(path, &json)?;
+    }
+    if let (Some(path), Some(before)) = (&a.rerun, &again) {
+        if let Some(at) = before.differs_from(&file.report) {
+            anyhow::bail!(
+                "{path}: run again, the recovery differs from the file's at {at} (same inputs, \
+                 another report: the file was written by another version or edited)"
+            );
+        }
+        eprintln!("{path}: run again from its inputs, the same report bit for bit");
+    }
     if a.json {
-        outln!("{}", serde_json::to_string_pretty(&report)?);
+        out!("{json}");
         return Ok(());
     }
+    let report = &file.report;
     let r = &report.recovery;
     if !report.healthy_coverage_percent.is_empty() {
         outln!(

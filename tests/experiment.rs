@@ -306,3 +306,60 @@ fn work_two_runs_share_is_done_once_and_changes_nothing() {
     assert_eq!(after[0].to_bits(), after[1].to_bits());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_killed_shard_resumes_from_its_checkpoint_to_the_same_results() {
+    let dir = std::env::temp_dir().join(format!("cosmo-exp-cp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let (first, again, cp) = (p("first.json"), p("again.json"), p("cp.json"));
+    let shard = ["--shard", "1/2"];
+    let run = |out: &str| {
+        let mut args = vec!["experiment", TINY, "--checkpoint", &cp, "--out", out];
+        args.extend(shard);
+        cosmo(&args)
+    };
+    ok(&run(&first));
+    // The checkpoint holds every unit of the shard: both healthy runs and its two recoveries.
+    let mut c: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&cp).unwrap()).unwrap();
+    assert_eq!(c["healthy"].as_array().unwrap().len(), 2);
+    assert_eq!(c["runs"].as_object().unwrap().len(), 2);
+    // As if killed during its last recovery run: that run is not in the checkpoint.
+    let last = c["runs"].as_object().unwrap().keys().max().unwrap().clone();
+    c["runs"].as_object_mut().unwrap().remove(&last);
+    std::fs::write(&cp, c.to_string()).unwrap();
+    let o = run(&again);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("2 healthy and 1 recovery runs already done"),
+        "{err}"
+    );
+    assert!(
+        err.contains("1/4 runs done") || err.contains("3/4 runs done"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&first).unwrap(),
+        std::fs::read_to_string(&again).unwrap(),
+        "a resumed run ends with the uninterrupted run's results, byte for byte"
+    );
+    // Another shard's checkpoint is refused, naming what differs.
+    let o = cosmo(&["experiment", TINY, "--checkpoint", &cp, "--shard", "0/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("shard: 1/2, but this run is shard 0/2"));
+    let o = cosmo(&[
+        "experiment",
+        TINY,
+        "--checkpoint",
+        &cp,
+        "--shard",
+        "1/2",
+        "--seed",
+        "8",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("another experiment's"));
+    std::fs::remove_dir_all(&dir).ok();
+}

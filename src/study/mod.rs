@@ -38,10 +38,12 @@ use crate::Result;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+mod checkpoint;
 mod file;
 mod results;
 mod run;
 
+pub use checkpoint::*;
 pub use file::*;
 pub use results::*;
 pub use run::*;
@@ -147,6 +149,7 @@ mod tests {
             &|p, b| p.evaluate_all(b),
             &units_in_order,
             &RecoveryMemo::default(),
+            Resume::none(),
             &|_| {},
         )
         .unwrap();
@@ -238,6 +241,65 @@ mod tests {
         );
         resumed.restore_recovery(4, back).unwrap();
         assert!(resumed.is_done(4) && !resumed.is_done(5));
+
+        // run_experiment killed after four units and resumed from its checkpoint (read back
+        // from its JSON) computes only the rest and ends with the same results.
+        let kept = std::sync::Mutex::new(Vec::new());
+        let store = |c: &Checkpoint| kept.lock().unwrap().push(c.to_json());
+        let drive = |resume: Resume<'_>, computed: &AtomicUsize| {
+            run_experiment(
+                &exp,
+                &robot,
+                &gaits,
+                Shard::ALL,
+                &crate::cosmo_plan::sequential,
+                &|p, b| p.evaluate_all(b),
+                &units_in_order,
+                &RecoveryMemo::default(),
+                resume,
+                &|p| {
+                    if matches!(p.phase, RecoveryPhase::HealthyPlan | RecoveryPhase::Plan) {
+                        computed.fetch_add(1, Ordering::Relaxed);
+                    }
+                },
+            )
+            .unwrap()
+        };
+        let all = AtomicUsize::new(0);
+        let kept_run = drive(
+            Resume {
+                from: None,
+                store: &store,
+            },
+            &all,
+        );
+        assert_eq!(kept_run, whole);
+        let history = kept.lock().unwrap().clone();
+        assert_eq!(history.len(), 6, "one checkpoint per finished unit");
+        let after_four = Checkpoint::from_json(&history[3], "cp.json").unwrap();
+        assert_eq!(
+            after_four.healthy.iter().flatten().count() + after_four.runs.len(),
+            4
+        );
+        let rest = AtomicUsize::new(0);
+        let resumed = drive(
+            Resume {
+                from: Some(after_four.clone()),
+                store: &store,
+            },
+            &rest,
+        );
+        assert_eq!(resumed, whole);
+        assert!(rest.load(Ordering::Relaxed) < all.load(Ordering::Relaxed));
+        // Another experiment's checkpoint, or another shard's, is refused.
+        let mut wrong = after_four.clone();
+        wrong.key = "0000000000000000".into();
+        let e = wrong.check_for(&run, Shard::ALL, "cp.json").unwrap_err();
+        assert!(e.to_string().contains("cp.json: key:"), "{e}");
+        let e = after_four
+            .check_for(&run, Shard { index: 0, count: 2 }, "cp.json")
+            .unwrap_err();
+        assert!(e.to_string().contains("shard"), "{e}");
     }
 
     #[test]

@@ -82,6 +82,8 @@ pub fn units_in_order(
 /// each through `units`. Plans run their primitives through `parallel`, learning batches
 /// through `evaluate`. Plans and re-learnings with the same inputs are computed once (a
 /// [`RecoveryMemo`] shared by the runs); the results do not depend on the order the units run in.
+/// `resume` skips the units an interrupted run finished and hears every unit as it finishes
+/// ([`Checkpoint`]); a resumed run's results are those of one uninterrupted run.
 #[allow(clippy::too_many_arguments)]
 pub fn run_experiment(
     exp: &Experiment,
@@ -92,6 +94,7 @@ pub fn run_experiment(
     evaluate: &SharedEvaluator<'_>,
     units: &UnitMap<'_>,
     memo: &RecoveryMemo,
+    resume: Resume<'_>,
     progress: &(dyn Fn(ExperimentProgress) + Sync),
 ) -> Result<ExperimentResults> {
     // The state machine the browser drives, driven here with the units in parallel: its
@@ -101,7 +104,31 @@ pub fn run_experiment(
         .filter(|&u| shard.owns(u))
         .collect();
     let total = exp.runs + mine.len();
-    let done = AtomicUsize::new(0);
+    // The checkpoint: what an interrupted run finished is not run again, and every unit that
+    // finishes is added to it and handed to the store.
+    let checkpoint = match resume.from {
+        Some(c) => {
+            c.check_for(&state, shard, "checkpoint")?;
+            if !c.memo.is_empty() {
+                memo.restore(&c.memo, "checkpoint: memo")?;
+            }
+            c
+        }
+        None => Checkpoint::new(&state, shard),
+    };
+    let restored =
+        checkpoint.healthy.iter().filter(|h| h.is_some()).count() + checkpoint.runs.len();
+    let checkpoint = std::sync::Mutex::new(checkpoint);
+    let keep = |add: &dyn Fn(&mut Checkpoint)| {
+        let mut c = checkpoint.lock().unwrap_or_else(|e| e.into_inner());
+        add(&mut c);
+        c.memo = memo.to_json();
+        (resume.store)(&c);
+    };
+    let stored = |f: &dyn Fn(&Checkpoint) -> Option<UnitResult>| {
+        f(&checkpoint.lock().unwrap_or_else(|e| e.into_inner()))
+    };
+    let done = AtomicUsize::new(restored);
     let report = |unit: usize, phase: RecoveryPhase| {
         progress(ExperimentProgress {
             done: done.load(Ordering::Relaxed),
@@ -113,6 +140,20 @@ pub fn run_experiment(
     let healthy = {
         let state = &state;
         let healthy_job = |run: usize| -> Result<UnitResult> {
+            let seed = exp.seed.wrapping_add(run as u64);
+            let before = stored(&|c| {
+                c.healthy[run].map(|coverage_percent| {
+                    UnitResult::Healthy(HealthyRun {
+                        run,
+                        seed,
+                        coverage_percent,
+                        digest: String::new(),
+                    })
+                })
+            });
+            if let Some(r) = before {
+                return Ok(r);
+            }
             let config = state.healthy_plan(run)?;
             report(run, RecoveryPhase::HealthyPlan);
             let p = plan_cosmo(
@@ -125,10 +166,12 @@ pub fn run_experiment(
                 &mut |_| {},
             )?;
             done.fetch_add(1, Ordering::Relaxed);
+            let coverage_percent = p.report.coverage_percent;
+            keep(&|c| c.healthy[run] = Some(coverage_percent));
             Ok(UnitResult::Healthy(HealthyRun {
                 run,
-                seed: exp.seed.wrapping_add(run as u64),
-                coverage_percent: p.report.coverage_percent,
+                seed,
+                coverage_percent,
                 digest: String::new(),
             }))
         };
@@ -147,16 +190,30 @@ pub fn run_experiment(
         let recovery_job = |i: usize| -> Result<UnitResult> {
             let u = mine[i];
             let (c, run) = (u / exp.runs, u % exp.runs);
-            let rec = state.recovery(exp.runs + u)?;
+            let unit = exp.runs + u;
+            let before = stored(&|k| {
+                k.runs.get(&unit).map(|r| UnitResult::Recovery {
+                    case: c,
+                    run: r.clone(),
+                })
+            });
+            if let Some(r) = before {
+                return Ok(r);
+            }
+            let rec = state.recovery(unit)?;
             let mut eval = |p: &FitnessProblem, batch: &[Vec<f64>]| evaluate(p, batch);
             let r = crate::recovery::run::drive(rec, parallel, &mut eval, memo, &mut |phase| {
                 report(exp.runs + i, phase)
             })?
             .recovery;
             done.fetch_add(1, Ordering::Relaxed);
+            let result = run_result(&r, run, exp.seed.wrapping_add(run as u64));
+            keep(&|k| {
+                k.runs.insert(unit, result.clone());
+            });
             Ok(UnitResult::Recovery {
                 case: c,
-                run: run_result(&r, run, exp.seed.wrapping_add(run as u64)),
+                run: result,
             })
         };
         units(mine.len(), &recovery_job)

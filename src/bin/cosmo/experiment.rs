@@ -7,8 +7,8 @@ use anyhow::{bail, Context, Result};
 use cosmo::cosmo_plan::CosmoState;
 use cosmo::recovery::run::{RecoveryMemo, RecoveryPhase};
 use cosmo::study::{
-    parse_experiment, run_experiment, to_csv, units_in_order, ExperimentOverrides,
-    ExperimentResults, Shard, UnitResult,
+    parse_experiment, run_experiment, to_csv, units_in_order, Checkpoint, ExperimentOverrides,
+    ExperimentResults, Resume, Shard, UnitResult,
 };
 use std::path::Path;
 use std::time::Instant;
@@ -65,6 +65,11 @@ pub struct Args {
     /// Draw the box plot (SVG) here.
     #[arg(long)]
     pub svg: Option<String>,
+    /// Keep every run in this file as it finishes, and resume from it: after a kill (a batch
+    /// job's time limit, a reboot), the same command runs only the unfinished runs, and the
+    /// results are those of one uninterrupted run.
+    #[arg(long)]
+    pub checkpoint: Option<String>,
 }
 
 /// Write the outputs asked for.
@@ -189,6 +194,28 @@ pub fn run(a: Args) -> Result<()> {
             units_in_order(n, job)
         }
     };
+    let from = match &a.checkpoint {
+        Some(path) if Path::new(path).exists() => {
+            let c = Checkpoint::from_json(&read_input(path, "checkpoint")?, path)?;
+            let run = cosmo::study::ExperimentRun::new(&exp, &robot, &gaits, &a.file)?;
+            c.check_for(&run, shard, path)?;
+            eprintln!(
+                "experiment: resuming from {path}: {} healthy and {} recovery runs already done",
+                c.healthy.iter().flatten().count(),
+                c.runs.len()
+            );
+            Some(c)
+        }
+        _ => None,
+    };
+    let store = |c: &Checkpoint| {
+        if let Some(path) = &a.checkpoint {
+            // A checkpoint that cannot be written costs a resume, not the run.
+            if let Err(e) = write_file(path, c.to_json()) {
+                eprintln!("experiment: cannot keep the checkpoint: {e:#}");
+            }
+        }
+    };
     let started = Instant::now();
     let memo = RecoveryMemo::default();
     let results = run_experiment(
@@ -200,6 +227,10 @@ pub fn run(a: Args) -> Result<()> {
         &evaluate,
         &units,
         &memo,
+        Resume {
+            from,
+            store: &store,
+        },
         &|p| {
             eprintln!(
                 "experiment [{:>7.1} s] {}/{} runs done; run {}: {}",

@@ -7,6 +7,9 @@ export default defineConfig({
   // Two files at a time (the 2-core machines of CI: the suite takes 4.7 minutes instead of about
   // 7); each test's limit allows for sharing the machine with the other.
   timeout: 120_000,
+  // Waiting assertions allow a page that loads its wasm slowly on a busy machine (the app's
+  // first robot took over 5 s with two files and other work beside it).
+  expect: { timeout: 15_000 },
   workers: 2,
   reporter: [["list"]],
   outputDir: "../test-results",

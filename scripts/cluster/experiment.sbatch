@@ -7,8 +7,11 @@
 #
 # Arguments: the experiment file, the output folder. COSMO (default: cosmo on PATH, else
 # target/release/cosmo) is the binary; THREADS (default: the CPUs Slurm gave the task) the
-# threads of each task.
+# threads of each task. Each task keeps a checkpoint beside its shard: a task that was killed
+# (its time limit, a preemption, a failed node) resumes where it stopped when it runs again
+# (requeued, or submitted again), with the results of one uninterrupted run.
 #SBATCH --job-name=cosmo-experiment
+#SBATCH --requeue
 #SBATCH --cpus-per-task=2
 #SBATCH --output=cosmo-experiment-%A_%a.log
 set -euo pipefail
@@ -19,4 +22,5 @@ index=${SLURM_ARRAY_TASK_ID:?not a Slurm array task}
 count=${SLURM_ARRAY_TASK_COUNT:?not a Slurm array task}
 mkdir -p "$outdir"
 exec "$cosmo" experiment "$experiment" --shard "$index/$count" \
-  --threads "${THREADS:-${SLURM_CPUS_PER_TASK:-1}}" --out "$outdir/shard-$index.json"
+  --threads "${THREADS:-${SLURM_CPUS_PER_TASK:-1}}" \
+  --checkpoint "$outdir/checkpoint-$index.json" --out "$outdir/shard-$index.json"

@@ -7,6 +7,10 @@
 //! The primitives of one expansion are independent simulations from one snapshot, so the
 //! caller hands in a [`Parallel`] map that runs them however it likes (a rayon pool natively,
 //! Web Workers in the browser); the tree does not depend on how.
+//!
+//! (About 590 lines of code and 90 of tests: the problem, its state and its propagator share the
+//! simulation's snapshots and the tree's types; the plan file, replay and the remote plan are in
+//! their own files.)
 
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;

@@ -3,6 +3,9 @@
 //! caller hands it an evaluator, which natively runs a batch in parallel (the CLI's rayon pool)
 //! and in the browser farms it out to Web Workers. Evaluations are independent, so the result
 //! does not depend on how.
+//!
+//! (About 540 lines of code and 290 of tests: the ask/tell loop, its two optimisers' wiring, the
+//! guard's re-simulation and the gait file it writes share the loop's state.)
 
 use super::fitness::{converged, Fitness, FitnessProblem, Guard, DIVERGED_FITNESS};
 use crate::cpg::{gait_bounds, GaitFile, HistoryPoint, LearningRecord, Primitive, PrimitiveGait};

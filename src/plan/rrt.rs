@@ -14,6 +14,9 @@
 //! vertex is computed once, and choosing a control that already led to a vertex moves to that
 //! vertex (a revisit, free of the expansion budget) instead of adding the same state twice.
 //! Where the thesis's tree would hold duplicates, this one grows on from them.
+//!
+//! (About 600 lines of code and 100 of tests: the one loop, its problem trait, its memo and its
+//! report are read together; nearest neighbours, the problems and coverage are in their own files.)
 
 use super::nn::{distance_sq, Neighbours};
 use rand::{Rng, SeedableRng};

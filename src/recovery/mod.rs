@@ -2,7 +2,7 @@
 //! capabilities its driver provides ([`procedure`]), detaching broken modules with
 //! self-reconfiguration where a broken module holds the robot together ([`reconfigure`]), and
 //! the recovery run that drives the procedure with the CoSMO planner and the learner, with its
-//! memo ([`run`]), and the recovery file that records a run with its inputs ([`file`]).
+//! memo ([`run`]), and the recovery file that records a run with its inputs ([`file`](mod@file)).
 
 pub mod file;
 pub mod procedure;

@@ -13,6 +13,9 @@
 //!    plan, and re-learn and plan again under the same rise/threshold rule; reaching it:
 //!    recovered by detaching.
 //! 4. Otherwise not recovered. Every step's coverage is recorded.
+//!
+//! (About 560 lines of code and 170 of tests: the state machine's steps follow A5 in order and
+//! share its private state; detaching is in `reconfigure`, the real planner and learner in `run`.)
 
 use super::reconfigure::{detach, ModuleFate, Reconfiguration};
 use crate::cpg::{GaitFile, PrimitiveGait, PARAMS_PER_MODULE};

@@ -1,6 +1,9 @@
 //! The recovery run of a broken CoSMO robot (A5, method §8) with the real planner and learner:
 //! the procedure of [`super::procedure`], planning with the CoSMO RRT (coverage) and re-learning
 //! with warm-started PSO, and the threshold computed from healthy plans when not given.
+//!
+//! (About 610 lines of code and 130 of tests: the run, its memo and its driver share the memo
+//! keys and the needs; the procedure itself is in `procedure`, the file in `file`.)
 
 use super::{
     threshold_from_healthy, Need, Recovery, RecoveryParams, RecoveryReport, RecoveryStep, Round,

@@ -148,6 +148,19 @@ export class App {
     this.load();
   }
 
+  /** Whether every field of a panel holds a value its limits allow; if not, the first one that
+   * does not is named (by its label) with the browser's reason, and focused. */
+  fieldsValid(panel: string): boolean {
+    for (const input of document.querySelectorAll<HTMLInputElement>(`#${panel} input`)) {
+      if (input.checkValidity()) continue;
+      const label = input.closest("label")?.firstChild?.textContent?.trim() ?? input.id;
+      this.showError(`${label}: ${input.validationMessage}`);
+      input.focus();
+      return false;
+    }
+    return true;
+  }
+
   download(name: string, text: string, type = "application/json") {
     saveBlob(new Blob([text], { type }), name);
   }

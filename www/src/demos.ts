@@ -364,6 +364,8 @@ async function show(n: number) {
 
 function select(d: Demo) {
   demo = d;
+  // A map's error belongs to the differential-drive demo (shown again when it is).
+  if (d !== "diff") $("map-error").textContent = "";
   running++;
   for (const b of document.querySelectorAll<HTMLButtonElement>("[data-demo]")) b.classList.toggle("active", b.dataset.demo === d);
   $("rrt-controls").classList.toggle("shown", d === "rrt2d" || d === "rrt3d");

@@ -46,7 +46,6 @@ export class View {
     this.camera.position.set(0.9, 0.8, 1.1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.enableDamping = true;
-    this.controls.addEventListener("start", () => (this.follow = false));
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8f99, 1.2));
     this.sun = new THREE.DirectionalLight(0xffffff, 2.0);
     this.sun.castShadow = true;
@@ -132,7 +131,6 @@ export class View {
     this.setTree(new Float64Array(0), new Float32Array(0));
     this.setPath(null);
     this.setGoal(null);
-    this.follow = true;
   }
 
   setStates(states: string[]) {

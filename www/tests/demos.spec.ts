@@ -68,6 +68,8 @@ test("the 3D RRT, the differential drive and PSO render; the seed is in the URL"
   await expect(page.locator("#map-error")).toContainText("mine.map:4");
 
   await page.click('[data-demo="pso"]');
+  // The map's error stays with the map's demo.
+  await expect(page.locator("#map-error")).toHaveText("");
   await page.evaluate(() => delete (window as unknown as { demoDone?: number }).demoDone);
   await page.click("#run");
   await ran(page);

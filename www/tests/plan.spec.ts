@@ -100,6 +100,12 @@ test("a goal lights the path and the robot replays it to the vertex's state", as
   // The drawn centre (halves' mean) ends near the vertex (centre of mass).
   expect(Math.hypot(end[0] - far.x, end[1] - far.y)).toBeLessThan(1.5);
   await page.screenshot({ path: info.outputPath("replay.png") });
+  // A child of the root as the goal: a path of one primitive, said in the singular.
+  const child = (report.vertices as { x: number; y: number; parent: number }[]).findIndex((v, i) => i > 0 && v.parent === 0);
+  const c = (await hook<[number, number]>(page, "topViewPoint", vs[child].x, vs[child].y))!;
+  await page.mouse.click(c[0], c[1]);
+  await expect(page.locator("#plan-path")).toContainText(`path: 1 primitive (`);
+  await expect(page.locator("#plan-path")).toContainText("bit for bit", { timeout: 30_000 });
   // A click on the ground in 3D sets a goal too: the root's position gives the empty path.
   await page.locator("#replay-live").click();
   await expect(page.locator("#replay-bar")).toBeHidden();

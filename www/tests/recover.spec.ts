@@ -13,8 +13,9 @@ const hook = <T>(page: Page, f: string) =>
   page.evaluate((f) => (window as unknown as Record<string, Record<string, () => unknown>>).cosmo[f](), f) as Promise<T>;
 
 test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async ({ page }, info) => {
-  // Four plans and two re-learnings of the cross at the converged physics: about a minute here.
-  test.setTimeout(180_000);
+  // Four plans and two re-learnings of the cross at the converged physics: about a minute here,
+  // and the CLI's recovery twice (its own, and the downloaded file run again).
+  test.setTimeout(240_000);
   const errors: string[] = [];
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./?robot=cross&fail=4:free");
@@ -31,6 +32,9 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   await expect(page.locator("#rec-timeline svg rect[fill='#3d7bd9']")).toHaveCount(2);
   await expect(page.locator("#rec-timeline svg rect[fill='#1a9850']")).toHaveCount(2);
   await expect(page.locator("#rec-timeline svg")).toContainText("threshold 99.00 %");
+  // Its text reads at its size (it was about 6 px, shrunk to the panel): 11 px type, boxes of 10 px or more.
+  const heights = await page.locator("#rec-timeline svg text").evaluateAll((ts) => ts.map((t) => t.getBoundingClientRect().height));
+  expect(Math.min(...heights)).toBeGreaterThanOrEqual(10);
   // The detached robot took over in 3D: one module fewer.
   const detach = r.steps.find((s) => s.step === "detach")!;
   expect(detach.modules_after).toBe(detach.modules_before! - 1);

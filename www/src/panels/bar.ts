@@ -35,10 +35,11 @@ export function barPanel(app: App) {
   window.addEventListener("keydown", (e) => {
     if (e.target instanceof HTMLTextAreaElement || e.target instanceof HTMLInputElement) return;
     const p = KEYS[e.key];
-    if (p) {
-      e.preventDefault();
-      app.setPrimitive(p);
-    }
+    if (!p) return;
+    e.preventDefault();
+    // A primitive the robot does not have (a line-shaped robot's left and right) is not chosen.
+    if (document.querySelector<HTMLButtonElement>(`[data-primitive="${p}"]`)?.disabled) return;
+    app.setPrimitive(p);
   });
   $("pause").addEventListener("click", () => {
     app.paused = !app.paused;
@@ -47,10 +48,27 @@ export function barPanel(app: App) {
   });
   const follow = $<HTMLInputElement>("follow");
   follow.addEventListener("change", () => (view.follow = follow.checked));
-  view.controls.addEventListener("start", () => (follow.checked = false));
+  // Orbiting or panning the camera by hand stops following; a click (choosing a module, a
+  // goal) or the wheel does not.
+  let down: [number, number] | null = null;
+  const canvas = view.renderer.domElement;
+  canvas.addEventListener("pointerdown", (e) => (down = [e.clientX, e.clientY]));
+  canvas.addEventListener("pointermove", (e) => {
+    if (down && follow.checked && Math.hypot(e.clientX - down[0], e.clientY - down[1]) > 4) {
+      follow.checked = false;
+      view.follow = false;
+    }
+  });
+  canvas.addEventListener("pointerup", () => (down = null));
+  let copied = 0;
   $("copy-link").addEventListener("click", () => {
     void navigator.clipboard?.writeText(location.href).then(
-      () => ($("copy-link").textContent = "copied"),
+      () => {
+        // "copied" for a moment, then the button says what it does again.
+        $("copy-link").textContent = "copied";
+        clearTimeout(copied);
+        copied = window.setTimeout(() => ($("copy-link").textContent = "copy link"), 1500);
+      },
       () => app.showError("the clipboard is not available here; copy the address bar"),
     );
   });

@@ -19,7 +19,8 @@ export function hingesPanel(app: App) {
           return o;
         }),
       );
-      sel.value = Number(keep) < m.robot.modules ? keep : "0";
+      // The module watched stays if the new robot has it; else (and on the first load) module 0.
+      sel.value = keep !== "" && Number(keep) < m.robot.modules ? keep : "0";
       plot.clear();
     }
   });

@@ -86,6 +86,7 @@ export function planPanel(app: App) {
   $("plan-run").addEventListener("click", async () => {
     const robot = app.robot;
     if (!robot || app.planning || app.learning) return;
+    if (!app.fieldsValid("plan")) return;
     if (!robot.gait) return app.showError("this robot has no gaits to plan with: learn them first (Learn gaits)");
     const o = options();
     clear();
@@ -139,7 +140,7 @@ export function planPanel(app: App) {
     planGoal = path;
     draw();
     $("plan-path").textContent = path.primitives.length
-      ? `path: ${path.primitives.length} primitives (${path.primitives.join(", ")}) to vertex ${path.vertex}, ${path.distance.toFixed(2)} units from the goal · replaying…`
+      ? `path: ${path.primitives.length} primitive${path.primitives.length === 1 ? "" : "s"} (${path.primitives.join(", ")}) to vertex ${path.vertex}, ${path.distance.toFixed(2)} units from the goal · replaying…`
       : `the root is the vertex nearest the goal (${path.distance.toFixed(2)} units away): nothing to replay`;
     stopReplay();
     if (!path.primitives.length || !planSettings) return;

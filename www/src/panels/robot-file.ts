@@ -28,6 +28,14 @@ export function robotFilePanel(app: App) {
       drawGrid($("grid"), m.modules, () => $<HTMLInputElement>("grid-rotate").checked, (edit) =>
         app.send({ v: PROTOCOL_VERSION, type: "edit", text: editor.value, edit }),
       );
+      // The module the error is about (a cell taken twice, a module nothing docks to) is marked
+      // in the grid, not drawn as a healthy part of the robot.
+      const wrong = m.error && m.modules.find((q) => q.line === m.error!.line);
+      if (wrong) {
+        const cell = document.querySelector<HTMLElement>(`#grid .cell[data-id="${CSS.escape(wrong.id)}"]`);
+        cell?.classList.add("invalid");
+        if (cell) cell.title = `${wrong.id}: ${m.error!.message}`;
+      }
       if (applyWhenValid && m.error === null && editor.value !== app.robot?.text) {
         applyWhenValid = false;
         use(editor.value, state.robotFile);

@@ -1,0 +1,77 @@
+// Small defects a first visit found (issue "the first visit"), each checked where it showed:
+// a test here fails without its fix.
+import { expect, test, type Page } from "@playwright/test";
+
+interface Cosmo { frame(): { time: number } | null; robot(): { name: string; modules: number } | null }
+const cosmo = (page: Page) => page.evaluate(() => {
+  const c = (window as unknown as { cosmo: Cosmo }).cosmo;
+  return { frame: c.frame(), robot: c.robot() };
+});
+async function live(page: Page, url: string) {
+  await page.goto(url);
+  await expect.poll(async () => (await cosmo(page)).frame?.time ?? 0, { timeout: 30_000 }).toBeGreaterThan(0.2);
+}
+
+test("arrow keys skip the primitives a robot does not have", async ({ page }) => {
+  await live(page, "./?robot=caterpillar");
+  await expect(page.locator('[data-primitive="left"]')).toBeDisabled();
+  await page.locator("#view canvas").focus();
+  await page.keyboard.press("ArrowLeft");
+  expect(page.url()).not.toContain("primitive=left");
+  await page.keyboard.press("ArrowDown");
+  // Backward is chosen; left was not (no error, and the URL never says left).
+  await expect(page).toHaveURL(/primitive=backward/);
+  await expect(page.locator("#error")).toBeHidden();
+  await expect(page.locator('[data-primitive="backward"]')).toHaveClass(/active/);
+});
+
+test("the hinge plot watches module 0 from the first load", async ({ page }) => {
+  await live(page, "./?robot=cross");
+  await expect(page.locator("#hinge-module")).toHaveValue("0");
+});
+
+test("a module the robot file cannot dock is marked in the grid, its error beside it", async ({ page }) => {
+  await live(page, "./?robot=cross");
+  const text = await page.locator("#editor").inputValue();
+  await page.locator("#editor").fill(text + "\nmodule extra 0 5 pitch-y\n");
+  const cell = page.locator('#grid .cell[data-x="0"][data-y="5"]');
+  await expect(cell).toHaveClass(/invalid/);
+  await expect(cell).toHaveAttribute("title", /extra: .*disconnected/);
+  // The error sits right under the grid, not below the whole file.
+  const grid = (await page.locator("#grid").boundingBox())!;
+  const error = (await page.locator("#editor-error").boundingBox())!;
+  expect(error.y - (grid.y + grid.height)).toBeLessThan(30);
+  await expect(page.locator('#grid .cell[data-x="2"][data-y="0"]')).not.toHaveClass(/invalid/);
+});
+
+test("an out-of-range field is named with the reason, and nothing runs", async ({ page }) => {
+  await live(page, "./?robot=snake");
+  await page.fill("#particles", "-5");
+  await page.locator("#learn-run").click();
+  await expect(page.locator("#error")).toContainText("particles:");
+  await expect(page.locator("#error")).not.toContainText("invalid type");
+  await expect(page.locator("#particles")).toBeFocused();
+  await expect(page.locator("#learn-status")).toHaveText("");
+});
+
+test("clicking a module keeps the camera following; dragging stops it", async ({ page }) => {
+  await live(page, "./?robot=cross");
+  const p = (await page.evaluate(() => (window as unknown as { cosmo: { screenPoint(m: number): [number, number] } }).cosmo.screenPoint(2)))!;
+  await page.mouse.click(p[0], p[1]);
+  await expect(page).toHaveURL(/fail=2%3Afix|fail=2:fix/);
+  await expect(page.locator("#follow")).toBeChecked();
+  await page.mouse.move(p[0], p[1] + 60);
+  await page.mouse.down();
+  await page.mouse.move(p[0] + 80, p[1] + 60, { steps: 5 });
+  await page.mouse.up();
+  await expect(page.locator("#follow")).not.toBeChecked();
+});
+
+test("copy link says copied, then what it does again", async ({ page, context }) => {
+  await context.grantPermissions(["clipboard-read", "clipboard-write"]);
+  await live(page, "./?robot=dog");
+  await page.locator("#copy-link").click();
+  await expect(page.locator("#copy-link")).toHaveText("copied");
+  await expect(page.locator("#copy-link")).toHaveText("copy link");
+  expect(await page.evaluate(() => navigator.clipboard.readText())).toContain("robot=dog");
+});

@@ -75,3 +75,28 @@ test("copy link says copied, then what it does again", async ({ page, context })
   await expect(page.locator("#copy-link")).toHaveText("copy link");
   expect(await page.evaluate(() => navigator.clipboard.readText())).toContain("robot=dog");
 });
+
+test("on a phone the view keeps half the screen and the panels follow below it", async ({ page }) => {
+  await page.setViewportSize({ width: 390, height: 844 });
+  await live(page, "./?robot=cross");
+  const view = (await page.locator("#view").boundingBox())!;
+  const panel = (await page.locator("#panel").boundingBox())!;
+  expect(view.height).toBeGreaterThanOrEqual(844 / 2);
+  expect(view.width).toBeGreaterThanOrEqual(380);
+  expect(panel.y).toBeGreaterThanOrEqual(view.y + view.height - 1);
+  // The panels scroll on their own: the last section can be reached.
+  await page.locator("#editor").scrollIntoViewIfNeeded();
+  await expect(page.locator("#editor")).toBeInViewport();
+});
+
+test("the file pickers can be reached from the keyboard", async ({ page }) => {
+  await live(page, "./?robot=cross");
+  for (const id of ["upload", "gait-upload"]) {
+    await page.locator(`#${id}`).focus();
+    await expect(page.locator(`#${id}`)).toBeFocused();
+  }
+  // Tab moves from the gait download to the gait upload, as the controls read.
+  await page.locator("#gait-download").focus();
+  await page.keyboard.press("Tab");
+  await expect(page.locator("#gait-upload")).toBeFocused();
+});

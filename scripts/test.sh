@@ -41,14 +41,18 @@ node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo
 cargo test
 cargo test --target wasm32-unknown-unknown --test wasm
 
-# The node API (node/) over the nodejs build, against the native CLI; its example runs.
+# The node API (node/) over the nodejs build, against the native CLI; its example runs. They
+# run in node while the browser's build below compiles in cargo (one core each, a minute less).
 bash scripts/build-wasm.sh dev node
-npm run test:node
-node node/example.js
+( npm run test:node && node node/example.js ) > target/node-tests.log 2>&1 &
+node_tests=$!
+trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$node_tests" 2>/dev/null || true' EXIT
 
 # The browser app: type-checked, built into dist/ over the test-profile core, and driven in
 # Chromium by Playwright (www/tests).
 bash scripts/build-wasm.sh dev
+wait "$node_tests" || { cat target/node-tests.log; echo "the node API tests failed" >&2; exit 1; }
+cat target/node-tests.log
 npm run typecheck
 npm run build
 npm run test:e2e

@@ -8,6 +8,7 @@ import { planPanel } from "./panels/plan";
 import { recoverPanel } from "./panels/recover";
 import { hingesPanel } from "./panels/hinges";
 import { robotFilePanel } from "./panels/robot-file";
+import { introPanel } from "./panels/intro";
 
 const params = new URLSearchParams(location.search);
 if (params.get("embed") === "1") document.body.classList.add("embed");
@@ -21,6 +22,7 @@ const plan = planPanel(app);
 const recover = recoverPanel(app);
 const hinges = hingesPanel(app);
 robotFilePanel(app);
+introPanel();
 
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
 /** `?quality=full` keeps full quality however slow the frames (screenshots, comparisons). */

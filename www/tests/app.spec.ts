@@ -90,19 +90,20 @@ test("clicking a module fails it: its colour and the URL change", async ({ page 
 });
 
 test("a failure at a chosen second happens then, and the link restores it", async ({ page }) => {
-  await page.goto("./?robot=cross&fail=4:free&at=3&primitive=left&seed=7");
-  await expect(page.locator("#fail-at")).toHaveValue("3");
+  await page.goto("./?robot=cross&fail=4:free&at=6&primitive=left&seed=7");
+  await expect(page.locator("#fail-at")).toHaveValue("6");
   await expect(page.locator("#seed")).toHaveValue("7");
   await expect(page.locator('[data-primitive="left"]')).toHaveClass(/active/);
-  // The failure is 3 s in: time enough for a loaded machine to show a frame before it.
+  // The failure is 6 s in: time enough for a loaded machine to show a frame before it (3 s was
+  // not, with two other simulations running beside the browser).
   await simulatedPast(page, 0.1);
   const before = await cosmo(page);
-  expect(before.frame!.time).toBeLessThan(3);
+  expect(before.frame!.time).toBeLessThan(6);
   expect(before.robot?.hingeStates[4]).toBe("healthy");
-  await simulatedPast(page, 3.2);
+  await simulatedPast(page, 6.2);
   await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[4]).toBe("free");
   await expect(page).toHaveURL(/fail=4%3Afree/);
-  await expect(page).toHaveURL(/at=3/);
+  await expect(page).toHaveURL(/at=6/);
 });
 
 test("a malformed robot file shows its error at its line, and the robot stays", async ({ page }) => {

@@ -11,7 +11,8 @@ test("each page links to the app, the demos and the results, marking where you a
   }
   // The links lead there, from any page.
   await page.getByRole("navigation", { name: "CoSMO Lab pages" }).getByRole("link", { name: "demos" }).click();
-  await expect(page).toHaveURL(/demos\.html$/);
+  // (The demos page then writes its demo and seed into the address.)
+  await expect(page).toHaveURL(/demos\.html(\?|$)/);
   await page.getByRole("navigation", { name: "CoSMO Lab pages" }).getByRole("link", { name: "app" }).click();
   await expect(page.locator("#intro-box")).toBeVisible();
 });

@@ -112,18 +112,17 @@ impl Checkpoint {
 pub struct Resume<'a> {
     /// What an interrupted run finished (checked by [`Checkpoint::check_for`]), or none.
     pub from: Option<Checkpoint>,
-    /// Hears the checkpoint after every unit finishes (to store it).
-    pub store: &'a (dyn Fn(&Checkpoint) + Sync),
+    /// Hears the checkpoint after every unit finishes (to store it); none: no checkpoint is
+    /// kept (nor the memo serialised for one).
+    pub store: Option<&'a (dyn Fn(&Checkpoint) + Sync)>,
 }
-
-fn keep_nothing(_: &Checkpoint) {}
 
 impl Resume<'static> {
     /// Start afresh and keep no checkpoint.
     pub fn none() -> Resume<'static> {
         Resume {
             from: None,
-            store: &keep_nothing,
+            store: None,
         }
     }
 }

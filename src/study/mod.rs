@@ -140,19 +140,27 @@ mod tests {
         exp.margin_percent = 0.1;
         let robot = crate::assets::shipped_robot(&exp.robot).unwrap().unwrap();
         let gaits = crate::assets::shipped_gaits(&exp.robot).unwrap().unwrap();
-        let whole = run_experiment(
-            &exp,
-            &robot,
-            &gaits,
-            Shard::ALL,
-            &crate::cosmo_plan::sequential,
-            &|p, b| p.evaluate_all(b),
-            &units_in_order,
-            &RecoveryMemo::default(),
-            Resume::none(),
-            &|_| {},
-        )
-        .unwrap();
+        // One driver of run_experiment for every run below; `computed` counts its plans.
+        let drive = |resume: Resume<'_>, computed: &AtomicUsize| {
+            run_experiment(
+                &exp,
+                &robot,
+                &gaits,
+                Shard::ALL,
+                &crate::cosmo_plan::sequential,
+                &|p, b| p.evaluate_all(b),
+                &units_in_order,
+                &RecoveryMemo::default(),
+                resume,
+                &|p| {
+                    if matches!(p.phase, RecoveryPhase::HealthyPlan | RecoveryPhase::Plan) {
+                        computed.fetch_add(1, Ordering::Relaxed);
+                    }
+                },
+            )
+            .unwrap()
+        };
+        let whole = drive(Resume::none(), &AtomicUsize::new(0));
         let plan = |r: &Robot, f: &FailureSet, g: &GaitFile, c: &CosmoPlanConfig| {
             plan_cosmo(
                 r,
@@ -246,30 +254,11 @@ mod tests {
         // from its JSON) computes only the rest and ends with the same results.
         let kept = std::sync::Mutex::new(Vec::new());
         let store = |c: &Checkpoint| kept.lock().unwrap().push(c.to_json());
-        let drive = |resume: Resume<'_>, computed: &AtomicUsize| {
-            run_experiment(
-                &exp,
-                &robot,
-                &gaits,
-                Shard::ALL,
-                &crate::cosmo_plan::sequential,
-                &|p, b| p.evaluate_all(b),
-                &units_in_order,
-                &RecoveryMemo::default(),
-                resume,
-                &|p| {
-                    if matches!(p.phase, RecoveryPhase::HealthyPlan | RecoveryPhase::Plan) {
-                        computed.fetch_add(1, Ordering::Relaxed);
-                    }
-                },
-            )
-            .unwrap()
-        };
         let all = AtomicUsize::new(0);
         let kept_run = drive(
             Resume {
                 from: None,
-                store: &store,
+                store: Some(&store),
             },
             &all,
         );
@@ -285,7 +274,7 @@ mod tests {
         let resumed = drive(
             Resume {
                 from: Some(after_four.clone()),
-                store: &store,
+                store: Some(&store),
             },
             &rest,
         );

@@ -120,10 +120,13 @@ pub fn run_experiment(
         checkpoint.healthy.iter().filter(|h| h.is_some()).count() + checkpoint.runs.len();
     let checkpoint = std::sync::Mutex::new(checkpoint);
     let keep = |add: &dyn Fn(&mut Checkpoint)| {
+        let Some(store) = resume.store else {
+            return;
+        };
         let mut c = checkpoint.lock().unwrap_or_else(|e| e.into_inner());
         add(&mut c);
         c.memo = memo.to_json();
-        (resume.store)(&c);
+        store(&c);
     };
     let stored = |f: &dyn Fn(&Checkpoint) -> Option<UnitResult>| {
         f(&checkpoint.lock().unwrap_or_else(|e| e.into_inner()))

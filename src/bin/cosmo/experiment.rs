@@ -216,6 +216,7 @@ pub fn run(a: Args) -> Result<()> {
             }
         }
     };
+    let store: Option<&(dyn Fn(&Checkpoint) + Sync)> = a.checkpoint.as_ref().map(|_| &store as _);
     let started = Instant::now();
     let memo = RecoveryMemo::default();
     let results = run_experiment(
@@ -227,10 +228,7 @@ pub fn run(a: Args) -> Result<()> {
         &evaluate,
         &units,
         &memo,
-        Resume {
-            from,
-            store: &store,
-        },
+        Resume { from, store },
         &|p| {
             eprintln!(
                 "experiment [{:>7.1} s] {}/{} runs done; run {}: {}",

@@ -5,7 +5,7 @@
 import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { resolve } from "node:path";
-import { readFileSync } from "node:fs";
+import { readFileSync, writeFileSync } from "node:fs";
 import { download, expectPng, expectSvg } from "./download";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
@@ -122,4 +122,27 @@ test("a worker killed mid-plan is replaced and the tree does not change", async 
   await expect(page.locator("#plan-status")).toContainText("1 worker restart");
   const browser = JSON.parse((await hook<string>(page, "planReport"))!);
   sameTree(browser, native(info.outputPath("native.json"), ARGS));
+});
+
+test("a gait file learned at other physics plans at that physics, the tree cosmo plan grows from it", async ({ page }, info) => {
+  // The shipped cross gaits, recorded as learned at 1/100 s with 6 solver iterations and 2 PGS
+  // passes (as node/test does): the page must plan at the file's physics, as the CLI does.
+  const file = JSON.parse(readFileSync(resolve(__dirname, "../../robots/gaits/cross.json"), "utf8"));
+  const shipped = native(info.outputPath("shipped.json"), ARGS);
+  file.learning.physics = { ...(shipped.physics as object), dt_s: 0.01, solver_iterations: 6, pgs_iterations: 2 };
+  file.learning.dt_s = 0.01;
+  file.learning.solver_iterations = 6;
+  const gaitPath = info.outputPath("cross-other-physics.json");
+  writeFileSync(gaitPath, JSON.stringify(file));
+  await plan(page, 6, 2, 2, 3);
+  await page.locator("#gait-upload").setInputFiles(gaitPath);
+  await expect(page.locator("#gait-source")).toContainText("uploaded cross-other-physics.json");
+  await page.locator("#plan-run").click();
+  await expect(page.locator("#plan-status")).toContainText("done: 6/6 iterations", { timeout: 90_000 });
+  const browser = JSON.parse((await hook<string>(page, "planReport"))!);
+  const cli = native(info.outputPath("native.json"), [...ARGS, "--gait", gaitPath]);
+  expect(browser.physics).toEqual(file.learning.physics);
+  sameTree(browser, cli);
+  // At the shipped gaits' own physics the tree is another: the file's physics planned it.
+  expect(browser.vertices).not.toEqual(shipped.vertices);
 });

@@ -110,6 +110,61 @@ fn fix_joint_keeps_its_angle_and_free_joint_falls_under_gravity() {
 }
 
 #[test]
+fn a_live_hinge_cycles_through_fix_free_and_mended_while_the_robot_runs() {
+    // The app's click cycle on one running simulation: healthy → fix-joint → free-joint →
+    // healthy, each change at the current time. Module 2 (the forward arm's tip) is asked for
+    // −0.8 rad (lifted) throughout.
+    use cosmo::sim::HingeState;
+    let r = cross();
+    let mut sim = Simulation::new(&r, &FailureSet::healthy(), &SimParams::default()).unwrap();
+    let mut c = Hold {
+        module: 2,
+        angle_of: |_| -0.8,
+    };
+    assert!(sim.run(&mut c, 1.5).is_none());
+    let lifted = sim.hinge_angle(2);
+    assert!(lifted < -0.6, "healthy lifts: {lifted}");
+    // Fix-joint: stays where it is even when asked elsewhere.
+    sim.set_hinge(2, Some(FailureKind::Fix));
+    c.angle_of = |_| 0.5;
+    assert!(sim.run(&mut c, 1.0).is_none());
+    assert!(
+        (sim.hinge_angle(2) - lifted).abs() < 0.01,
+        "fixed stays: {}",
+        sim.hinge_angle(2)
+    );
+    assert!(matches!(
+        sim.hinge_states().nth(2),
+        Some(HingeState::Fixed { .. })
+    ));
+    // Fix-joint made free: released, it falls flat.
+    sim.set_hinge(2, Some(FailureKind::Free));
+    assert_eq!(sim.hinge_states().nth(2), Some(HingeState::Free));
+    assert!(sim.run(&mut c, 1.5).is_none());
+    assert!(
+        sim.hinge_angle(2).abs() < 0.1,
+        "free falls: {}",
+        sim.hinge_angle(2)
+    );
+    // Mended: the servo takes it where it is asked again.
+    c.angle_of = |_| -0.8;
+    sim.set_hinge(2, None);
+    assert_eq!(sim.hinge_states().nth(2), Some(HingeState::Healthy));
+    assert!(sim.run(&mut c, 1.5).is_none());
+    assert!(
+        (sim.hinge_angle(2) + 0.8).abs() < 0.1,
+        "mended follows: {}",
+        sim.hinge_angle(2)
+    );
+    // A failure scheduled for later is dropped by a state set now.
+    let f = FailureSet::parse("2:fix", &r).unwrap();
+    sim.schedule_failures(&f, sim.time_s() + 0.5).unwrap();
+    sim.set_hinge(2, None);
+    assert!(sim.run(&mut c, 1.0).is_none());
+    assert_eq!(sim.hinge_states().nth(2), Some(HingeState::Healthy));
+}
+
+#[test]
 fn fix_joint_from_the_start_holds_the_initial_angle() {
     let r = cross();
     let all_fixed: Vec<Failure> = (0..r.len())

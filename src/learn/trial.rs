@@ -225,6 +225,12 @@ impl LiveRun {
         Ok(())
     }
 
+    /// Break module `m` as `failure` or mend it (`None`) now, the robot going on from where it
+    /// is ([`Simulation::set_hinge`]; a live view's click, not part of the method).
+    pub fn set_failure(&mut self, m: usize, failure: Option<crate::failure::FailureKind>) {
+        self.sim.set_hinge(m, failure);
+    }
+
     fn default_wave(&self, primitive: Primitive) -> Gait {
         Gait::travelling_wave(&self.robot, primitive)
     }

@@ -555,6 +555,76 @@ impl Simulation {
         };
     }
 
+    /// Set module `m`'s hinge now, for a live view that lets its user break and mend modules
+    /// while the robot moves: `Some(kind)` breaks it as [`Simulation::inject`] does (a fix-joint
+    /// locks at the current angle; a fix-joint made free is released), `None` mends it (the
+    /// servo takes over from the angle the hinge is at, so it does not jump). Any failure still
+    /// scheduled for the module is dropped: what the user set now is its state. Not part of the
+    /// method (nothing in it repairs a hinge), so the experiments never call it. A hinge locked
+    /// by a dock loop, or a module out of range, is unchanged.
+    pub fn set_hinge(&mut self, m: usize, failure: Option<FailureKind>) {
+        self.pending.retain(|(_, f)| f.module.0 != m);
+        let Some(h) = self.hinges.get(m) else { return };
+        let (Some(handle), state) = (h.joint, h.state) else {
+            return;
+        };
+        let want = match failure {
+            None => HingeState::Healthy,
+            Some(FailureKind::Free) => HingeState::Free,
+            Some(FailureKind::Fix) if matches!(state, HingeState::Fixed { .. }) => return,
+            Some(FailureKind::Fix) => HingeState::Fixed { angle_rad: 0.0 },
+        };
+        if state == HingeState::Locked
+            || std::mem::discriminant(&state) == std::mem::discriminant(&want)
+        {
+            return;
+        }
+        if state == HingeState::Healthy {
+            if let Some(kind) = failure {
+                self.inject(Failure {
+                    module: crate::robot::ModuleId(m),
+                    kind,
+                });
+            }
+            return;
+        }
+        let angle = self.hinge_angle(m);
+        let (stiffness, damping, max_torque) = (
+            self.params.servo.stiffness_nm_per_rad as f32,
+            self.params.servo.damping_nms_per_rad as f32,
+            self.params.servo.max_torque_nm as f32,
+        );
+        let Some(data) = self
+            .physics
+            .impulse_joints
+            .get_mut(handle, true)
+            .map(|j| &mut j.data)
+        else {
+            return;
+        };
+        // Out of fix-joint or free-joint: the full range again (drive_servos drops the limit row
+        // away from the ends), and either no motor (free) or the servo holding this angle.
+        data.set_limits(
+            JointAxis::AngX,
+            [HINGE_RANGE.0 as f32, HINGE_RANGE.1 as f32],
+        );
+        self.hinges[m].limited = true;
+        match failure {
+            Some(FailureKind::Fix) => {
+                let a = angle as f32;
+                data.set_limits(JointAxis::AngX, [a, a]);
+                self.hinges[m].state = HingeState::Fixed { angle_rad: angle };
+            }
+            Some(FailureKind::Free) => self.hinges[m].state = HingeState::Free,
+            None => {
+                data.set_motor(JointAxis::AngX, angle as f32, 0.0, stiffness, damping);
+                data.set_motor_max_force(JointAxis::AngX, max_torque);
+                self.setpoints[m] = angle;
+                self.hinges[m].state = HingeState::Healthy;
+            }
+        }
+    }
+
     /// The parameters it was built with.
     pub fn params(&self) -> &SimParams {
         &self.params

@@ -194,9 +194,44 @@ impl LiveSim {
         self.run.set_gait(gait, p).map_err(js_err)
     }
 
+    /// Set module `m`'s hinge now, the robot going on from where it is: `kind` "fix" or "free"
+    /// breaks it, "healthy" mends it; anything else, or a module out of range, is an error.
+    #[wasm_bindgen(js_name = setFailure)]
+    pub fn set_failure(&mut self, m: usize, kind: &str) -> Result<(), JsError> {
+        use crate::failure::FailureKind;
+        let n = self.run.sim().modules();
+        if m >= n {
+            return Err(JsError::new(&format!(
+                "module {m} out of range: the robot has {n} modules"
+            )));
+        }
+        let failure = match kind {
+            "fix" => Some(FailureKind::Fix),
+            "free" => Some(FailureKind::Free),
+            "healthy" => None,
+            _ => {
+                return Err(JsError::new(&format!(
+                    "unknown hinge state '{kind}': expected fix, free or healthy"
+                )))
+            }
+        };
+        self.run.set_failure(m, failure);
+        Ok(())
+    }
+
     /// Modules.
     pub fn modules(&self) -> usize {
         self.run.sim().modules()
+    }
+
+    /// Each module's label in the robot file, in module order.
+    pub fn labels(&self) -> Vec<String> {
+        self.run
+            .robot()
+            .modules
+            .iter()
+            .map(|m| m.label.clone())
+            .collect()
     }
 
     /// The primitives the robot has (line-shaped robots: forward and backward).

@@ -367,7 +367,15 @@ function select(d: Demo) {
   // A map's error belongs to the differential-drive demo (shown again when it is).
   if (d !== "diff") $("map-error").textContent = "";
   running++;
-  for (const b of document.querySelectorAll<HTMLButtonElement>("[data-demo]")) b.classList.toggle("active", b.dataset.demo === d);
+  for (const b of document.querySelectorAll<HTMLButtonElement>("[data-demo]")) {
+    const on = b.dataset.demo === d;
+    b.classList.toggle("active", on);
+    // Tabs: the selected one in the tab order, the others reached by the arrow keys.
+    b.setAttribute("aria-selected", String(on));
+    b.tabIndex = on ? 0 : -1;
+  }
+  $("demo-panel").setAttribute("aria-labelledby", `tab-${d}`);
+  for (const p of document.querySelectorAll<HTMLElement>("#legend [data-demos]")) p.hidden = !p.dataset.demos!.split(" ").includes(d);
   $("rrt-controls").classList.toggle("shown", d === "rrt2d" || d === "rrt3d");
   $("diff-controls").classList.toggle("shown", d === "diff");
   $("pso-controls").classList.toggle("shown", d === "pso");
@@ -393,7 +401,18 @@ async function runTo(to: number) {
   if (me === running) (window as unknown as { demoDone?: number }).demoDone = shown;
 }
 
-for (const b of document.querySelectorAll<HTMLButtonElement>("[data-demo]")) b.addEventListener("click", () => select(b.dataset.demo as Demo));
+const tabs = [...document.querySelectorAll<HTMLButtonElement>("[data-demo]")];
+for (const b of tabs) b.addEventListener("click", () => select(b.dataset.demo as Demo));
+// The tab list's keys (ARIA's tabs pattern): ← → move between the demos, Home and End to the ends.
+document.querySelector('[role="tablist"]')!.addEventListener("keydown", (e) => {
+  const k = (e as KeyboardEvent).key;
+  const i = tabs.findIndex((b) => b.dataset.demo === demo);
+  const j = k === "ArrowRight" ? (i + 1) % tabs.length : k === "ArrowLeft" ? (i + tabs.length - 1) % tabs.length : k === "Home" ? 0 : k === "End" ? tabs.length - 1 : -1;
+  if (j < 0) return;
+  e.preventDefault();
+  select(tabs[j].dataset.demo as Demo);
+  tabs[j].focus();
+});
 for (const b of document.querySelectorAll<HTMLButtonElement>("[data-target]"))
   b.addEventListener("click", () => {
     target = Number(b.dataset.target);

@@ -31,9 +31,11 @@ export function drawGrid(host: HTMLElement, modules: ModuleLine[], rotate: () =>
         b.classList.add("module");
         b.textContent = GLYPH[m.orientation] ?? "?";
         b.title = `${m.id} (${x}, ${y}) ${m.orientation}: click to remove, shift-click to rotate`;
+        b.setAttribute("aria-label", `module ${m.id} at (${x}, ${y}), ${m.orientation}`);
         b.dataset.id = m.id;
       } else {
         b.title = `(${x}, ${y}): click to add a module`;
+        b.setAttribute("aria-label", `empty cell (${x}, ${y})`);
       }
       b.addEventListener("click", (e) => {
         if (m) onEdit(rotate() || e.shiftKey ? { op: "rotate", id: m.id } : { op: "remove", id: m.id });

@@ -70,6 +70,7 @@ requestAnimationFrame(frame);
   /** Kill the worker that gets the n-th task from now, mid-task (a crash, for tests). */
   crashWorkerAtTask: (n: number) => (pool.crashAtDispatch = pool.dispatched + n),
   colour: (m: number) => view.colour(m),
+  labels: () => view.shownLabels(),
   ...plan.probe,
   groundPoint: (x: number, y: number) => view.groundScreenPoint(x, y),
   drawnCentre: () => view.centreUnits(),

@@ -26,6 +26,8 @@ export type ToSim =
       failAtS: number;
     }
   | { v: 1; type: "primitive"; primitive: Primitive }
+  /** Break a module of the running robot now, or mend it ("healthy"): the robot goes on. */
+  | { v: 1; type: "failure"; module: number; kind: "fix" | "free" | "healthy" }
   /** Validate a robot file's text (the editor, as the user types). */
   | { v: 1; type: "check"; text: string; file: string }
   /** Edit a robot file's text from the grid: add a module in a ground cell, remove or turn one. */
@@ -74,6 +76,8 @@ export interface ReplayData {
 export interface RobotInfo {
   name: string;
   modules: number;
+  /** Each module's label in the robot file, in module order. */
+  labels: string[];
   /** Module edge, metres (one grid unit). */
   moduleSize: number;
   /** For half A then B: two boxes each as [cx, cy, cz, hx, hy, hz] in metres, module frame. */

@@ -113,6 +113,7 @@ function postLoaded(next: LiveSim, file: string, text: string, shipped: boolean,
     robot: {
       name: file,
       modules: next.modules(),
+      labels: next.labels(),
       moduleSize: moduleSize(),
       halfGeometry: Array.from(halfGeometry()),
       hingeStates: next.hingeStates(),
@@ -140,6 +141,9 @@ self.onmessage = (e: MessageEvent<ToSim>) => {
         break;
       case "primitive":
         sim?.setPrimitive(m.primitive);
+        break;
+      case "failure":
+        sim?.setFailure(m.module, m.kind);
         break;
       case "check":
         post({ v: PROTOCOL_VERSION, type: "checked", text: m.text, error: robotError(m.text, m.file) ?? null, modules: robotModules(m.text) as ModuleLine[] });

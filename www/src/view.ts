@@ -3,6 +3,7 @@
 // It only draws: poses come from the simulation worker.
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
+import { CSS2DObject, CSS2DRenderer } from "three/examples/jsm/renderers/CSS2DRenderer.js";
 import type { RobotInfo } from "./protocol";
 
 export const STATE_COLOURS: Record<string, number> = {
@@ -10,6 +11,14 @@ export const STATE_COLOURS: Record<string, number> = {
   fixed: 0xd9453d,
   free: 0xe0a526,
   locked: 0x7a7f87,
+};
+
+/** A hinge state in words, as the labels and the module list say it (colour is not enough). */
+export const STATE_WORDS: Record<string, string> = {
+  healthy: "healthy",
+  fixed: "fix-joint",
+  free: "free-joint",
+  locked: "locked by a loop",
 };
 
 export class View {
@@ -22,6 +31,13 @@ export class View {
   private robot = new THREE.Group();
   private halves: THREE.Group[] = [];
   private materials: THREE.MeshStandardMaterial[] = [];
+  /** Per module, its label over half A: number and name, and its state when broken. */
+  private labels: { object: CSS2DObject; text: string }[] = [];
+  private states: string[] = [];
+  private readonly labelRenderer = new CSS2DRenderer();
+  /** Label every module (else only the broken and the selected ones). */
+  private allLabels = false;
+  private selected: number | null = null;
   private hingeMaterial = new THREE.MeshStandardMaterial({ color: 0x2b2f36, metalness: 0.4, roughness: 0.5 });
   private sun: THREE.DirectionalLight;
   private unit = 0.105;
@@ -39,6 +55,11 @@ export class View {
     this.renderer.shadowMap.enabled = true;
     this.renderer.shadowMap.type = THREE.PCFShadowMap;
     host.appendChild(this.renderer.domElement);
+    // Labels are HTML over the canvas; they never take the pointer (clicks pick modules).
+    const ld = this.labelRenderer.domElement;
+    ld.className = "labels";
+    ld.setAttribute("aria-hidden", "true");
+    host.appendChild(ld);
     this.scene.background = new THREE.Color(0xeef1f5);
     this.world.rotation.x = -Math.PI / 2;
     this.scene.add(this.world);
@@ -87,6 +108,9 @@ export class View {
     this.robot = new THREE.Group();
     this.halves = [];
     this.materials = [];
+    for (const l of this.labels) l.object.element.remove();
+    this.labels = [];
+    this.selected = null;
     this.unit = info.moduleSize;
     this.ground(info.moduleSize);
     const g = info.halfGeometry;
@@ -119,6 +143,12 @@ export class View {
           barrel.castShadow = true;
           barrel.userData = { module: m };
           half.add(barrel);
+          const el = document.createElement("span");
+          el.className = "label";
+          const object = new CSS2DObject(el);
+          object.position.set(0, 0, info.moduleSize * 0.75);
+          half.add(object);
+          this.labels.push({ object, text: `${m} ${info.labels[m] ?? ""}`.trim() });
         }
         this.robot.add(half);
         this.halves.push(half);
@@ -134,7 +164,39 @@ export class View {
   }
 
   setStates(states: string[]) {
+    this.states = states;
     states.forEach((s, m) => this.materials[m]?.color.setHex(STATE_COLOURS[s] ?? STATE_COLOURS.healthy));
+    this.drawLabels();
+  }
+
+  /** Label every module (number and name), or only the broken and the selected ones. */
+  setLabels(all: boolean) {
+    this.allLabels = all;
+    this.drawLabels();
+  }
+
+  /** Mark module `m` as selected (from the keyboard's module list), or none. */
+  select(m: number | null) {
+    if (this.selected !== null) this.materials[this.selected]?.emissive.setHex(0x000000);
+    this.selected = m;
+    if (m !== null) this.materials[m]?.emissive.setHex(0x3a3a10);
+    this.drawLabels();
+  }
+
+  private drawLabels() {
+    this.labels.forEach((l, m) => {
+      const state = this.states[m] ?? "healthy";
+      const broken = state === "fixed" || state === "free";
+      const el = l.object.element;
+      el.textContent = broken ? `${l.text} · ${STATE_WORDS[state]}` : l.text;
+      el.className = `label ${state}${m === this.selected ? " selected" : ""}`;
+      l.object.visible = this.allLabels || broken || m === this.selected;
+    });
+  }
+
+  /** The labels shown over the view, as text (for tests). */
+  shownLabels(): string[] {
+    return this.labels.filter((l) => l.object.visible).map((l) => l.object.element.textContent ?? "");
   }
 
   /** Place every half (7 floats each: position, then quaternion x, y, z, w). */
@@ -297,6 +359,7 @@ export class View {
     this.sun.target.position.copy(target);
     this.controls.update();
     this.renderer.render(this.scene, this.camera);
+    this.labelRenderer.render(this.scene, this.camera);
     this.frames++;
   }
 
@@ -333,6 +396,7 @@ export class View {
     const w = this.host.clientWidth || 1;
     const h = this.host.clientHeight || 1;
     this.renderer.setSize(w, h, false);
+    this.labelRenderer.setSize(w, h);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
   }

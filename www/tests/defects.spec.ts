@@ -100,3 +100,36 @@ test("the file pickers can be reached from the keyboard", async ({ page }) => {
   await page.keyboard.press("Tab");
   await expect(page.locator("#gait-upload")).toBeFocused();
 });
+
+test("clicking a module breaks it in the running simulation, which goes on instead of restarting", async ({ page }) => {
+  await live(page, "./?robot=cross");
+  const state = () => page.evaluate(() => {
+    const c = (window as unknown as { cosmo: { frame(): { time: number } | null; robot(): { hingeStates: string[] } | null } }).cosmo;
+    return { time: c.frame()?.time ?? 0, hinge: c.robot()?.hingeStates[2] };
+  });
+  // Well into the run, so a restart (time back to about 0) cannot pass for going on.
+  await expect.poll(async () => (await state()).time, { timeout: 30_000 }).toBeGreaterThan(1.5);
+  const before = (await state()).time;
+  const p = (await page.evaluate(() => (window as unknown as { cosmo: { screenPoint(m: number): [number, number] } }).cosmo.screenPoint(2)))!;
+  await page.mouse.click(p[0], p[1]);
+  await expect.poll(async () => (await state()).hinge).toBe("fixed");
+  expect((await state()).time).toBeGreaterThanOrEqual(before);
+  // Heal mends it in place too.
+  await page.locator("#heal").click();
+  await expect.poll(async () => (await state()).hinge).toBe("healthy");
+  expect((await state()).time).toBeGreaterThanOrEqual(before);
+});
+
+test("each demo has a legend that says what its colours are", async ({ page }) => {
+  await page.goto("./demos.html?demo=rrt2d");
+  const legend = page.locator("#legend .legend:visible");
+  await expect(legend).toHaveCount(1);
+  await expect(legend).toContainText("tree edges");
+  await expect(legend).toContainText("goal region");
+  await page.getByRole("tab", { name: "Differential drive" }).click();
+  await expect(legend).toContainText("the robot");
+  await expect(legend).toContainText("obstacle being drawn");
+  await page.getByRole("tab", { name: "PSO on Ackley" }).click();
+  await expect(legend).toContainText("particles");
+  await expect(legend).toContainText("best point");
+});

@@ -1,10 +1,46 @@
-// The Failures panel: click a module in the view to cycle it healthy → fix-joint → free-joint;
-// when the failures happen; the seed; the size of the failure space (E2.2).
+// The Failures panel: click a module in the view to cycle it healthy → fix-joint → free-joint
+// (the running robot changes now and goes on, nothing restarts); when the failures of a link
+// happen; the seed; the size of the failure space (E2.2).
 import { $, onViewClick, type App } from "../app";
 import { PROTOCOL_VERSION } from "../protocol";
+import { STATE_WORDS } from "../view";
 
 export function failuresPanel(app: App) {
   const { state } = app;
+  const list = $("module-list");
+  /** The keyboard's way to the modules: one button per module, its number, name and state in
+   * words; focusing one selects the module in the view, pressing it cycles it as a click does. */
+  const drawList = () => {
+    const robot = app.robot;
+    if (!robot) return;
+    if (list.childElementCount !== robot.modules) {
+      const buttons = Array.from({ length: robot.modules }, (_, m) => {
+        const b = document.createElement("button");
+        b.dataset.module = String(m);
+        b.addEventListener("click", () => cycle(m));
+        b.addEventListener("focus", () => app.view.select(m));
+        b.addEventListener("blur", () => app.view.select(null));
+        return b;
+      });
+      list.replaceChildren(...buttons);
+    }
+    list.querySelectorAll<HTMLButtonElement>("button").forEach((b, m) => {
+      const s = robot.hingeStates[m] ?? "healthy";
+      b.textContent = `${m} ${robot.labels[m] ?? ""}: ${STATE_WORDS[s] ?? s}`;
+      b.className = `module-state ${s}`;
+      b.disabled = s === "locked";
+    });
+  };
+  const cycle = (m: number) => {
+    if (app.planning) return; // a plan is of the robot as it is
+    const now = state.failures.get(m);
+    const next = now === undefined ? "fix" : now === "fix" ? "free" : "healthy";
+    if (next === "healthy") state.failures.delete(m);
+    else state.failures.set(m, next);
+    app.send({ v: PROTOCOL_VERSION, type: "failure", module: m, kind: next });
+    app.syncUrl();
+    update();
+  };
   const update = () => {
     if (!app.robot) return;
     $("failures").textContent = state.failures.size
@@ -13,7 +49,11 @@ export function failuresPanel(app: App) {
     app.send({ v: PROTOCOL_VERSION, type: "space", modules: app.robot.modules, maxBroken: 3 });
   };
   app.listen((m) => {
-    if (m.type === "loaded") update();
+    if (m.type === "loaded") {
+      list.replaceChildren();
+      update();
+      drawList();
+    } else if (m.type === "frame" && m.states) drawList();
     else if (m.type === "space")
       $("space").textContent =
         `Failure space (E2.2), up to ${m.maxBroken} broken of ${m.modules} modules: ` +
@@ -21,18 +61,15 @@ export function failuresPanel(app: App) {
         `${BigInt(m.twoKinds).toLocaleString("en")} with fix and free.`;
   });
   onViewClick(app, (m) => {
-    if (m === null || app.planning) return; // the ground is the plan's; a plan is of the robot as it is
-    const now = state.failures.get(m);
-    if (now === undefined) state.failures.set(m, "fix");
-    else if (now === "fix") state.failures.set(m, "free");
-    else state.failures.delete(m);
-    app.syncUrl();
-    app.load();
+    if (m !== null) cycle(m); // the ground is the plan's
   });
+  const labels = $<HTMLInputElement>("show-labels");
+  labels.addEventListener("change", () => app.view.setLabels(labels.checked));
   $("heal").addEventListener("click", () => {
+    for (const m of state.failures.keys()) app.send({ v: PROTOCOL_VERSION, type: "failure", module: m, kind: "healthy" });
     state.failures.clear();
     app.syncUrl();
-    app.load();
+    update();
   });
   const failAt = $<HTMLInputElement>("fail-at");
   const seed = $<HTMLInputElement>("seed");

@@ -34,7 +34,10 @@ export function robotFilePanel(app: App) {
       if (wrong) {
         const cell = document.querySelector<HTMLElement>(`#grid .cell[data-id="${CSS.escape(wrong.id)}"]`);
         cell?.classList.add("invalid");
-        if (cell) cell.title = `${wrong.id}: ${m.error!.message}`;
+        if (cell) {
+          cell.title = `${wrong.id}: ${m.error!.message}`;
+          cell.setAttribute("aria-label", `module ${wrong.id}, not part of the robot: ${m.error!.message}`);
+        }
       }
       if (applyWhenValid && m.error === null && editor.value !== app.robot?.text) {
         applyWhenValid = false;

@@ -45,10 +45,14 @@ export class App {
   private pending: { text: string; file: string } | null = null;
   /** The failures before that load, restored if it fails. */
   private pendingFailures = new Map<number, "fix" | "free">();
+  /** Why the link's robot file was not shown, kept over the load that replaces it. */
+  private linkError: string | null = null;
   private readonly listeners: Listener[] = [];
   private readonly worker = new Worker(new URL("./sim-worker.ts", import.meta.url), { type: "module" });
 
   constructor() {
+    if (new URLSearchParams(location.search).get("text") && this.state.robotText === null)
+      this.linkError = `the robot file in this link is cut short or damaged. Showing the shipped ${this.state.robot} instead.`;
     this.worker.onmessage = (e: MessageEvent<FromSim>) => this.receive(e.data);
     this.worker.onerror = (e) => this.showError(`the simulation worker failed: ${e.message}`);
   }
@@ -77,7 +81,19 @@ export class App {
 
   syncUrl() {
     history.replaceState(null, "", `${location.pathname}${writeState(this.state)}`);
+    for (const f of this.urlListeners) f();
   }
+
+  /** The address of what is shown, as the app or as an embed (share, embed, "open in"). */
+  linkTo(embed: boolean): string {
+    return `${location.origin}${location.pathname}${writeState(this.state, embed)}`;
+  }
+
+  /** Call `f` whenever the URL state changes. */
+  onUrl(f: () => void) {
+    this.urlListeners.push(f);
+  }
+  private readonly urlListeners: (() => void)[] = [];
 
   /** (Re)load the robot: the state's (or the file being loaded), its gait and failures. */
   load() {
@@ -177,9 +193,11 @@ export class App {
           this.state.robotText = this.pending.text;
           this.state.robotFile = this.pending.file;
           this.pending = null;
+          this.syncUrl(); // the edited robot is in the link now
         }
         this.robot = m.robot;
-        this.showError(null);
+        this.showError(this.linkError);
+        this.linkError = null;
         this.view.setRobot(m.robot);
         break;
       case "frame":
@@ -199,6 +217,15 @@ export class App {
         if (this.pending) this.state.failures = this.pendingFailures;
         this.pending = null;
         this.showError(m.message);
+        if (this.robot === null && this.state.robotText !== null) {
+          // The robot file a link carried does not load (edited by hand, or a newer format):
+          // say so, and show the shipped robot instead of nothing.
+          this.linkError = `the robot file in this link (${this.state.robotFile}) does not load: ${m.message}. Showing the shipped ${this.state.robot} instead.`;
+          this.state.robotText = null;
+          this.state.failures.clear();
+          this.syncUrl();
+          this.load();
+        }
         break;
     }
     for (const f of this.listeners) f(m);

@@ -9,9 +9,11 @@ import { recoverPanel } from "./panels/recover";
 import { hingesPanel } from "./panels/hinges";
 import { robotFilePanel } from "./panels/robot-file";
 import { introPanel } from "./panels/intro";
+import { sharePanel } from "./panels/share";
 
 const params = new URLSearchParams(location.search);
-if (params.get("embed") === "1") document.body.classList.add("embed");
+const embed = params.get("embed") === "1";
+if (embed) document.body.classList.add("embed");
 
 const app = new App();
 const { view, state, pool } = app;
@@ -23,6 +25,7 @@ const recover = recoverPanel(app);
 const hinges = hingesPanel(app);
 robotFilePanel(app);
 introPanel();
+sharePanel(app, embed);
 
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
 /** `?quality=full` keeps full quality however slow the frames (screenshots, comparisons). */

@@ -143,7 +143,9 @@ self.onmessage = (e: MessageEvent<ToSim>) => {
         sim?.setPrimitive(m.primitive);
         break;
       case "failure":
-        sim?.setFailure(m.module, m.kind);
+        if (!sim) break;
+        sim.setFailure(m.module, m.kind);
+        postFrame(sim); // shown at once, paused or not
         break;
       case "check":
         post({ v: PROTOCOL_VERSION, type: "checked", text: m.text, error: robotError(m.text, m.file) ?? null, modules: robotModules(m.text) as ModuleLine[] });

@@ -1,10 +1,12 @@
-// What the URL holds (share and embed): robot, failures, when they happen, primitive, seed.
-// Parsing never trusts the URL: unknown or malformed values fall back to the defaults.
+// What the URL holds (share and embed): robot (a shipped one's name, or an edited robot file's
+// text, compressed), failures, when they happen, primitive, seed. Parsing never trusts the URL:
+// unknown or malformed values fall back to the defaults.
+import { deflateSync, inflateSync, strFromU8, strToU8 } from "fflate";
 import type { Primitive } from "./protocol";
 
 export interface AppState {
   robot: string;
-  /** A robot file's text when the user loaded or edited one (not kept in the URL). */
+  /** A robot file's text when the user loaded or edited one (in the URL as `text`, deflated). */
   robotText: string | null;
   robotFile: string;
   failures: Map<number, "fix" | "free">;
@@ -14,6 +16,29 @@ export interface AppState {
 }
 
 const PRIMITIVES: Primitive[] = ["forward", "backward", "left", "right"];
+
+/** The longest robot file a URL may carry (its text, inflated): a guard, not a format limit. */
+const MAX_URL_ROBOT_BYTES = 256 * 1024;
+
+/** A robot file's text for a URL: deflated, then base64url (a cross's 600 bytes take about 300). */
+export function encodeRobotText(text: string): string {
+  const bytes = deflateSync(strToU8(text), { level: 9 });
+  let bin = "";
+  for (const b of bytes) bin += String.fromCharCode(b);
+  return btoa(bin).replace(/\+/g, "-").replace(/\//g, "_").replace(/=+$/, "");
+}
+
+/** The text `encodeRobotText` made, or null if `code` is not one (a URL cut short, edited by hand). */
+export function decodeRobotText(code: string): string | null {
+  try {
+    const bin = atob(code.replace(/-/g, "+").replace(/_/g, "/"));
+    const bytes = Uint8Array.from(bin, (c) => c.charCodeAt(0));
+    const out = inflateSync(bytes);
+    return out.length <= MAX_URL_ROBOT_BYTES ? strFromU8(out) : null;
+  } catch {
+    return null;
+  }
+}
 
 export function readState(search: string): AppState {
   const q = new URLSearchParams(search);
@@ -25,10 +50,12 @@ export function readState(search: string): AppState {
   const at = Number(q.get("at") ?? 0);
   const seed = Number(q.get("seed") ?? 0);
   const robot = q.get("robot") ?? "cross";
+  const code = q.get("text");
+  const file = q.get("file") ?? "";
   return {
     robot: /^[a-z0-9-]{1,40}$/.test(robot) ? robot : "cross",
-    robotText: null,
-    robotFile: "robot.robot",
+    robotText: code ? decodeRobotText(code) : null,
+    robotFile: /^[\w .-]{1,80}$/.test(file) ? file : "robot.robot",
     failures,
     failAtS: Number.isFinite(at) && at >= 0 && at <= 3600 ? at : 0,
     primitive: PRIMITIVES.includes(q.get("primitive") as Primitive) ? (q.get("primitive") as Primitive) : "forward",
@@ -36,15 +63,19 @@ export function readState(search: string): AppState {
   };
 }
 
-export function writeState(s: AppState): string {
+/** The URL query of `s`; `embed` says whether it is an embed's (by default: as this page is). */
+export function writeState(s: AppState, embed?: boolean): string {
   const q = new URLSearchParams();
   q.set("robot", s.robot);
+  if (s.robotText !== null) {
+    q.set("file", s.robotFile);
+    q.set("text", encodeRobotText(s.robotText));
+  }
   const fail = [...s.failures.entries()].sort((a, b) => a[0] - b[0]).map(([m, k]) => `${m}:${k}`).join(",");
   if (fail) q.set("fail", fail);
   if (s.failAtS) q.set("at", String(s.failAtS));
   q.set("primitive", s.primitive);
   if (s.seed) q.set("seed", String(s.seed));
-  const embed = new URLSearchParams(location.search).get("embed");
-  if (embed) q.set("embed", embed);
+  if (embed ?? new URLSearchParams(location.search).get("embed") === "1") q.set("embed", "1");
   return `?${q.toString()}`;
 }

@@ -93,7 +93,7 @@ test("a failure at a chosen second happens then, and the link restores it", asyn
   await page.goto("./?robot=cross&fail=4:free&at=6&primitive=left&seed=7");
   await expect(page.locator("#fail-at")).toHaveValue("6");
   await expect(page.locator("#seed")).toHaveValue("7");
-  await expect(page.locator('[data-primitive="left"]')).toHaveClass(/active/);
+  await expect(page.locator('#bar [data-primitive="left"]')).toHaveClass(/active/);
   // The failure is 6 s in: time enough for a loaded machine to show a frame before it (3 s was
   // not, with two other simulations running beside the browser).
   await simulatedPast(page, 0.1);

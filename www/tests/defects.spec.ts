@@ -14,7 +14,7 @@ async function live(page: Page, url: string) {
 
 test("arrow keys skip the primitives a robot does not have", async ({ page }) => {
   await live(page, "./?robot=caterpillar");
-  await expect(page.locator('[data-primitive="left"]')).toBeDisabled();
+  await expect(page.locator('#bar [data-primitive="left"]')).toBeDisabled();
   await page.locator("#view canvas").focus();
   await page.keyboard.press("ArrowLeft");
   expect(page.url()).not.toContain("primitive=left");
@@ -22,7 +22,7 @@ test("arrow keys skip the primitives a robot does not have", async ({ page }) =>
   // Backward is chosen; left was not (no error, and the URL never says left).
   await expect(page).toHaveURL(/primitive=backward/);
   await expect(page.locator("#error")).toBeHidden();
-  await expect(page.locator('[data-primitive="backward"]')).toHaveClass(/active/);
+  await expect(page.locator('#bar [data-primitive="backward"]')).toHaveClass(/active/);
 });
 
 test("the hinge plot watches module 0 from the first load", async ({ page }) => {
@@ -126,6 +126,8 @@ test("each demo has a legend that says what its colours are", async ({ page }) =
   await expect(legend).toHaveCount(1);
   await expect(legend).toContainText("tree edges");
   await expect(legend).toContainText("goal region");
+  // Its swatches are drawn in the tree's colour (the page's security policy drops inline styles).
+  await expect(legend.locator(".swatch.tree")).toHaveCSS("background-color", "rgb(61, 123, 217)");
   await page.getByRole("tab", { name: "Differential drive" }).click();
   await expect(legend).toContainText("the robot");
   await expect(legend).toContainText("obstacle being drawn");

@@ -1,0 +1,109 @@
+// Sharing and embedding: an edited robot is kept in the link (compressed), the share dialog
+// gives the link and an iframe snippet of what is shown, and an embed has its own controls.
+import { deflateRawSync } from "node:zlib";
+import { expect, test, type Page } from "@playwright/test";
+
+interface Cosmo { frame(): { time: number } | null; robot(): { name: string; modules: number; hingeStates: string[] } | null }
+const cosmo = (page: Page) => page.evaluate(() => {
+  const c = (window as unknown as { cosmo: Cosmo }).cosmo;
+  return { frame: c.frame(), robot: c.robot() };
+});
+async function live(page: Page, url: string) {
+  await page.goto(url);
+  await expect.poll(async () => (await cosmo(page)).frame?.time ?? 0, { timeout: 30_000 }).toBeGreaterThan(0.2);
+}
+
+/** Add a module in front of the cross's forward arm from the grid editor (it applies itself). */
+async function editCross(page: Page) {
+  await live(page, "./?robot=cross&primitive=backward");
+  await page.locator('#grid .cell[data-x="3"][data-y="0"]').click();
+  await expect.poll(async () => (await cosmo(page)).robot?.modules).toBe(10);
+}
+
+test("an edited robot is kept in the link, so a reload or a shared link shows it", async ({ page, context }) => {
+  await context.grantPermissions(["clipboard-read", "clipboard-write"]);
+  await editCross(page);
+  await expect(page).toHaveURL(/[?&]text=[\w-]+/);
+  // Compressed: shorter than the file it carries.
+  const text = await page.locator("#editor").inputValue();
+  const code = new URL(page.url()).searchParams.get("text")!;
+  expect(code.length).toBeLessThan(text.length);
+  await page.locator("#copy-link").click();
+  const copied = await page.evaluate(() => navigator.clipboard.readText());
+  expect(copied).toContain(`text=${code}`);
+  // A fresh page from that link shows the edited robot, its text and primitive.
+  const other = await context.newPage();
+  await live(other, copied);
+  expect((await cosmo(other)).robot?.modules).toBe(10);
+  await expect(other.locator("#editor")).toHaveValue(text);
+  await expect(other.locator('#bar [data-primitive="backward"]')).toHaveClass(/active/);
+  // Back to a shipped robot: the link no longer carries a file.
+  await other.locator("#robot").selectOption("dog");
+  await expect(other).not.toHaveURL(/text=/);
+});
+
+test("a link whose robot file is damaged says so and shows the shipped robot", async ({ page }) => {
+  await live(page, "./?robot=dog&text=bm90LWRlZmxhdGU");
+  await expect(page.locator("#error")).toContainText("robot file in this link is cut short or damaged");
+  expect((await cosmo(page)).robot?.name).toBe("robots/dog.robot");
+  // A link carrying a file that inflates but is no robot: its own error, and the shipped robot.
+  const code = deflateRawSync(Buffer.from("name x\nmodule a 0 0 sideways\n")).toString("base64url");
+  await live(page, `./?robot=dog&file=x.robot&text=${code}`);
+  await expect(page.locator("#error")).toContainText("the robot file in this link (x.robot) does not load");
+  await expect(page.locator("#error")).toContainText("x.robot:2");
+  expect((await cosmo(page)).robot?.name).toBe("robots/dog.robot");
+  await expect(page).not.toHaveURL(/text=/);
+});
+
+test("the share dialog gives the link and an embed snippet of what is shown", async ({ page, context }) => {
+  await editCross(page);
+  await page.getByRole("button", { name: "share / embed" }).click();
+  const dialog = page.getByRole("dialog", { name: "Share or embed what is shown" });
+  await expect(dialog).toBeVisible();
+  await expect(dialog.getByLabel("Link")).toHaveValue(page.url());
+  const snippet = dialog.getByLabel("Embed snippet (HTML for a course page)");
+  await expect(snippet).toHaveValue(/^<iframe src="[^"]*embed=1[^"]*" width="800" height="500" title="CoSMO Lab: the /);
+  await dialog.getByLabel("Embed width").fill("640");
+  await expect(snippet).toHaveValue(/width="640" height="500"/);
+  // The snippet's address opens the edited robot as an embed.
+  const src = (await snippet.inputValue()).match(/src="([^"]*)"/)![1].replace(/&amp;/g, "&");
+  expect(src).toContain("text=");
+  const embed = await context.newPage();
+  await embed.setViewportSize({ width: 640, height: 500 });
+  await live(embed, src);
+  expect((await cosmo(embed)).robot?.modules).toBe(10);
+  await expect(embed.locator("#embed-overlay")).toBeVisible();
+  await dialog.getByRole("button", { name: "close" }).click();
+  await expect(dialog).toBeHidden();
+});
+
+test("an embed has primitive buttons, heal, a legend and a link to the full app at the same state", async ({ page }) => {
+  await page.setViewportSize({ width: 800, height: 500 });
+  await live(page, "./?robot=dog&embed=1");
+  const overlay = page.locator("#embed-overlay");
+  await expect(overlay).toBeVisible();
+  await expect(page.locator("#panel")).toBeHidden();
+  // The view takes the frame.
+  const box = (await page.locator("#view").boundingBox())!;
+  expect(box.width * box.height).toBeGreaterThan(0.9 * 800 * 500);
+  await expect(overlay.locator("#embed-legend")).toContainText("fix-joint");
+  await expect(overlay.locator("#embed-legend")).toContainText("free-joint");
+  await overlay.getByRole("button", { name: "→" }).click();
+  await expect(page).toHaveURL(/primitive=right/);
+  await expect(overlay.getByRole("button", { name: "→" })).toHaveClass(/active/);
+  // Break a module by clicking it, then heal from the overlay.
+  // (The module lowest on the screen: the overlay covers the top of the view.)
+  const [m, p] = await page.evaluate(() => {
+    const c = (window as unknown as { cosmo: { screenPoint(m: number): [number, number] } }).cosmo;
+    const points = Array.from({ length: 9 }, (_, i) => [i, c.screenPoint(i)] as [number, [number, number]]);
+    return points.sort((a, b) => b[1][1] - a[1][1])[0];
+  });
+  await page.mouse.click(p[0], p[1]);
+  await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[m]).toBe("fixed");
+  const open = overlay.getByRole("link", { name: "open in CoSMO Lab ↗" });
+  await expect(open).toHaveAttribute("href", new RegExp(`robot=dog.*fail=${m}(%3A|:)fix.*primitive=right`));
+  expect(await open.getAttribute("href")).not.toContain("embed=1");
+  await overlay.getByRole("button", { name: "heal" }).click();
+  await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[m]).toBe("healthy");
+  await expect(open).not.toHaveAttribute("href", /fail=/);
+});

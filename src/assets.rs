@@ -22,7 +22,7 @@ pub fn shipped_robot(name: &str) -> Option<Result<Robot>> {
 
 /// (name, text) of the shipped experiment files (robots/experiments), compiled in for the
 /// browser.
-pub const SHIPPED_EXPERIMENTS: [(&str, &str); 4] = [
+pub const SHIPPED_EXPERIMENTS: [(&str, &str); 5] = [
     (
         "cross",
         include_str!("../robots/experiments/cross.experiment"),
@@ -35,6 +35,10 @@ pub const SHIPPED_EXPERIMENTS: [(&str, &str); 4] = [
     (
         "tiny",
         include_str!("../robots/experiments/tiny.experiment"),
+    ),
+    (
+        "first-look",
+        include_str!("../robots/experiments/first-look.experiment"),
     ),
 ];
 

@@ -49,8 +49,9 @@ pub struct ExperimentError {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error(
     "no recovery threshold: the healthy robot's lowest coverage, {lowest_percent:.2} %, is not \
-     above the margin of {margin_percent} points, so any robot would count as healthy enough; \
-     give the plans a larger budget (iterations, expansions, primitive seconds) or a threshold"
+     above twice the margin of {margin_percent} points, so a threshold that far under it would \
+     count nearly any broken robot as healthy enough; give the plans a larger budget \
+     (iterations, expansions, primitive seconds) or a threshold"
 )]
 pub struct ThresholdError {
     /// The lowest healthy coverage, percent.

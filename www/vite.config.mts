@@ -10,8 +10,9 @@ export default defineConfig({
     emptyOutDir: true,
     target: "es2022",
     chunkSizeWarningLimit: 800,
-    // The app, the teaching demos, and the benchmark page (scripts/bench-browser.mjs).
-    rollupOptions: { input: { main: "index.html", demos: "demos.html", results: "results.html", bench: "bench.html" } },
+    // The app, the teaching demos, the results, the method (docs/method.md), and the benchmark
+    // page (scripts/bench-browser.mjs).
+    rollupOptions: { input: { main: "index.html", demos: "demos.html", results: "results.html", method: "method.html", bench: "bench.html" } },
   },
   worker: { format: "es" },
   server: { host: "127.0.0.1", port: 5173, strictPort: false },

@@ -144,13 +144,18 @@ impl RecoveryReport {
 }
 
 /// method §8: "a little under the lowest coverage its healthy version reaches over repeated
-/// plans": the lowest of `healthy` minus `margin` percentage points. `None` without runs. A
-/// threshold at or under 0 % would call any robot, however broken, healthy enough (a budget too
-/// small for the healthy robot to cover more than the margin): that is an error, not a result.
+/// plans": the lowest of `healthy` minus `margin` percentage points. `None` without runs.
+///
+/// A margin of more than half the lowest healthy coverage is not "a little under" it: at a
+/// budget too small for the healthy robot to cover much (3 % for the cross at a handful of plan
+/// iterations), 2 points under leaves 1 %, which nearly any broken robot reaches, so it would be
+/// called healthy enough. That is an error, not a result, as a threshold at or under 0 % is. The
+/// shipped experiments at their budget are far from it (the cross's lowest 13.5 % against a 2
+/// point margin; the dog's 6.5 %, the s-shape's 9.75 %).
 pub fn threshold_from_healthy(healthy: &[f64], margin: f64) -> Option<Result<f64, ThresholdError>> {
     let low = healthy.iter().copied().reduce(f64::min)?;
     let t = low - margin;
-    Some(if t > 0.0 {
+    Some(if t > 0.0 && margin <= low / 2.0 {
         Ok(t)
     } else {
         Err(ThresholdError {
@@ -731,5 +736,13 @@ mod tests {
         assert_eq!((e.lowest_percent, e.margin_percent), (1.0, 2.0));
         assert!(e.to_string().contains("1.00 %"), "{e}");
         assert!(threshold_from_healthy(&[2.0], 2.0).unwrap().is_err());
+        // A margin of more than half the lowest is not "a little under" it: 3 % − 2 points
+        // would call a robot that covers 1 % healthy enough.
+        let e = threshold_from_healthy(&[3.0, 6.0], 2.0)
+            .unwrap()
+            .unwrap_err();
+        assert!(e.to_string().contains("3.00 %"), "{e}");
+        assert_eq!(threshold_from_healthy(&[4.0], 2.0), Some(Ok(2.0)));
+        assert_eq!(threshold_from_healthy(&[6.5, 9.5], 2.0), Some(Ok(4.5)));
     }
 }

@@ -10,6 +10,7 @@ import { hingesPanel } from "./panels/hinges";
 import { robotFilePanel } from "./panels/robot-file";
 import { introPanel } from "./panels/intro";
 import { sharePanel } from "./panels/share";
+import { lessonPanel } from "./panels/lesson";
 
 const params = new URLSearchParams(location.search);
 const embed = params.get("embed") === "1";
@@ -24,8 +25,9 @@ const plan = planPanel(app);
 const recover = recoverPanel(app);
 const hinges = hingesPanel(app);
 robotFilePanel(app);
-introPanel();
+introPanel(state.lesson !== null);
 sharePanel(app, embed);
+lessonPanel(app, embed);
 
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
 /** `?quality=full` keeps full quality however slow the frames (screenshots, comparisons). */

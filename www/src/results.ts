@@ -10,6 +10,7 @@ import { saveBlob } from "./download";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
 import { loadFullCore } from "./plan";
+import { caption, FINDINGS, type ResultsSummary } from "./findings";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 interface Run { run: number; seed: number; initial_percent: number; before_detaching_percent: number; after_detaching_percent: number | null; outcome: string; modules_after_detaching: number | null }
@@ -27,7 +28,8 @@ let csv = "";
 let name = "results";
 const ready = init();
 
-async function show(text: string, file: string) {
+/** Show a results file: its plot, table and caption (`lead` first: where it comes from). */
+async function show(text: string, file: string, lead = `${file}:`, finding: string | null = null) {
   await ready;
   $("error").textContent = "";
   let digested = true;
@@ -40,6 +42,13 @@ async function show(text: string, file: string) {
   }
   const r = JSON.parse(text) as Results;
   name = file.replace(/\.json$/, "");
+  const lines = [lead, ...caption(r as unknown as ResultsSummary)];
+  $("caption").replaceChildren(...lines.map((t) => Object.assign(document.createElement("p"), { textContent: t })));
+  for (const tab of document.querySelectorAll<HTMLButtonElement>("#finding-tabs [role=tab]")) {
+    const on = tab.dataset.finding === finding;
+    tab.setAttribute("aria-selected", String(on));
+    tab.classList.toggle("active", on);
+  }
   const groups: BoxGroup[] = [
     { label: "healthy", before: r.healthy.map((h) => h.coverage_percent), after: [] },
     ...r.cases.map((c) => ({
@@ -73,14 +82,52 @@ async function show(text: string, file: string) {
   $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${r.threshold_percent.toFixed(1)} %${digested ? "" : " (written before results carried digests: its numbers are not checked against hand edits)"}`;
 }
 
+// The shipped findings, one tab each; the first shows on load, before anything is run.
+/** Counts what was asked to show: a finding still loading when a file is loaded stays unshown. */
+let asked = 0;
+async function showFinding(i: number) {
+  const f = FINDINGS[i];
+  const me = ++asked;
+  try {
+    const res = await fetch(f.url);
+    if (!res.ok) throw new Error(`${res.status} ${res.statusText}`);
+    const text = await res.text();
+    if (me === asked) await show(text, `${f.name}.json`, f.lead, f.name);
+  } catch (e) {
+    $("error").textContent = `the shipped ${f.name} findings did not load (${e instanceof Error ? e.message : String(e)})`;
+  }
+}
+const tabs = FINDINGS.map((f, i) => {
+  const b = document.createElement("button");
+  b.setAttribute("role", "tab");
+  b.dataset.finding = f.name;
+  b.setAttribute("aria-controls", "caption");
+  b.textContent = f.name;
+  b.addEventListener("click", () => void showFinding(i));
+  return b;
+});
+$("finding-tabs").replaceChildren(...tabs);
+$("finding-tabs").addEventListener("keydown", (e) => {
+  const i = tabs.indexOf(document.activeElement as HTMLButtonElement);
+  const k = (e as KeyboardEvent).key;
+  const j = k === "ArrowRight" ? (i + 1) % tabs.length : k === "ArrowLeft" ? (i + tabs.length - 1) % tabs.length : -1;
+  if (i < 0 || j < 0) return;
+  e.preventDefault();
+  tabs[j].focus();
+  void showFinding(j);
+});
+void showFinding(0);
+
 $<HTMLInputElement>("load").addEventListener("change", async (e) => {
   const f = (e.target as HTMLInputElement).files?.[0];
+  asked++;
   if (f) await show(await f.text(), f.name);
 });
 window.addEventListener("dragover", (e) => e.preventDefault());
 window.addEventListener("drop", async (e) => {
   e.preventDefault();
   const f = e.dataTransfer?.files[0];
+  asked++;
   if (f) await show(await f.text(), f.name);
 });
 $("svg").addEventListener("click", () => svg && downloadSvg(svg, `${name}.svg`));
@@ -150,12 +197,13 @@ async function run(text: string, file: string, o: ExperimentOverrides, robotText
       bar.value = p.done / p.units;
       const secs = (performance.now() - started) / 1000;
       status.textContent = `${p.done}/${p.units} units${p.restored ? ` (${p.restored} resumed from this browser)` : ""} · ${p.label}: ${p.phase} · ${secs.toFixed(0)} s`;
-      if (p.phase === "done" || p.restored === p.done) void show(p.results, file.replace(/\.experiment$/, "") + "-results.json");
+      asked++;
+      if (p.phase === "done" || p.restored === p.done) void show(p.results, file.replace(/\.experiment$/, "") + "-results.json", "Run here:");
     }, running.signal);
     lastResults = results;
     progress.finished = true;
     bar.value = 1;
-    await show(results, file.replace(/\.experiment$/, "") + "-results.json");
+    await show(results, file.replace(/\.experiment$/, "") + "-results.json", "Run here:");
     status.textContent = `done: ${progress.units} units in ${((performance.now() - started) / 1000).toFixed(1)} s${progress.restored ? ` (${progress.restored} resumed)` : ""}${pool.restarts ? ` · ${pool.restarts} worker restarts` : ""}`;
     ($("exp-json") as HTMLButtonElement).disabled = false;
   } catch (e) {
@@ -177,7 +225,7 @@ void Promise.all([ready, loadFullCore()]).then(async ([, { shippedExperiments, s
       return opt;
     }),
   );
-  sel.value = "tiny";
+  sel.value = "first-look";
   sel.addEventListener("change", () => {
     expRobot = "";
     void useExperiment(shippedExperimentText(sel.value)!, `${sel.value}.experiment`);

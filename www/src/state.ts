@@ -13,6 +13,9 @@ export interface AppState {
   failAtS: number;
   primitive: Primitive;
   seed: number;
+  /** A lesson being followed (lessons.ts) and its step, 1-based; null: none. */
+  lesson: string | null;
+  step: number;
 }
 
 const PRIMITIVES: Primitive[] = ["forward", "backward", "left", "right"];
@@ -60,6 +63,8 @@ export function readState(search: string): AppState {
     failAtS: Number.isFinite(at) && at >= 0 && at <= 3600 ? at : 0,
     primitive: PRIMITIVES.includes(q.get("primitive") as Primitive) ? (q.get("primitive") as Primitive) : "forward",
     seed: Number.isSafeInteger(seed) && seed >= 0 ? seed : 0,
+    lesson: /^[a-z0-9-]{1,40}$/.test(q.get("lesson") ?? "") ? q.get("lesson") : null,
+    step: Math.max(1, Math.min(100, Math.trunc(Number(q.get("step") ?? 1)) || 1)),
   };
 }
 
@@ -76,6 +81,10 @@ export function writeState(s: AppState, embed?: boolean): string {
   if (s.failAtS) q.set("at", String(s.failAtS));
   q.set("primitive", s.primitive);
   if (s.seed) q.set("seed", String(s.seed));
+  if (s.lesson) {
+    q.set("lesson", s.lesson);
+    q.set("step", String(s.step));
+  }
   if (embed ?? new URLSearchParams(location.search).get("embed") === "1") q.set("embed", "1");
   return `?${q.toString()}`;
 }

@@ -135,3 +135,18 @@ test("each demo has a legend that says what its colours are", async ({ page }) =
   await expect(legend).toContainText("particles");
   await expect(legend).toContainText("best point");
 });
+
+test("a budget too small for a threshold is refused, not a broken robot called healthy enough", async ({ page }) => {
+  // (Found with the cross; the snake shows it for less.) Twelve iterations of at most 2
+  // expansions of 6 s primitives: the healthy snake's lowest of three plans covers 2.75 %, and 2
+  // points under it (0.75 %) used to be the threshold, which the snake with its middle stuck
+  // reached: "healthy enough".
+  test.setTimeout(240_000);
+  await live(page, "./?robot=snake&fail=2:fix");
+  const set = { "#rec-iterations": 12, "#rec-expansions": 2, "#rec-seconds": 6, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": "", "#rec-seed": 0 };
+  for (const [id, v] of Object.entries(set)) await page.fill(id, String(v));
+  await page.locator("#rec-run").click();
+  await expect(page.locator("#error")).toContainText("no recovery threshold: the healthy robot's lowest coverage, 2.75 %, is not above twice the margin of 2 points", { timeout: 200_000 });
+  await expect(page.locator("#rec-outcome")).not.toContainText("healthy enough");
+  await expect(page.locator("#rec-run")).toBeEnabled();
+});

@@ -3,10 +3,10 @@
 import { expect, test } from "@playwright/test";
 
 test("each page links to the app, the demos and the results, marking where you are", async ({ page }) => {
-  for (const [url, here] of [["./", "app"], ["./demos.html", "demos"], ["./results.html", "results"]]) {
+  for (const [url, here] of [["./", "app"], ["./demos.html", "demos"], ["./results.html", "results"], ["./method.html", "method"]]) {
     await page.goto(url);
     const nav = page.getByRole("navigation", { name: "CoSMO Lab pages" });
-    await expect(nav.getByRole("link")).toHaveText(["app", "demos", "results"]);
+    await expect(nav.getByRole("link")).toHaveText(["app", "demos", "results", "method"]);
     await expect(nav.locator('[aria-current="page"]')).toHaveText(here);
   }
   // The links lead there, from any page.
@@ -36,4 +36,21 @@ test("the introduction opens on a first visit, stays closed once dismissed, and 
 test("an embed does not open the introduction", async ({ page }) => {
   await page.goto("./?robot=dog&embed=1");
   await expect(page.locator("#intro-box")).not.toHaveAttribute("open", "");
+});
+
+test("the equation labels on screen lead into the method, at their section", async ({ page }) => {
+  await page.goto("./?robot=cross");
+  const label = page.locator("#recover h2").getByRole("link", { name: "A5" });
+  await expect(label).toHaveAttribute("href", "./method.html#A5");
+  await label.click();
+  await expect(page).toHaveURL(/method\.html#A5$/);
+  // The section of the method it names, in view.
+  const home = page.locator("#A5");
+  await expect(home).toHaveCount(1);
+  await expect(page.locator("h2", { has: home })).toContainText("§8 Recovery (A5)");
+  await expect(page.locator("h2", { has: home })).toBeInViewport();
+  // Every label the app shows has its home there.
+  for (const id of ["A1", "A4", "E2.2", "s6.3"]) await expect(page.locator(`[id="${id}"]`)).toHaveCount(1);
+  // Links to repository files the app does not ship say where they are.
+  await expect(page.locator("#method")).toContainText("(docs/physics.md in the repository)");
 });

@@ -46,9 +46,25 @@ test("a small learning run draws its plot and equals the native run", async ({ p
   // The convergence plot exports as SVG (a path per series) and PNG.
   expectSvg(await download(page, "#conv-svg", info.outputPath("convergence.svg")), "path", 2, ["#3d7bd9"]);
   expectPng(await download(page, "#conv-png", info.outputPath("convergence.png")), 200, 150);
-  // The robot now walks with the learned gait.
+  // The learned gaits are offered beside the shipped ones, not swapped in unasked (a small
+  // run's gaits walk worse, and have one primitive of four): the robot keeps its gaits, and
+  // nothing is kept for another page (a reload) to find.
+  await expect(page.locator("#learn-compare")).toContainText(`forward ${JSON.parse(browser).primitives.forward.fitness.toFixed(2)} units (shipped gaits: `);
+  await expect(page.locator("#learn-compare")).toContainText("These gaits have no backward, left, right");
+  await expect(page.locator("#gait-source")).toHaveText("shipped gaits");
+  const other = await page.context().newPage();
+  await other.goto("./?robot=cross");
+  await expect(other.locator("#gait-source")).toHaveText("shipped gaits");
+  await other.close();
+  // Used, they drive the robot and are kept in this browser.
+  await page.getByRole("button", { name: "use these gaits" }).click();
   await expect(page.locator("#gait-source")).toContainText("learned here");
+  await expect(page.locator("#learn-offer")).toBeHidden();
+  await page.reload();
+  await expect(page.locator("#gait-source")).toContainText("learned here (kept in this browser)");
   await page.screenshot({ path: info.outputPath("learned.png") });
+  await page.getByRole("button", { name: "shipped gaits" }).click();
+  await expect(page.locator("#gait-source")).toHaveText("shipped gaits");
   expect(errors).toEqual([]);
 });
 

@@ -51,3 +51,70 @@ test("a file that is not results, or was edited by hand, says so, with where", a
   await page.locator("#load").setInputFiles({ name: "edited.json", mimeType: "application/json", buffer: Buffer.from(JSON.stringify(r)) });
   await expect(page.locator("#error")).toContainText("edited.json: case 'end-fix' run 0: digest");
 });
+
+test("the page opens with the shipped findings, each with a caption made from its file", async ({ page }) => {
+  const errors: string[] = [];
+  page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  await page.goto("./results.html");
+  const tabs = page.getByRole("tablist", { name: "shipped findings" }).getByRole("tab");
+  await expect(tabs).toHaveText(["dog", "s-shape", "cross"]);
+  // Nothing loaded or run: the dog's findings are there, plot, table and caption.
+  await expect(page.getByRole("tab", { name: "dog" })).toHaveAttribute("aria-selected", "true");
+  const caption = page.locator("#caption");
+  await expect(caption).toContainText("10 failure cases × 3 runs, at the converged physics (steps of 1/200 s");
+  await expect(caption).toContainText("the threshold, 2 points under the lowest, is 4.5 %");
+  await expect(caption).toContainText("Of 30 recoveries, 13 were healthy enough as they were, 17 recovered by re-learning");
+  await expect(page.locator("#plot svg")).toContainText("head-fix");
+  await expect(page.locator("#table tr")).toHaveCount(1 + 30);
+  await page.getByRole("tab", { name: "s-shape" }).click();
+  await expect(caption).toContainText("4 failure cases × 3 runs");
+  await expect(page.locator("#status")).toContainText("s-shape: 4 cases, 12 runs");
+  // The cross's shipped file is the old physics': the caption says so.
+  await page.getByRole("tab", { name: "cross" }).click();
+  await expect(caption).toContainText("old default physics");
+  await expect(page.locator("#table tr")).toHaveCount(1 + 42);
+  // The run-it-yourself default is the small first look, and the page says how long it takes.
+  await expect(page.locator("#exp-name")).toHaveValue("first-look");
+  await expect(page.locator("#run-hint")).toContainText("a minute or two");
+  await expect(page.locator("#exp-status")).toContainText("first-look.experiment: cross, 2 cases, 3 work units");
+  expect(errors).toEqual([]);
+});
+
+test("a file loaded while the findings are still coming is what stays shown", async ({ page }, info) => {
+  const json = info.outputPath("tiny.json");
+  execFileSync(COSMO, ["experiment", TINY, "--out", json], { stdio: "ignore" });
+  // The shipped file is held back until the loaded one is shown.
+  let release = () => {};
+  const held = new Promise<void>((r) => (release = r));
+  await page.route(/dog-.*\.json$/, async (route) => {
+    await held;
+    await route.continue();
+  });
+  await page.goto("./results.html");
+  await page.locator("#load").setInputFiles(json);
+  await expect(page.locator("#status")).toContainText("snake: 2 cases");
+  await expect(page.locator("#caption")).toContainText("tiny.json");
+  const arrived = page.waitForResponse(/dog-.*\.json$/);
+  release();
+  await arrived;
+  await expect(page.locator("#caption")).toContainText("tiny.json");
+  await expect(page.locator("#status")).toContainText("snake: 2 cases");
+  await expect(page.getByRole("tab", { name: "dog" })).toHaveAttribute("aria-selected", "false");
+});
+
+for (const width of [1400, 390]) {
+  test(`the cross's 15 box plots fit the page at ${width} px`, async ({ page }) => {
+    await page.setViewportSize({ width, height: 900 });
+    await page.goto("./results.html");
+    await page.getByRole("tab", { name: "cross" }).click();
+    const svg = page.locator("#plot svg");
+    await expect(svg).toContainText("three-inner-free");
+    const box = (await svg.boundingBox())!;
+    const host = (await page.locator("#plot").boundingBox())!;
+    expect(box.x + box.width).toBeLessThanOrEqual(host.x + host.width + 0.5);
+    expect(box.x + box.width).toBeLessThanOrEqual(width);
+    // Scaled, not cut: the whole drawing is inside its box (the threshold label at the right end).
+    const label = (await svg.locator("text", { hasText: /^threshold/ }).boundingBox())!;
+    expect(label.x + label.width).toBeLessThanOrEqual(box.x + box.width + 0.5);
+  });
+}

@@ -55,8 +55,8 @@ export function failuresPanel(app: App) {
       drawList();
     } else if (m.type === "frame" && m.states) drawList();
     else if (m.type === "space")
-      $("space").textContent =
-        `Failure space (E2.2), up to ${m.maxBroken} broken of ${m.modules} modules: ` +
+      $("space-text").textContent =
+        `Failure space, up to ${m.maxBroken} broken of ${m.modules} modules: ` +
         `${BigInt(m.oneKind).toLocaleString("en")} states with one kind, ` +
         `${BigInt(m.twoKinds).toLocaleString("en")} with fix and free.`;
   });

@@ -1,10 +1,10 @@
-// The introduction: open on a first visit (not in an embed), closed once dismissed (kept in
-// this browser), opened again by the help button.
+// The introduction: open on a first visit (not in an embed, nor in a lesson, whose captions
+// guide), closed once dismissed (kept in this browser), opened again by the help button.
 import { $ } from "../app";
 
 const KEY = "cosmo-intro-dismissed";
 
-export function introPanel() {
+export function introPanel(inLesson = false) {
   const box = $<HTMLDetailsElement>("intro-box");
   let dismissed = false;
   try {
@@ -12,7 +12,7 @@ export function introPanel() {
   } catch {
     // No storage (a sandboxed frame): the introduction opens each time.
   }
-  box.open = !dismissed && !document.body.classList.contains("embed");
+  box.open = !dismissed && !inLesson && !document.body.classList.contains("embed");
   $("intro-done").addEventListener("click", () => {
     box.open = false;
     try {

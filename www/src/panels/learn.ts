@@ -1,6 +1,7 @@
-// The Learn gaits panel: the optimiser here, its evaluations in the pool of workers; the
-// result drives the robot and is kept in this browser. Gait files download and upload (the
-// same JSON `cosmo learn` writes).
+// The Learn gaits panel: the optimiser here, its evaluations in the pool of workers. A result
+// is offered beside the gaits driving the robot, never swapped in unasked: used, it drives the
+// robot and is kept in this browser; discarded, nothing changes. Gait files download and upload
+// (the same JSON `cosmo learn` writes).
 import { $, type App } from "../app";
 import { learnInPool, type LearnOptions } from "../learn";
 import { ConvergencePlot } from "../plots";
@@ -10,11 +11,16 @@ export function learnPanel(app: App) {
   $("pool-size").textContent = `${pool.size} workers`;
   const convergence = new ConvergencePlot($("convergence"));
   let lastLearned: string | null = null;
+  /** A learned gait file offered, not yet used or discarded. */
+  let pendingText: string | null = null;
   $("conv-svg").addEventListener("click", () => convergence.download("svg"));
   $("conv-png").addEventListener("click", () => convergence.download("png"));
 
   app.listen((m) => {
     if (m.type !== "loaded") return;
+    // A gait learned for the robot as it was is not offered for another one.
+    $("learn-offer").hidden = true;
+    pendingText = null;
     const robot = m.robot;
     for (const box of document.querySelectorAll<HTMLInputElement>('input[name="prim"]')) {
       box.disabled = !robot.primitives.includes(box.value);
@@ -66,7 +72,7 @@ export function learnPanel(app: App) {
       lastLearned = text;
       const secs = (performance.now() - started) / 1000;
       status.textContent = `done in ${secs.toFixed(1)} s${pool.restarts ? ` (${pool.restarts} worker restart${pool.restarts > 1 ? "s" : ""})` : ""}`;
-      await app.keepGait(text); // the robot walks with the new gait
+      offer(text, o, robot.gait, $("gait-source").textContent ?? "the gaits driving it");
     } catch (e) {
       const aborted = e instanceof DOMException && e.name === "AbortError";
       status.textContent = aborted ? "cancelled" : "";
@@ -78,6 +84,51 @@ export function learnPanel(app: App) {
     }
   });
   $("learn-cancel").addEventListener("click", () => app.learning?.abort());
+
+  /** Offer a learned gait file: what it reached against the gaits driving the robot now. */
+  const offer = (text: string, o: LearnOptions, current: string, currentName: string) => {
+    const fitness = (t: string, p: string): number | null => {
+      try {
+        const v = (JSON.parse(t) as { primitives: Record<string, { fitness?: number }> }).primitives[p]?.fitness;
+        return typeof v === "number" ? v : null;
+      } catch {
+        return null;
+      }
+    };
+    let trial = "";
+    try {
+      const s = (JSON.parse(current) as { learning?: { seconds?: number } }).learning?.seconds;
+      if (typeof s === "number") trial = ` in ${s} s trials`;
+    } catch {
+      // the default wave: no gait file
+    }
+    const parts = o.primitives.map((p) => {
+      const now = current ? fitness(current, p) : null;
+      const got = fitness(text, p);
+      return `${p} ${got === null ? "?" : got.toFixed(2)} units${now === null ? "" : ` (${currentName}: ${now.toFixed(2)}${trial})`}`;
+    });
+    const missing = (app.robot?.primitives ?? []).filter((p) => !o.primitives.includes(p));
+    $("learn-compare").textContent =
+      `Learned, in ${o.seconds} s trials with ${o.particles} particles × ${o.iterations} iterations: ${parts.join("; ")}. ` +
+      `The robot still walks with ${currentName}.` +
+      (missing.length ? ` These gaits have no ${missing.join(", ")}: with them the robot cannot ${missing.length > 1 ? "go those ways" : "go that way"} until you learn ${missing.length > 1 ? "them" : "it"}.` : "");
+    $("learn-offer").hidden = false;
+    pendingText = text;
+  };
+  $("learn-use").addEventListener("click", () => {
+    if (pendingText === null) return;
+    $("learn-offer").hidden = true;
+    void app.keepGait(pendingText); // the robot walks with them, and they are kept in this browser
+    pendingText = null;
+  });
+  $("learn-discard").addEventListener("click", () => {
+    $("learn-offer").hidden = true;
+    pendingText = null;
+  });
+  $("learn-download").addEventListener("click", () => {
+    const r = app.robot;
+    if (pendingText && r) app.download(`${r.name.replace(/^.*\//, "").replace(/\.robot$/, "")}-learned-gaits.json`, pendingText);
+  });
 
   $("gait-download").addEventListener("click", () => {
     const r = app.robot;

@@ -1,0 +1,75 @@
+// The shipped findings: the failure experiments' results files from docs/results, which the
+// build copies into dist/ (the `?url` imports), shown on results.html before anything is run.
+// Each caption is made from its file (what was run, at what physics, what came out), so it
+// cannot say something the file does not; a line of lead says what the experiment asks.
+import crossUrl from "../../docs/results/cross.json?url";
+import dogUrl from "../../docs/results/converged/dog.json?url";
+import sShapeUrl from "../../docs/results/converged/s-shape.json?url";
+
+export interface Finding {
+  name: string;
+  url: string;
+  lead: string;
+}
+
+export const FINDINGS: Finding[] = [
+  {
+    name: "dog",
+    url: dogUrl,
+    lead: "The dog (a spine with a head, a tail and legs): its 10 cases break the head, the tail, both, a leg or the belly.",
+  },
+  {
+    name: "s-shape",
+    url: sShapeUrl,
+    lead: "The s-shape (a bent line of modules): its 4 cases break an end module or the middle one, stuck or limp.",
+  },
+  {
+    name: "cross",
+    url: crossUrl,
+    lead: "The cross (a centre and four arms of two modules): which of its 14 failure cases, a module set stuck or limp, does it cope with?",
+  },
+];
+
+interface Run { before_detaching_percent: number; after_detaching_percent: number | null; outcome: string }
+export interface ResultsSummary {
+  robot: string;
+  threshold_percent: number;
+  healthy: { coverage_percent: number }[];
+  cases: { name: string; runs: Run[] }[];
+  experiment: { runs: number; budget: { plan_iterations: number; max_expansions: number; primitive_seconds: number; learn_iterations: number; particles: number; rounds: number } };
+  physics?: { dt_s: number; solver_iterations: number; pgs_iterations: number } | null;
+}
+
+const median = (v: number[]) => {
+  const s = [...v].sort((a, b) => a - b);
+  const n = s.length;
+  return n === 0 ? NaN : n % 2 ? s[(n - 1) / 2] : (s[n / 2 - 1] + s[n / 2]) / 2;
+};
+const pct = (v: number) => `${Number(v.toFixed(2))} %`;
+
+/** What a results file says, in sentences: its budget and physics, the healthy robot's coverage
+ * and threshold, how its recoveries came out, and whether keeping or detaching did better. */
+export function caption(r: ResultsSummary): string[] {
+  const b = r.experiment.budget;
+  const runs = r.cases.flatMap((c) => c.runs);
+  const count = (o: string) => runs.filter((x) => x.outcome === o).length;
+  const p = r.physics;
+  const physics = p
+    ? `at the converged physics (steps of 1/${Math.round(1 / p.dt_s)} s, ${p.solver_iterations} solver iterations × ${p.pgs_iterations} passes)`
+    : "at the old default physics (1/60 s × 9 × 1), which is not converged: read it with care, its converged run is under way";
+  let keeping = 0;
+  let detaching = 0;
+  for (const c of r.cases) {
+    const before = median(c.runs.map((x) => x.before_detaching_percent));
+    const after = median(c.runs.flatMap((x) => (x.after_detaching_percent == null ? [] : [x.after_detaching_percent])));
+    if (before > after) keeping++;
+    else if (after > before) detaching++;
+  }
+  const ties = r.cases.length - keeping - detaching;
+  return [
+    `${r.cases.length} failure cases × ${r.experiment.runs} runs, ${physics}; a reduced budget (${b.plan_iterations} plan iterations, at most ${b.max_expansions} expansions, ${b.primitive_seconds} s primitives, re-learning ${b.particles} particles × ${b.learn_iterations} iterations, at most ${b.rounds} rounds).`,
+    `The healthy robot's plans cover ${r.healthy.map((h) => pct(h.coverage_percent)).join(", ")} of the floor around it; the threshold, 2 points under the lowest, is ${pct(r.threshold_percent)}.`,
+    `Of ${runs.length} recoveries, ${count("healthy_enough")} were healthy enough as they were, ${count("recovered_by_relearning")} recovered by re-learning their gaits, ${count("recovered_by_detaching")} by detaching the broken modules, and ${count("not_recovered")} not at all.`,
+    `By the median of a case's runs, keeping the broken modules (blue) beats detaching them (red) in ${keeping} of ${r.cases.length} cases, detaching wins in ${detaching}${ties ? `, ${ties} tie` : ""}.`,
+  ];
+}

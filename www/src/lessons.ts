@@ -1,0 +1,105 @@
+// Lessons for course pages: a sequence of steps, each a state of the app a teacher can link to
+// or embed (?lesson=NAME&step=N, with the step's robot, failures and primitive in the same
+// link), with a caption in plain words. A step may fill a panel's fields with a budget that
+// shows its point in a minute or so on a laptop, and point at the panel to use.
+import type { Primitive } from "./protocol";
+
+export interface LessonStep {
+  title: string;
+  caption: string;
+  robot: string;
+  failures: [number, "fix" | "free"][];
+  primitive: Primitive;
+  /** The panel the step is about (scrolled to and marked). */
+  panel?: string;
+  /** Field values the step sets (element id → value). */
+  fields?: Record<string, number>;
+}
+
+export interface Lesson {
+  title: string;
+  steps: LessonStep[];
+}
+
+/** A plan that finishes in about a minute on two cores and covers enough to compare. */
+const PLAN: Record<string, number> = { "plan-iterations": 40, "plan-expansions": 3, "plan-seconds": 4, "plan-seed": 0 };
+
+export const LESSONS: Record<string, Lesson> = {
+  cross: {
+    title: "The cross, from healthy to recovered",
+    steps: [
+      {
+        title: "Watch the cross walk",
+        caption:
+          "Nine CoSMO modules docked into a cross. Each is a cube with one motorised hinge; every hinge swings in a rhythm of its own (a gait), and together they carry the robot forward. Drag to look around; the numbers over the modules are the ones the robot file gives them.",
+        robot: "cross",
+        failures: [],
+        primitive: "forward",
+      },
+      {
+        title: "Other primitives",
+        caption:
+          "A primitive is the gait for one motion. The same cross turns its rhythms to go left: try the arrow keys, or the buttons over the view, for forward, backward, left and right.",
+        robot: "cross",
+        failures: [],
+        primitive: "left",
+      },
+      {
+        title: "Break its centre",
+        caption:
+          "The centre module's hinge is stuck (a fix-joint failure, marked in red and hatched in the module list). Its four arms still swing, but the body no longer bends in the middle: see how much less it gets forward now.",
+        robot: "cross",
+        failures: [[0, "fix"]],
+        primitive: "forward",
+        panel: "failures-panel",
+      },
+      {
+        title: "A limp arm",
+        caption:
+          "Now the healthy centre and a limp tip of the front arm (a free-joint failure, amber and dotted): its motor gives no torque and it swings where the others push it. A limp tip costs the cross far less than a stuck centre.",
+        robot: "cross",
+        failures: [[2, "free"]],
+        primitive: "forward",
+        panel: "failures-panel",
+      },
+      {
+        title: "How far can it get? Plan",
+        caption:
+          "The planner chains primitives into a tree of places the robot can reach (a rapidly-exploring random tree). Press plan: coverage is the share of the floor around the robot that the tree reaches. Note the healthy cross's coverage.",
+        robot: "cross",
+        failures: [],
+        primitive: "forward",
+        panel: "plan",
+        fields: PLAN,
+      },
+      {
+        title: "Plan the broken cross",
+        caption:
+          "The same plan, with the centre stuck. Press plan and compare its coverage with the healthy cross's: that drop is what a failure costs the robot.",
+        robot: "cross",
+        failures: [[0, "fix"]],
+        primitive: "forward",
+        panel: "plan",
+        fields: PLAN,
+      },
+      {
+        title: "Let it recover",
+        caption:
+          "Recovery tries, in turn: plan as it is; re-learn every gait for the broken body while coverage rises; then detach the broken module (here a healthy one moves into the centre's place) and re-learn again, until coverage reaches a threshold a little under the healthy robot's. Press recover and watch the timeline (a few minutes at this budget).",
+        robot: "cross",
+        failures: [[0, "fix"]],
+        primitive: "forward",
+        panel: "recover",
+        fields: { "rec-iterations": 40, "rec-expansions": 3, "rec-seconds": 4, "rec-learn": 2, "rec-particles": 4, "rec-rounds": 1, "rec-seed": 0 },
+      },
+      {
+        title: "What the experiments found",
+        caption:
+          "The failure experiments run every case many times. The results page opens with what they found for the cross, the dog and the s-shape: which failures each robot copes with, and whether keeping or detaching broken modules does better.",
+        robot: "cross",
+        failures: [[0, "fix"]],
+        primitive: "forward",
+      },
+    ],
+  },
+};

@@ -36,7 +36,7 @@ export interface ResultsSummary {
   threshold_percent: number;
   healthy: { coverage_percent: number }[];
   cases: { name: string; runs: Run[] }[];
-  experiment: { runs: number; budget: { plan_iterations: number; max_expansions: number; primitive_seconds: number; learn_iterations: number; particles: number; rounds: number } };
+  experiment: { runs: number; margin_percent?: number; threshold_percent?: number | null; budget: { plan_iterations: number; max_expansions: number; primitive_seconds: number; learn_iterations: number; particles: number; rounds: number } };
   physics?: { dt_s: number; solver_iterations: number; pgs_iterations: number } | null;
 }
 
@@ -66,10 +66,14 @@ export function caption(r: ResultsSummary): string[] {
     else if (after > before) detaching++;
   }
   const ties = r.cases.length - keeping - detaching;
+  const n = (k: number, one: string, many: string) => `${k} ${k === 1 ? one : many}`;
+  const relearning = b.rounds === 0 ? "no re-learning" : `re-learning ${b.particles} particles × ${b.learn_iterations} iterations, at most ${n(b.rounds, "round", "rounds")}`;
+  const given = r.experiment.threshold_percent;
+  const how = given != null ? "given by the experiment" : `${n(r.experiment.margin_percent ?? 2, "point", "points")} under the lowest`;
   return [
-    `${r.cases.length} failure cases × ${r.experiment.runs} runs, ${physics}; a reduced budget (${b.plan_iterations} plan iterations, at most ${b.max_expansions} expansions, ${b.primitive_seconds} s primitives, re-learning ${b.particles} particles × ${b.learn_iterations} iterations, at most ${b.rounds} rounds).`,
-    `The healthy robot's plans cover ${r.healthy.map((h) => pct(h.coverage_percent)).join(", ")} of the floor around it; the threshold, 2 points under the lowest, is ${pct(r.threshold_percent)}.`,
-    `Of ${runs.length} recoveries, ${count("healthy_enough")} were healthy enough as they were, ${count("recovered_by_relearning")} recovered by re-learning their gaits, ${count("recovered_by_detaching")} by detaching the broken modules, and ${count("not_recovered")} not at all.`,
-    `By the median of a case's runs, keeping the broken modules (blue) beats detaching them (red) in ${keeping} of ${r.cases.length} cases, detaching wins in ${detaching}${ties ? `, ${ties} tie` : ""}.`,
+    `${n(r.cases.length, "failure case", "failure cases")} × ${n(r.experiment.runs, "run", "runs")}, ${physics}; a reduced budget (${b.plan_iterations} plan iterations, at most ${b.max_expansions} expansions, ${b.primitive_seconds} s primitives, ${relearning}).`,
+    `The healthy robot's ${r.healthy.length === 1 ? "plan covers" : "plans cover"} ${r.healthy.map((h) => pct(h.coverage_percent)).join(", ")} of the floor around it; the threshold, ${how}, is ${pct(r.threshold_percent)}.`,
+    `Of ${n(runs.length, "recovery", "recoveries")}, ${count("healthy_enough")} ${count("healthy_enough") === 1 ? "was healthy enough as it was" : "were healthy enough as they were"}, ${count("recovered_by_relearning")} recovered by re-learning their gaits, ${count("recovered_by_detaching")} by detaching the broken modules, and ${count("not_recovered")} not at all.`,
+    `By the median of a case's runs, keeping the broken modules (blue) beats detaching them (red) in ${keeping} of ${r.cases.length} cases, detaching wins in ${detaching}${ties ? `, ${n(ties, "tie", "ties")}` : ""}.`,
   ];
 }

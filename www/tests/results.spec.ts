@@ -75,7 +75,7 @@ test("the page opens with the shipped findings, each with a caption made from it
   await expect(page.locator("#table tr")).toHaveCount(1 + 42);
   // The run-it-yourself default is the small first look, and the page says how long it takes.
   await expect(page.locator("#exp-name")).toHaveValue("first-look");
-  await expect(page.locator("#run-hint")).toContainText("a minute or two");
+  await expect(page.locator("#run-hint")).toContainText("about a minute on two cores");
   await expect(page.locator("#exp-status")).toContainText("first-look.experiment: cross, 2 cases, 3 work units");
   expect(errors).toEqual([]);
 });

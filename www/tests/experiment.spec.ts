@@ -61,7 +61,8 @@ test("reloading mid-experiment resumes and ends with the uninterrupted results",
 
 test("a malformed experiment file shows its error at its line", async ({ page }) => {
   await page.goto("./results.html");
-  await expect(page.locator("#exp-runs")).toHaveValue("2");
+  // The default experiment (first-look, one run) is read into the form first.
+  await expect(page.locator("#exp-runs")).toHaveValue("1");
   await page.locator("#exp-upload").setInputFiles({ name: "bad.experiment", mimeType: "text/plain", buffer: Buffer.from("name bad\nrobot cross\nruns zero\ncase a 0:fix\n") });
   await expect(page.locator("#exp-error")).toContainText("bad.experiment:3:");
   await page.locator("#exp-upload").setInputFiles({ name: "far.experiment", mimeType: "text/plain", buffer: Buffer.from("name far\nrobot cross\ncase a 42:fix\n") });

@@ -7,7 +7,7 @@ const robot = (page: Page) =>
   page.evaluate(() => (window as unknown as { cosmo: { robot(): { hingeStates: string[] } | null } }).cosmo.robot());
 
 test("a lesson's steps lead from the walking cross to its recovery, each a link with a caption", async ({ page }) => {
-  test.setTimeout(180_000); // seven page loads, each building its robot
+  test.setTimeout(180_000); // six page loads, each building its robot
   await page.goto("./?robot=cross");
   // The introduction offers the lesson.
   await page.locator("#intro-box").getByRole("link", { name: "the cross, from healthy to recovered" }).click();
@@ -33,8 +33,7 @@ test("a lesson's steps lead from the walking cross to its recovery, each a link 
   await page.goto("./?lesson=cross&step=7&robot=cross&fail=0:fix");
   await expect(page.locator("#rec-learn")).toHaveValue("2");
   await expect(page.locator("#recover")).toHaveClass(/lesson-focus/);
-  await page.goto("./?lesson=cross&step=8&robot=cross&fail=0:fix");
-  await expect(box.getByRole("link", { name: "next: the results page" })).toHaveAttribute("href", "./results.html");
+  await expect(box.getByRole("link", { name: "next step: What the experiments found" })).toHaveAttribute("href", /lesson=cross&step=8/);
   // Leaving keeps what is shown, without the lesson.
   await box.getByRole("link", { name: "leave the lesson" }).click();
   await expect(page).not.toHaveURL(/lesson=/);
@@ -42,8 +41,10 @@ test("a lesson's steps lead from the walking cross to its recovery, each a link 
   await expect(box).toBeHidden();
 });
 
-test("an embedded step shows its caption in the overlay and its links stay embeds", async ({ page }) => {
+test("an embedded step shows its caption in the overlay and its links stay embeds; the last leads to the results", async ({ page }) => {
   await page.setViewportSize({ width: 800, height: 500 });
+  await page.goto("./?lesson=cross&step=8&robot=cross&fail=0:fix&embed=1");
+  await expect(page.locator("#embed-lesson").getByRole("link", { name: "next: the results page" })).toHaveAttribute("href", "./results.html");
   await page.goto("./?lesson=cross&step=3&robot=cross&fail=0:fix&embed=1");
   const box = page.locator("#embed-lesson");
   await expect(box).toBeVisible();

@@ -106,4 +106,7 @@ test("an embed has primitive buttons, heal, a legend and a link to the full app 
   await overlay.getByRole("button", { name: "heal" }).click();
   await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[m]).toBe("healthy");
   await expect(open).not.toHaveAttribute("href", /fail=/);
+  // In a phone-sized frame too the view takes the frame (no panels to leave room for).
+  await page.setViewportSize({ width: 390, height: 844 });
+  await expect.poll(async () => (await page.locator("#view").boundingBox())!.height).toBeGreaterThan(0.9 * 844);
 });

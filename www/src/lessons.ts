@@ -21,7 +21,9 @@ export interface Lesson {
   steps: LessonStep[];
 }
 
-/** A plan that finishes in about a minute on two cores and covers enough to compare. */
+/** A plan small enough for a lesson and large enough to compare coverages: about half a minute
+ * in a tab on two cores, estimated from first-look's measured rate (its 5 plans of 15 × 3 × 4 s
+ * took 68 s; not timed itself). */
 const PLAN: Record<string, number> = { "plan-iterations": 40, "plan-expansions": 3, "plan-seconds": 4, "plan-seed": 0 };
 
 export const LESSONS: Record<string, Lesson> = {

@@ -8,6 +8,9 @@ test("each page links to the app, the demos and the results, marking where you a
     const nav = page.getByRole("navigation", { name: "CoSMO Lab pages" });
     await expect(nav.getByRole("link")).toHaveText(["app", "demos", "results", "method"]);
     await expect(nav.locator('[aria-current="page"]')).toHaveText(here);
+    // And opens with what the page is for, in plain words.
+    const opening = { app: "#intro-box", demos: "#demos-intro", results: "#findings .hint", method: "#method h1" }[here]!;
+    await expect(page.locator(opening)).toBeVisible();
   }
   // The links lead there, from any page.
   await page.getByRole("navigation", { name: "CoSMO Lab pages" }).getByRole("link", { name: "demos" }).click();

@@ -568,61 +568,51 @@ impl Simulation {
         let (Some(handle), state) = (h.joint, h.state) else {
             return;
         };
-        let want = match failure {
-            None => HingeState::Healthy,
-            Some(FailureKind::Free) => HingeState::Free,
-            Some(FailureKind::Fix) if matches!(state, HingeState::Fixed { .. }) => return,
-            Some(FailureKind::Fix) => HingeState::Fixed { angle_rad: 0.0 },
-        };
-        if state == HingeState::Locked
-            || std::mem::discriminant(&state) == std::mem::discriminant(&want)
-        {
-            return;
-        }
-        if state == HingeState::Healthy {
-            if let Some(kind) = failure {
-                self.inject(Failure {
-                    module: crate::robot::ModuleId(m),
-                    kind,
-                });
-            }
-            return;
-        }
-        let angle = self.hinge_angle(m);
-        let (stiffness, damping, max_torque) = (
-            self.params.servo.stiffness_nm_per_rad as f32,
-            self.params.servo.damping_nms_per_rad as f32,
-            self.params.servo.max_torque_nm as f32,
+        let same = matches!(
+            (state, failure),
+            (HingeState::Locked, _)
+                | (HingeState::Healthy, None)
+                | (HingeState::Fixed { .. }, Some(FailureKind::Fix))
+                | (HingeState::Free, Some(FailureKind::Free))
         );
-        let Some(data) = self
-            .physics
-            .impulse_joints
-            .get_mut(handle, true)
-            .map(|j| &mut j.data)
-        else {
+        if same {
+            return;
+        }
+        if state != HingeState::Healthy {
+            self.mend(m, handle);
+        }
+        // From healthy, a failure is what `inject` does at any time.
+        if let Some(kind) = failure {
+            self.inject(Failure {
+                module: crate::robot::ModuleId(m),
+                kind,
+            });
+        }
+    }
+
+    /// Make a broken hinge healthy again: the full range (drive_servos drops the limit row away
+    /// from the ends) and the servo holding the angle the hinge is at.
+    fn mend(&mut self, m: usize, handle: ImpulseJointHandle) {
+        let angle = self.hinge_angle(m);
+        let servo = &self.params.servo;
+        let (stiffness, damping, max_torque) = (
+            servo.stiffness_nm_per_rad as f32,
+            servo.damping_nms_per_rad as f32,
+            servo.max_torque_nm as f32,
+        );
+        let Some(j) = self.physics.impulse_joints.get_mut(handle, true) else {
             return;
         };
-        // Out of fix-joint or free-joint: the full range again (drive_servos drops the limit row
-        // away from the ends), and either no motor (free) or the servo holding this angle.
-        data.set_limits(
+        j.data.set_limits(
             JointAxis::AngX,
             [HINGE_RANGE.0 as f32, HINGE_RANGE.1 as f32],
         );
+        j.data
+            .set_motor(JointAxis::AngX, angle as f32, 0.0, stiffness, damping);
+        j.data.set_motor_max_force(JointAxis::AngX, max_torque);
         self.hinges[m].limited = true;
-        match failure {
-            Some(FailureKind::Fix) => {
-                let a = angle as f32;
-                data.set_limits(JointAxis::AngX, [a, a]);
-                self.hinges[m].state = HingeState::Fixed { angle_rad: angle };
-            }
-            Some(FailureKind::Free) => self.hinges[m].state = HingeState::Free,
-            None => {
-                data.set_motor(JointAxis::AngX, angle as f32, 0.0, stiffness, damping);
-                data.set_motor_max_force(JointAxis::AngX, max_torque);
-                self.setpoints[m] = angle;
-                self.hinges[m].state = HingeState::Healthy;
-            }
-        }
+        self.setpoints[m] = angle;
+        self.hinges[m].state = HingeState::Healthy;
     }
 
     /// The parameters it was built with.

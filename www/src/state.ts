@@ -23,7 +23,7 @@ const PRIMITIVES: Primitive[] = ["forward", "backward", "left", "right"];
 /** The longest robot file a URL may carry (its text, inflated): a guard, not a format limit. */
 const MAX_URL_ROBOT_BYTES = 256 * 1024;
 
-/** A robot file's text for a URL: deflated, then base64url (the cross's 478 bytes take 312 characters). */
+/** A robot file's text for a URL: deflated, then base64url (the cross's 478 bytes take 314 characters). */
 export function encodeRobotText(text: string): string {
   const bytes = deflateSync(strToU8(text), { level: 9 });
   let bin = "";

@@ -2,15 +2,7 @@
 // a test here fails without its fix.
 import { expect, test, type Page } from "@playwright/test";
 
-interface Cosmo { frame(): { time: number } | null; robot(): { name: string; modules: number } | null }
-const cosmo = (page: Page) => page.evaluate(() => {
-  const c = (window as unknown as { cosmo: Cosmo }).cosmo;
-  return { frame: c.frame(), robot: c.robot() };
-});
-async function live(page: Page, url: string) {
-  await page.goto(url);
-  await expect.poll(async () => (await cosmo(page)).frame?.time ?? 0, { timeout: 30_000 }).toBeGreaterThan(0.2);
-}
+import { cosmo, live } from "./live";
 
 test("arrow keys skip the primitives a robot does not have", async ({ page }) => {
   await live(page, "./?robot=caterpillar");
@@ -56,6 +48,8 @@ test("an out-of-range field is named with the reason, and nothing runs", async (
 
 test("clicking a module keeps the camera following; dragging stops it", async ({ page }) => {
   await live(page, "./?robot=cross");
+  // Paused, so the module stays where its screen point was read (a loaded machine draws slowly).
+  await page.locator("#pause").click();
   const p = (await page.evaluate(() => (window as unknown as { cosmo: { screenPoint(m: number): [number, number] } }).cosmo.screenPoint(2)))!;
   await page.mouse.click(p[0], p[1]);
   await expect(page).toHaveURL(/fail=2%3Afix|fail=2:fix/);

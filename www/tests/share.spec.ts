@@ -3,15 +3,7 @@
 import { deflateRawSync } from "node:zlib";
 import { expect, test, type Page } from "@playwright/test";
 
-interface Cosmo { frame(): { time: number } | null; robot(): { name: string; modules: number; hingeStates: string[] } | null }
-const cosmo = (page: Page) => page.evaluate(() => {
-  const c = (window as unknown as { cosmo: Cosmo }).cosmo;
-  return { frame: c.frame(), robot: c.robot() };
-});
-async function live(page: Page, url: string) {
-  await page.goto(url);
-  await expect.poll(async () => (await cosmo(page)).frame?.time ?? 0, { timeout: 30_000 }).toBeGreaterThan(0.2);
-}
+import { cosmo, live } from "./live";
 
 /** Add a module in front of the cross's forward arm from the grid editor (it applies itself). */
 async function editCross(page: Page) {

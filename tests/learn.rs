@@ -128,6 +128,8 @@ fn runs_past_the_accuracy_bar_score_the_worst_and_are_counted() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// At a small budget (6 particles of 4 s): the budget flags reach the run, and one thread and
+/// two give the same gait file. A budget out of range is refused as `cosmo learn` refuses it.
 #[test]
 fn the_learning_benchmark_compares_thread_counts_on_the_same_run() {
     let o = cosmo(&[
@@ -136,6 +138,10 @@ fn the_learning_benchmark_compares_thread_counts_on_the_same_run() {
         "--learning",
         "--iterations",
         "1",
+        "--particles",
+        "6",
+        "--seconds",
+        "4",
         "--threads",
         "2",
         "--json",
@@ -147,8 +153,12 @@ fn the_learning_benchmark_compares_thread_counts_on_the_same_run() {
     assert_eq!(runs.len(), 2);
     assert_eq!(runs[0]["threads"], 1);
     assert_eq!(runs[1]["threads"], 2);
-    assert!(runs.iter().all(|r| r["evaluations"] == 20));
+    assert!(runs.iter().all(|r| r["evaluations"] == 6));
     assert!(v["speedup"].as_f64().unwrap() > 0.0);
+    let bad = cosmo(&["bench", "--learning", "--particles", "0"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("particles"), "{err}");
 }
 
 /// The dog's forward gait shipped before the convergence study: 11.89 units at the physics it was

@@ -273,6 +273,9 @@ fn bad_map_files_and_arguments_are_clear_errors() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// At a small budget (2 iterations of at most 2 expansions of 3 s primitives): a vertex's
+/// costs are measured and one thread and two grow the same tree. A budget out of range is
+/// refused as `cosmo plan` refuses it.
 #[test]
 fn the_planning_benchmark_measures_a_vertex_and_compares_thread_counts() {
     let v = json(&cosmo(&[
@@ -280,7 +283,11 @@ fn the_planning_benchmark_measures_a_vertex_and_compares_thread_counts() {
         "cross",
         "--planning",
         "--iterations",
-        "1",
+        "2",
+        "--max-expansions",
+        "2",
+        "--seconds",
+        "3",
         "--threads",
         "2",
         "--json",
@@ -292,6 +299,9 @@ fn the_planning_benchmark_measures_a_vertex_and_compares_thread_counts() {
     assert_eq!(plans.len(), 2);
     assert!(plans.iter().all(|p| p["vertices"].as_u64().unwrap() >= 2));
     assert!(v["nearest_neighbour"]["kd_tree_us"].as_f64().unwrap() > 0.0);
+    let err = String::from_utf8_lossy(&cosmo(&["bench", "--planning", "--seconds", "0"]).stderr)
+        .to_string();
+    assert!(err.contains("primitive_seconds"), "{err}");
 }
 
 /// Physics flags reach the plan: the plan file records the whole physics it ran with, its tree

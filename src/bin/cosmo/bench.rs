@@ -5,11 +5,11 @@ use crate::common::{
     at_least_one, load_gaits, load_robot, run_on, thread_count, thread_pool, PhysicsArgs,
 };
 use anyhow::{bail, Result};
-use cosmo::cosmo_plan::{plan_cosmo, CosmoPlanConfig, CosmoState};
+use cosmo::cosmo_plan::{plan_cosmo, CosmoState};
 use cosmo::cpg::Primitive;
 use cosmo::failure::FailureSet;
 use cosmo::learn::{self, OptimizerChoice, SimulateRequest};
-use cosmo::plan::{RrtParams, Termination};
+use cosmo::plan::Termination;
 use cosmo::robot::Robot;
 use cosmo::sim::SimParams;
 use std::time::Instant;
@@ -72,6 +72,16 @@ pub struct Args {
     /// Threads to compare with one (--learning, --planning; default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Swarm size (--learning).
+    #[arg(long, default_value_t = 20)]
+    particles: usize,
+    /// Simulated seconds of a learning evaluation (--learning, default 15) or of a
+    /// primitive (--planning, default 15).
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// Expansions chained per iteration (--planning).
+    #[arg(long, default_value_t = 10)]
+    max_expansions: usize,
     /// Print the figures as JSON.
     #[arg(long)]
     json: bool,
@@ -141,29 +151,40 @@ pub fn run(a: Args) -> Result<()> {
             planning: true,
             iterations,
             threads,
+            seconds,
+            max_expansions,
             json,
             ..
-        } => bench_planning(
-            &load_robot(&robot)?,
-            at_least_one(iterations, "--iterations")?,
-            threads,
-            json,
-        )?,
+        } => {
+            let options = cosmo::options::PlanOptions {
+                iterations: at_least_one(iterations, "--iterations")?,
+                expansions: max_expansions,
+                seconds: seconds.unwrap_or(cosmo::options::PlanOptions::default().seconds),
+                ..Default::default()
+            };
+            bench_planning(&load_robot(&robot)?, &options, threads, json)?
+        }
         Args {
             robot,
             physics,
             learning: true,
             iterations,
             threads,
+            particles,
+            seconds,
             json,
             ..
-        } => bench_learning(
-            &load_robot(&robot)?,
-            at_least_one(iterations, "--iterations")?,
-            threads,
-            physics.params(),
-            json,
-        )?,
+        } => {
+            let options = cosmo::options::LearnOptions {
+                primitives: vec!["forward".into()],
+                iterations: at_least_one(iterations, "--iterations")?,
+                particles,
+                seconds: seconds.unwrap_or(cosmo::options::LearnOptions::default().seconds),
+                physics: Some(physics.params()),
+                ..Default::default()
+            };
+            bench_learning(&load_robot(&robot)?, &options, threads, json)?
+        }
         Args {
             robot,
             repeats,
@@ -334,16 +355,12 @@ fn accuracy_matrix(params: SimParams, json: bool) -> Result<()> {
 
 fn bench_learning(
     robot: &Robot,
-    iterations: usize,
+    options: &cosmo::options::LearnOptions,
     threads: Option<usize>,
-    params: cosmo::sim::SimParams,
     json: bool,
 ) -> Result<()> {
     let threads = thread_count(threads)?;
-    let mut config = cosmo::learn::LearnConfig::new(robot);
-    config.primitives = vec![Primitive::Forward];
-    config.iterations = iterations;
-    config.params = params;
+    let (_, config) = options.config(robot)?;
     let mut rows = Vec::new();
     let mut files = Vec::new();
     for t in [1, threads] {
@@ -372,8 +389,11 @@ fn bench_learning(
         );
     } else {
         outln!(
-            "{}: PSO, 20 particles × {iterations} iterations of the forward gait (15 s evaluations)",
-            robot.name
+            "{}: PSO, {} particles × {} iterations of the forward gait ({} s evaluations)",
+            robot.name,
+            options.particles,
+            options.iterations,
+            options.seconds
         );
         for &(t, e, w, r) in &rows {
             outln!("  {t} thread(s): {e} evaluations in {w:.2} s, {r:.2} evaluations/s");
@@ -448,7 +468,7 @@ fn optimize_bench(function: &str, dim: usize, evaluations: usize, runs: u64) -> 
 /// nearest-neighbour query costs, and a plan's wall time on one thread and on `threads`.
 pub fn bench_planning(
     robot: &Robot,
-    iterations: usize,
+    options: &cosmo::options::PlanOptions,
     threads: Option<usize>,
     json: bool,
 ) -> Result<()> {
@@ -457,7 +477,10 @@ pub fn bench_planning(
     use cosmo::sim::Simulation;
     use rand::{Rng, SeedableRng};
     let gaits = load_gaits(None, robot)?;
-    let params = cosmo::learn::recorded_physics(&gaits, "gait file")?;
+    // The budget checked as `cosmo plan` checks it, at the physics the gaits were learned with.
+    let (_, config) = options.config(robot, &gaits)?;
+    let params = config.params.clone();
+    let iterations = options.iterations;
     // A vertex: the robot 5 s into a walk.
     let mut sim = Simulation::new(robot, &FailureSet::healthy(), &params)?;
     sim.run(
@@ -514,14 +537,6 @@ pub fn bench_planning(
         let pool = thread_pool(Some(t))?;
         let parallel =
             |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| run_on(&pool, n, job);
-        let config = CosmoPlanConfig {
-            rrt: RrtParams {
-                max_iterations: iterations,
-                ..RrtParams::default()
-            },
-            params: params.clone(),
-            ..CosmoPlanConfig::default()
-        };
         let started = Instant::now();
         let plan = plan_cosmo(
             robot,

@@ -23,7 +23,8 @@ cp robots/*.robot "$seeds/robot/"
 cp maps/*.map "$seeds/map/"
 cp robots/experiments/*.experiment "$seeds/experiment/"
 cp robots/gaits/*.json "$seeds/gait_file/"
-cp docs/results/*.json docs/results/converged/*.json "$seeds/results/"
+cp docs/results/*.json "$seeds/results/"
+for d in old-physics shards; do for f in docs/results/$d/*.json; do cp "$f" "$seeds/results/$d-$(basename "$f")"; done; done
 cargo run --quiet --bin cosmo -- plan cross --iterations 3 --max-expansions 2 --seconds 1 \
   --out "$seeds/plan_file/cross.json" 2> /dev/null
 cargo run --quiet --bin cosmo -- experiment robots/experiments/tiny.experiment --threads 1 \

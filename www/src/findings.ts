@@ -3,8 +3,8 @@
 // Each caption is made from its file (what was run, at what physics, what came out), so it
 // cannot say something the file does not; a line of lead says what the experiment asks.
 import crossUrl from "../../docs/results/cross.json?url";
-import dogUrl from "../../docs/results/converged/dog.json?url";
-import sShapeUrl from "../../docs/results/converged/s-shape.json?url";
+import dogUrl from "../../docs/results/dog.json?url";
+import sShapeUrl from "../../docs/results/s-shape.json?url";
 
 export interface Finding {
   name: string;
@@ -14,6 +14,11 @@ export interface Finding {
 
 export const FINDINGS: Finding[] = [
   {
+    name: "cross",
+    url: crossUrl,
+    lead: "The cross (a centre and four arms of two modules): which of its 14 failure cases, a module set stuck or limp, does it cope with?",
+  },
+  {
     name: "dog",
     url: dogUrl,
     lead: "The dog (a spine with a head, a tail and legs): its 10 cases break the head, the tail, both, a leg or the belly.",
@@ -22,11 +27,6 @@ export const FINDINGS: Finding[] = [
     name: "s-shape",
     url: sShapeUrl,
     lead: "The s-shape (a bent line of modules): its 4 cases break an end module or the middle one, stuck or limp.",
-  },
-  {
-    name: "cross",
-    url: crossUrl,
-    lead: "The cross (a centre and four arms of two modules): which of its 14 failure cases, a module set stuck or limp, does it cope with?",
   },
 ];
 
@@ -56,7 +56,7 @@ export function caption(r: ResultsSummary): string[] {
   const p = r.physics;
   const physics = p
     ? `at the converged physics (steps of 1/${Math.round(1 / p.dt_s)} s, ${p.solver_iterations} solver iterations × ${p.pgs_iterations} passes)`
-    : "at the old default physics (1/60 s × 9 × 1), which is not converged: read it with care, its converged run is under way";
+    : "at the old default physics (1/60 s × 9 × 1), which is not converged: read it with care";
   let keeping = 0;
   let detaching = 0;
   for (const c of r.cases) {

@@ -57,11 +57,18 @@ test("the page opens with the shipped findings, each with a caption made from it
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
   const tabs = page.getByRole("tablist", { name: "shipped findings" }).getByRole("tab");
-  await expect(tabs).toHaveText(["dog", "s-shape", "cross"]);
-  // Nothing loaded or run: the dog's findings are there, plot, table and caption.
-  await expect(page.getByRole("tab", { name: "dog" })).toHaveAttribute("aria-selected", "true");
+  await expect(tabs).toHaveText(["cross", "dog", "s-shape"]);
+  // Nothing loaded or run: the cross's findings are there, plot, table and caption.
+  await expect(page.getByRole("tab", { name: "cross" })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
-  await expect(caption).toContainText("10 failure cases × 3 runs, at the converged physics (steps of 1/200 s");
+  await expect(caption).toContainText("14 failure cases × 3 runs, at the converged physics (steps of 1/200 s");
+  await expect(caption).toContainText("the threshold, 2 points under the lowest, is 11.5 %");
+  await expect(caption).toContainText("Of 42 recoveries, 21 were healthy enough as they were, 10 recovered by re-learning their gaits, 8 by detaching the broken modules, and 3 not at all");
+  await expect(caption).toContainText("beats detaching them (red) in 4 of 14 cases, detaching wins in 9, 1 tie");
+  await expect(page.locator("#plot svg")).toContainText("three-inner-free");
+  await expect(page.locator("#table tr")).toHaveCount(1 + 42);
+  await page.getByRole("tab", { name: "dog" }).click();
+  await expect(caption).toContainText("10 failure cases × 3 runs, at the converged physics");
   await expect(caption).toContainText("the threshold, 2 points under the lowest, is 4.5 %");
   await expect(caption).toContainText("Of 30 recoveries, 13 were healthy enough as they were, 17 recovered by re-learning");
   await expect(page.locator("#plot svg")).toContainText("head-fix");
@@ -69,10 +76,10 @@ test("the page opens with the shipped findings, each with a caption made from it
   await page.getByRole("tab", { name: "s-shape" }).click();
   await expect(caption).toContainText("4 failure cases × 3 runs");
   await expect(page.locator("#status")).toContainText("s-shape: 4 cases, 12 runs");
-  // The cross's shipped file is the old physics': the caption says so.
-  await page.getByRole("tab", { name: "cross" }).click();
-  await expect(caption).toContainText("old default physics");
-  await expect(page.locator("#table tr")).toHaveCount(1 + 42);
+  // A file from before the physics was recorded (the old findings, docs/results/old-physics):
+  // its caption says it is not converged.
+  await page.locator("#load").setInputFiles(resolve(__dirname, "../../docs/results/old-physics/cross.json"));
+  await expect(caption).toContainText("old default physics (1/60 s × 9 × 1), which is not converged");
   // The run-it-yourself default is the small first look, and the page says how long it takes.
   await expect(page.locator("#exp-name")).toHaveValue("first-look");
   await expect(page.locator("#run-hint")).toContainText("about a minute on two cores");
@@ -86,7 +93,7 @@ test("a file loaded while the findings are still coming is what stays shown", as
   // The shipped file is held back until the loaded one is shown.
   let release = () => {};
   const held = new Promise<void>((r) => (release = r));
-  await page.route(/dog-.*\.json$/, async (route) => {
+  await page.route(/cross-.*\.json$/, async (route) => {
     await held;
     await route.continue();
   });
@@ -94,12 +101,12 @@ test("a file loaded while the findings are still coming is what stays shown", as
   await page.locator("#load").setInputFiles(json);
   await expect(page.locator("#status")).toContainText("snake: 2 cases");
   await expect(page.locator("#caption")).toContainText("tiny.json");
-  const arrived = page.waitForResponse(/dog-.*\.json$/);
+  const arrived = page.waitForResponse(/cross-.*\.json$/);
   release();
   await arrived;
   await expect(page.locator("#caption")).toContainText("tiny.json");
   await expect(page.locator("#status")).toContainText("snake: 2 cases");
-  await expect(page.getByRole("tab", { name: "dog" })).toHaveAttribute("aria-selected", "false");
+  await expect(page.getByRole("tab", { name: "cross" })).toHaveAttribute("aria-selected", "false");
 });
 
 for (const width of [1400, 390]) {

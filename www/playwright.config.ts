@@ -22,6 +22,11 @@ export default defineConfig({
         "--no-sandbox",
         "--use-angle=swiftshader",
         "--enable-unsafe-swiftshader",
+        // Composite pages on the CPU, as Chromium does on a machine without a GPU: compositing
+        // through SwiftShader cost a core for every page that changed each frame (measured:
+        // a page rewriting one line of text 60 times a second, 0.99 of a core; composited on
+        // the CPU, 0.05). WebGL still draws through SwiftShader.
+        "--disable-gpu-compositing",
         "--disable-background-networking",
         "--disable-component-update",
         "--disable-sync",

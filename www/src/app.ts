@@ -32,6 +32,8 @@ export class App {
   gaitBefore: Gait | null | undefined;
   /** The latest simulated frame. */
   lastFrame: Extract<FromSim, { type: "frame" }> | null = null;
+  /** Simulated frames received so far: the render loop draws the status and plots on news. */
+  framesReceived = 0;
   /** When the first simulated frame arrived (ms since navigation started): the page is live. */
   firstFrameAt: number | null = null;
   paused = false;
@@ -203,6 +205,7 @@ export class App {
       case "frame":
         this.firstFrameAt ??= performance.now();
         this.lastFrame = m;
+        this.framesReceived++;
         if (m.states && this.robot) {
           this.robot.hingeStates = m.states;
           this.view.setStates(m.states);

@@ -32,30 +32,53 @@ lessonPanel(app, embed);
 // The render loop: draw the latest poses; a status line with time, position and frame rate.
 /** `?quality=full` keeps full quality however slow the frames (screenshots, comparisons). */
 const fixedQuality = params.get("quality") === "full";
+if (fixedQuality) view.fullQuality();
+// The view draws only when something changed; the status line and the hinge plot only when a
+// new simulated frame came, at a rate that reads (each repaint of the page costs a software
+// rasteriser about as much as a frame of the view).
 let lastPlotDraw = 0;
+let lastStatus = 0;
 let fpsFrames = 0;
 let fpsStart = performance.now();
+let fpsReceived = 0;
 let fps = 0;
+let plotted = -1;
+let shown = -1;
+/** A software rasteriser (no GPU) draws at most 20 frames a second, at its lowest quality: each of
+ * its frames costs tens of milliseconds of the cores the simulation and the pool's workers need
+ * (drawing as fast as it could, SwiftShader took both cores of this machine for 20 frames a
+ * second), and the robot moves slowly. `?quality=full` draws every frame at full quality. */
+const minFrameMs = view.software && !fixedQuality ? 50 : 0;
+let lastDraw = -Infinity;
 function frame() {
-  plan.step(performance.now());
-  view.render();
-  fpsFrames++;
   const now = performance.now();
+  plan.step(now);
+  // (A frame comes every 16.7 ms at 60 Hz: 1 ms of slack keeps every third one.)
+  if (now - lastDraw >= minFrameMs - 1 && view.render()) {
+    fpsFrames++;
+    lastDraw = now;
+  }
   if (now - fpsStart >= 1000) {
     fps = (fpsFrames * 1000) / (now - fpsStart);
+    // Quality adapts only while the simulation sends frames to draw (not while paused).
+    const received = app.framesReceived - fpsReceived;
+    fpsReceived = app.framesReceived;
     fpsFrames = 0;
     fpsStart = now;
-    if (!fixedQuality) view.adapt(fps);
+    if (!fixedQuality && !view.software && received >= 20) view.adapt(fps);
   }
-  // The hinge plot redraws ten times a second: enough to read, cheap for the frame.
-  if (now - lastPlotDraw > 100) {
+  // The hinge plot redraws at most ten times a second: enough to read.
+  if (now - lastPlotDraw > 100 && plotted !== app.framesReceived) {
     lastPlotDraw = now;
+    plotted = app.framesReceived;
     hinges.draw();
   }
   const f = app.lastFrame;
-  if (f) {
+  if (f && now - lastStatus > 250 && shown !== app.framesReceived) {
+    lastStatus = now;
+    shown = app.framesReceived;
     const [x, y] = f.position;
-    $("status").textContent = `t ${f.time.toFixed(1)} s · (${x.toFixed(2)}, ${y.toFixed(2)}) units · ${state.primitive} ${f.progress.toFixed(2)} · ${fps.toFixed(0)} fps`;
+    $("status").textContent = `t ${f.time.toFixed(1)} s · (${x.toFixed(2)}, ${y.toFixed(2)}) units · ${state.primitive} ${f.progress.toFixed(2)}${fps > 0 ? ` · ${fps.toFixed(0)} fps` : ""}`;
   }
   requestAnimationFrame(frame);
 }

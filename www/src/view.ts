@@ -45,14 +45,25 @@ export class View {
   private lastCentre = new THREE.Vector3();
   /** Frames drawn, for the frame-rate readout. */
   frames = 0;
-  /** Rendering quality, 0 (lowest) to QUALITY_STEPS.length − 1; lowered while frames are slow. */
-  quality = QUALITY_STEPS.length - 1;
+  /** Rendering quality, 0 (lowest) to QUALITY_STEPS.length − 1; lowered while frames are slow.
+   * A software rasteriser starts at the lowest: its full-quality frames take a core for a few
+   * frames a second (SwiftShader here: about 270 ms a frame at full quality, 20 ms at the lowest),
+   * time the simulation and the pool's workers need. */
+  quality: number;
+  /** Drawn by a software rasteriser (no GPU): main.ts then draws fewer frames. */
+  readonly software: boolean;
+  /** Something drawn changed since the last frame: only then is the scene drawn again, so a
+   * paused robot under a still camera costs no rendering at all. */
+  private dirty = true;
 
   constructor(private readonly host: HTMLElement) {
     // Multisampling costs a software rasteriser (no GPU) four times the fragment work.
-    this.renderer = new THREE.WebGLRenderer({ antialias: !softwareRendering() });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
-    this.renderer.shadowMap.enabled = true;
+    const software = softwareRendering();
+    this.software = software;
+    this.renderer = new THREE.WebGLRenderer({ antialias: !software });
+    this.quality = software ? 0 : QUALITY_STEPS.length - 1;
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2) * QUALITY_STEPS[this.quality].pixels);
+    this.renderer.shadowMap.enabled = QUALITY_STEPS[this.quality].shadows;
     this.renderer.shadowMap.type = THREE.PCFShadowMap;
     host.appendChild(this.renderer.domElement);
     // Labels are HTML over the canvas; they never take the pointer (clicks pick modules).
@@ -67,6 +78,8 @@ export class View {
     this.camera.position.set(0.9, 0.8, 1.1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.enableDamping = true;
+    // Orbiting, panning, zooming and the damping after them move the camera: draw again.
+    this.controls.addEventListener("change", () => (this.dirty = true));
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8f99, 1.2));
     this.sun = new THREE.DirectionalLight(0xffffff, 2.0);
     this.sun.castShadow = true;
@@ -89,14 +102,17 @@ export class View {
     const size = 200 * unit;
     const plane = new THREE.Mesh(
       new THREE.PlaneGeometry(size, size),
-      // Pushed back in depth so the grid lines on it always win.
-      new THREE.MeshStandardMaterial({ color: 0xd8dde4, roughness: 1, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 4 }),
+      // Pushed back in depth so the grid lines on it always win. Lambert, not the modules'
+      // physically based material: the plane covers most of the view, and a matte floor looks
+      // the same either way at a third of the fragment cost on a software rasteriser.
+      new THREE.MeshLambertMaterial({ color: 0xd8dde4, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 4 }),
     );
     plane.receiveShadow = true;
     g.add(plane);
     this.grid = gridLines(unit);
     g.add(this.grid);
     this.world.add(g);
+    this.dirty = true;
   }
 
   /** Build the robot's meshes: per half, its two boxes and the hinge barrel on half A. */
@@ -165,6 +181,7 @@ export class View {
 
   setStates(states: string[]) {
     this.states = states;
+    this.dirty = true;
     states.forEach((s, m) => this.materials[m]?.color.setHex(STATE_COLOURS[s] ?? STATE_COLOURS.healthy));
     this.drawLabels();
   }
@@ -184,6 +201,7 @@ export class View {
   }
 
   private drawLabels() {
+    this.dirty = true;
     this.labels.forEach((l, m) => {
       const state = this.states[m] ?? "healthy";
       const broken = state === "fixed" || state === "free";
@@ -203,6 +221,7 @@ export class View {
   setPoses(p: Float32Array) {
     const c = new THREE.Vector3();
     this.lastPoses = p;
+    this.dirty = true;
     const lift = this.leaving ? Math.min(1, (performance.now() - this.leaving.start) / 1500) : 0;
     let n = 0;
     this.halves.forEach((h, i) => {
@@ -224,6 +243,7 @@ export class View {
   private leaving: { modules: Set<number>; start: number } | null = null;
   leave(modules: number[]) {
     this.leaving = { modules: new Set(modules), start: performance.now() };
+    this.dirty = true;
     for (const m of modules) {
       const mat = this.materials[m];
       if (!mat) continue;
@@ -250,6 +270,7 @@ export class View {
   }
   /** A marker at the goal (units), or none. */
   setGoal(p: [number, number] | null) {
+    this.dirty = true;
     if (this.goal) this.world.remove(this.goal);
     this.goal = null;
     if (!p) return;
@@ -259,6 +280,7 @@ export class View {
     this.world.add(this.goal);
   }
   private replaceLines(old: THREE.LineSegments | null, edges: Float64Array, colours: Float32Array, z: number) {
+    this.dirty = true;
     if (old) {
       this.world.remove(old);
       old.geometry.dispose();
@@ -341,15 +363,25 @@ export class View {
     return this.lastCentre.clone().applyMatrix4(this.world.matrixWorld);
   }
 
-  render() {
-    if (this.leaving && this.lastPoses) this.setPoses(this.lastPoses);
+  /** Draw the scene if anything in it changed (poses, states, labels, the tree, the camera, the
+   * size); returns whether it drew. */
+  render(): boolean {
+    // Modules leaving rise and fade for 1.5 s: every frame changes until then.
+    if (this.leaving && this.lastPoses && performance.now() - this.leaving.start < 1600) this.setPoses(this.lastPoses);
     const target = this.centre();
     if (this.follow) {
       // Follow: keep the camera's offset from the robot, move both with it.
       const delta = target.clone().sub(this.controls.target);
-      this.controls.target.add(delta);
-      this.camera.position.add(delta);
+      if (delta.lengthSq() > 0) {
+        this.controls.target.add(delta);
+        this.camera.position.add(delta);
+        this.dirty = true;
+      }
     }
+    // Damping goes on after a drag: update() moves the camera (its "change" marks the frame).
+    this.controls.update();
+    if (!this.dirty) return false;
+    this.dirty = false;
     if (this.grid) {
       // The grid follows the robot in whole blocks, so it looks endless and never shifts.
       const block = GRID_BLOCK * this.unit;
@@ -357,10 +389,10 @@ export class View {
     }
     this.sun.position.copy(target).add(new THREE.Vector3(1.2, 2.5, 0.8));
     this.sun.target.position.copy(target);
-    this.controls.update();
     this.renderer.render(this.scene, this.camera);
     this.labelRenderer.render(this.scene, this.camera);
     this.frames++;
+    return true;
   }
 
   /**
@@ -379,8 +411,15 @@ export class View {
   }
   private headroom = 0;
 
+  /** Full quality from now on, however slow (`?quality=full`: screenshots, comparisons). */
+  fullQuality() {
+    this.quality = QUALITY_STEPS.length - 1;
+    this.applyQuality();
+  }
+
   private applyQuality() {
     const q = QUALITY_STEPS[this.quality];
+    this.dirty = true;
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2) * q.pixels);
     if (this.renderer.shadowMap.enabled !== q.shadows) {
       this.renderer.shadowMap.enabled = q.shadows;
@@ -393,6 +432,7 @@ export class View {
   }
 
   private resize() {
+    this.dirty = true;
     const w = this.host.clientWidth || 1;
     const h = this.host.clientHeight || 1;
     this.renderer.setSize(w, h, false);

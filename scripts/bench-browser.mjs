@@ -58,7 +58,7 @@ try {
     return v.sort((a, b) => a - b);
   };
   const idle = await sample(8);
-  console.log(`frame rate idle: median ${idle[idle.length >> 1].toFixed(0)} fps, last ${idle.at(-1).toFixed(0)}; quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-2 (adapted from 2)`);
+  console.log(`frame rate idle: median ${idle[idle.length >> 1].toFixed(0)} fps, last ${idle.at(-1).toFixed(0)}; quality step ${await app.evaluate(() => window.cosmo.quality())} of 0-2 (a software rasteriser starts and stays at 0)`);
   await app.fill("#particles", "20");
   await app.fill("#iterations", "3");
   await app.click("#learn-run");

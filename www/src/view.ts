@@ -47,8 +47,9 @@ export class View {
   frames = 0;
   /** Rendering quality, 0 (lowest) to QUALITY_STEPS.length − 1; lowered while frames are slow.
    * A software rasteriser starts at the lowest: its full-quality frames take a core for a few
-   * frames a second (SwiftShader here: about 270 ms a frame at full quality, 20 ms at the lowest),
-   * time the simulation and the pool's workers need. */
+   * frames a second, time the simulation and the pool's workers need (SwiftShader here, with
+   * the ground's old physically based material: about 270 ms a frame at full quality, 50 ms at
+   * the lowest). */
   quality: number;
   /** Drawn by a software rasteriser (no GPU): main.ts then draws fewer frames. */
   readonly software: boolean;
@@ -104,7 +105,8 @@ export class View {
       new THREE.PlaneGeometry(size, size),
       // Pushed back in depth so the grid lines on it always win. Lambert, not the modules'
       // physically based material: the plane covers most of the view, and a matte floor looks
-      // the same either way at a third of the fragment cost on a software rasteriser.
+      // the same either way at under half the fragment cost on a software rasteriser (SwiftShader
+      // here, the whole view without shadows: 72 ms a frame against 167 ms).
       new THREE.MeshLambertMaterial({ color: 0xd8dde4, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 4 }),
     );
     plane.receiveShadow = true;

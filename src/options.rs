@@ -328,12 +328,29 @@ impl RecoverOptions {
         robot: &Robot,
         params: SimParams,
     ) -> Result<(FailureSet, RecoveryRunConfig)> {
-        let failures = FailureSet::parse(&self.failures, robot)?;
+        let failure = |message: String| OptionError {
+            option: "failures",
+            message,
+        };
+        let failures =
+            FailureSet::parse(&self.failures, robot).map_err(|e| failure(e.to_string()))?;
         if failures.is_empty() {
-            return Err(OptionError {
-                option: "failures",
-                message: "nothing is broken: name the broken modules, e.g. 1:fix,2:fix".into(),
-            }
+            return Err(failure(
+                "nothing is broken: name the broken modules, e.g. 1:fix,2:fix".into(),
+            )
+            .into());
+        }
+        // Recovery keeps or detaches the broken modules and walks with the rest: with none
+        // healthy there is nothing to walk with (every plan would cover the start cell alone).
+        let broken = failures.iter().count();
+        if broken == robot.len() {
+            return Err(failure(format!(
+                "every module of the {} is broken ({} of {}): a recovery needs at least one \
+                 healthy module",
+                robot.name,
+                broken,
+                robot.len()
+            ))
             .into());
         }
         let config = RecoveryRunConfig {

@@ -133,3 +133,27 @@ fn the_limits_document_is_the_codes_table() {
         "a row of docs/limits.md that the code does not have"
     );
 }
+
+/// No source file of the core or the CLI outgrows one concern (the house style's bar): at most
+/// 600 lines before its unit tests.
+#[test]
+fn no_source_file_holds_more_than_600_lines_outside_its_tests() {
+    let src = Path::new(ROOT).join("src");
+    let mut over = Vec::new();
+    let sources: Vec<PathBuf> = files(&[".rs"])
+        .into_iter()
+        .filter(|p| p.starts_with(&src))
+        .collect();
+    assert!(sources.contains(&src.join("sim/mod.rs")) && sources.len() > 50);
+    for path in sources {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let code = text
+            .lines()
+            .take_while(|l| !l.starts_with("#[cfg(test)]"))
+            .count();
+        if code > 600 {
+            over.push(format!("{}: {code} lines", path.display()));
+        }
+    }
+    assert!(over.is_empty(), "split along their seams: {over:?}");
+}

@@ -140,6 +140,77 @@ fn write_files(dir: &Path) {
     for (name, bytes) in files {
         std::fs::write(dir.join(name), bytes).unwrap();
     }
+    plan_files(dir);
+}
+
+/// A small plan of the cross and copies of it edited by hand: the legacy physics fields, the
+/// failures, the tree, the path (`plan-NAME.json`; `plan.json` as written).
+fn plan_files(dir: &Path) {
+    let plan = dir.join("plan.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args([
+            "plan",
+            "cross",
+            "--iterations",
+            "2",
+            "--max-expansions",
+            "2",
+        ])
+        .args(["--seconds", "0.5", "--out"])
+        .arg(&plan)
+        .current_dir(ROOT)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
+    assert!(written["vertices"].as_array().unwrap().len() >= 3);
+    type Edit = fn(&mut serde_json::Value);
+    let edits: [(&str, Edit); 14] = [
+        ("dt-0", |p| p["dt_s"] = 0.into()),
+        ("dt-negative", |p| p["dt_s"] = (-1).into()),
+        ("dt-tiny", |p| p["dt_s"] = 1e-9.into()),
+        ("dt-1e-300", |p| p["dt_s"] = 1e-300.into()),
+        // In range, but not the step the plan's physics records.
+        ("dt-0.05", |p| p["dt_s"] = 0.05.into()),
+        ("iterations-0", |p| p["solver_iterations"] = 0.into()),
+        ("iterations-million", |p| {
+            p["solver_iterations"] = 1_000_000.into()
+        }),
+        ("iterations-u64", |p| {
+            p["solver_iterations"] = u64::MAX.into()
+        }),
+        // Another valid failure set: nothing but the digest can tell.
+        ("failures", |p| p["failures"] = "3:fix".into()),
+        ("parent-forward", |p| p["vertices"][1]["parent"] = 2.into()),
+        ("null-primitive", |p| {
+            p["vertices"][2]["primitive"] = serde_json::Value::Null
+        }),
+        ("path-negative", |p| {
+            p["path"] = path_to(serde_json::json!(-1))
+        }),
+        ("path-fraction", |p| {
+            p["path"] = path_to(serde_json::json!(1.5))
+        }),
+        ("path-string", |p| {
+            p["path"] = path_to(serde_json::json!("x"))
+        }),
+    ];
+    for (name, edit) in edits {
+        let mut p = written.clone();
+        edit(&mut p);
+        std::fs::write(dir.join(format!("plan-{name}.json")), p.to_string()).unwrap();
+    }
+}
+
+/// A plan's path to the root, with `vertex` as given.
+fn path_to(vertex: serde_json::Value) -> serde_json::Value {
+    serde_json::json!({"goal": [0.0, 0.0], "vertex": vertex, "end": [0.0, 0.0], "distance": 0.0,
+                       "primitives": [], "vertices": [0]})
 }
 
 /// Every case of the hostile-input issue that is not an edited plan or results file: flags
@@ -189,6 +260,10 @@ fn every_hostile_input_is_refused_with_a_clear_message() {
         case(&["experiment", "robots/experiments/tiny.experiment", "--shard", "3/200000"], 2, "--shard '3/200000'", ""),
         case(&["simulate", "cross", "--seconds", "1", "--fail", "0:fix", "--fail-at", "2"], 2, "--fail-at 2: after the end", ""),
         case(&["bench", "cross", "--repeats", "0"], 2, "--repeats 0: expected at least 1", ""),
+        // Two bad flags: the physics is checked first, and names its flag.
+        case(&["bench", "cross", "--repeats", "0", "--dt", "1e-9"], 2, "--dt: simulation parameter dt_s = 0.000000001 is out of range", ""),
+        case(&["simulate", "cross", "--servo-gains", "-1,1"], 2, "--servo-gains: simulation parameter servo.stiffness_nm_per_rad = -1", ""),
+        case(&["plan", "cross", "--pgs-iterations", "0"], 2, "--pgs-iterations: simulation parameter pgs_iterations = 0", ""),
         case(&["optimize-bench", "--dim", "0"], 2, "--dim 0", ""),
         case(&["failures", "lizard", "--max-broken", "16", "--list"], 2, "more than 1000000 to list", ""),
         // Threads beyond the OS's, iterations without a cap, allocations of terabytes.
@@ -259,9 +334,28 @@ fn every_hostile_input_is_refused_with_a_clear_message() {
               "--iterations", "2", "--learn-iterations", "1", "--particles", "2",
               "--seconds", "0.5", "--healthy-runs", "1", "--rounds", "1"],
             2,
-            "no recovery threshold",
-            "HealthyEnough",
+            "--fail: every module of the cross is broken (9 of 9): a recovery needs at least one healthy module",
+            "threshold",
         ),
+        case(&["recover", "cross", "--fail", "9:fix"], 2, "--fail: failure names module 9, but the robot has modules 0 to 8", ""),
+        // Plan files edited by hand, replayed to the root (vertex 0), which simulates nothing:
+        // every field is checked all the same. The legacy step and solver iterations repeat
+        // the physics' and are checked against it; a valid edit is caught by the digest.
+        case(&["replay", "@plan.json", "--goal", "0,0"], 0, "", ""),
+        case(&["replay", "@plan-dt-0.json", "--goal", "0,0"], 2, "plan-dt-0.json: dt_s: 0: expected a step in [0.0001, 0.05] s", ""),
+        case(&["replay", "@plan-dt-negative.json", "--goal", "0,0"], 2, "plan-dt-negative.json: dt_s: -1: expected a step", ""),
+        case(&["replay", "@plan-dt-tiny.json", "--goal", "0,0"], 2, "plan-dt-tiny.json: dt_s: 1e-9: expected a step", ""),
+        case(&["replay", "@plan-dt-1e-300.json", "--goal", "0,0"], 2, "plan-dt-1e-300.json: dt_s: 1e-300: expected a step", ""),
+        case(&["replay", "@plan-dt-0.05.json", "--goal", "0,0"], 2, "plan-dt-0.05.json: dt_s: 0.05: but the plan's physics.dt_s is 0.005", ""),
+        case(&["replay", "@plan-iterations-0.json", "--goal", "0,0"], 2, "plan-iterations-0.json: solver_iterations: 0: expected 1 to 100 iterations", ""),
+        case(&["replay", "@plan-iterations-million.json", "--goal", "0,0"], 2, "plan-iterations-million.json: solver_iterations: 1000000: expected 1 to 100", ""),
+        case(&["replay", "@plan-iterations-u64.json", "--goal", "0,0"], 2, "plan-iterations-u64.json: solver_iterations: 18446744073709551615: expected 1 to 100", ""),
+        case(&["replay", "@plan-failures.json", "--goal", "0,0"], 2, "plan-failures.json: digest: ", ""),
+        case(&["replay", "@plan-parent-forward.json", "--goal", "0,0"], 2, "plan-parent-forward.json: vertices[1].parent: 2: expected a vertex before 1", ""),
+        case(&["replay", "@plan-null-primitive.json", "--goal", "0,0"], 2, "plan-null-primitive.json: vertices[2].primitive: missing", ""),
+        case(&["replay", "@plan-path-negative.json"], 2, "plan-path-negative.json: path.vertex: invalid value: integer `-1`", "no path"),
+        case(&["replay", "@plan-path-fraction.json"], 2, "plan-path-fraction.json: path.vertex: invalid type: floating point `1.5`", "no path"),
+        case(&["replay", "@plan-path-string.json"], 2, "plan-path-string.json: path.vertex: invalid type: string", "no path"),
     ];
     let dir = std::env::temp_dir().join(format!("cosmo-hostile-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -110,10 +110,22 @@ fn a_tampered_plan_does_not_replay_to_its_vertex() {
     let path = dir.join("p.json");
     let plan = tiny_plan("1", "2", &path);
     let v = plan["path"]["vertex"].as_u64().unwrap() as usize;
-    // Another T_prim: the same primitives end elsewhere, and replay says so (exit 1).
+    // Another T_prim, a valid value: the plan's digest no longer matches, and the file is
+    // refused before anything is simulated (exit 2).
     let mut tampered = plan.clone();
     tampered["primitive_seconds"] = serde_json::json!(2.5);
     assert!(v > 0);
+    std::fs::write(&path, tampered.to_string()).unwrap();
+    let out = cosmo(&["replay", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("digest: ") && err.contains("a field was edited"),
+        "{err}"
+    );
+    // Without its digest (as files written before plans carried one), replay still finds out:
+    // the same primitives end elsewhere, and it says so (exit 1).
+    tampered.as_object_mut().unwrap().remove("digest").unwrap();
     std::fs::write(&path, tampered.to_string()).unwrap();
     let out = cosmo(&["replay", path.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
@@ -342,11 +354,13 @@ fn plan_physics_flags_are_recorded_and_replayed() {
     );
     let replay = json(&cosmo(&["replay", file.to_str().unwrap(), "--json"]));
     assert_eq!(replay["same_state"], true, "{replay}");
-    // The same plan file with its physics taken out replays as a file from before the physics
-    // was recorded (its step and iterations, 1 PGS pass) and misses.
+    // The same plan file with its physics (and its digest, which came later) taken out
+    // replays as a file from before the physics was recorded (its step and iterations, 1 PGS
+    // pass) and misses.
     let mut plan: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
     plan.as_object_mut().unwrap().remove("physics");
+    plan.as_object_mut().unwrap().remove("digest").unwrap();
     let stripped = dir.join("stripped.json");
     std::fs::write(&stripped, plan.to_string()).unwrap();
     let out = cosmo(&["replay", stripped.to_str().unwrap(), "--json"]);

@@ -4,7 +4,9 @@
 //! checks it as strictly as the text formats are checked: unknown fields, wrong types, an index
 //! outside the tree, a parent chain that does not lead to the root, a robot name that is not the
 //! robot's, a number out of range; each error names the file and the JSON path
-//! (`vertices[6].parent`).
+//! (`vertices[6].parent`). A plan file is sealed by a digest of everything in it but what its
+//! writer measured, so a field edited by hand to another valid value (another failure set,
+//! another T_prim) is refused too, not replayed as if it had been planned so.
 
 use super::{replay, CosmoPlanConfig, PlanReport, ReplayReport};
 use crate::cpg::{GaitFile, Primitive};
@@ -23,8 +25,8 @@ pub struct PlanInputs {
     pub gait: GaitFile,
 }
 
-/// A plan as a file: the report, its inputs, and what the run that wrote it measured (free
-/// form: wall time, threads; never read back).
+/// A plan as a file: the report, its inputs, their digest, and what the run that wrote it
+/// measured (free form: wall time, threads; never read back).
 #[derive(Debug, Clone, Serialize)]
 pub struct PlanFile {
     /// The planned tree.
@@ -32,6 +34,11 @@ pub struct PlanFile {
     pub report: PlanReport,
     /// What it was planned from.
     pub inputs: PlanInputs,
+    /// The digest of the report and the inputs ([`PlanFile::digest_of`]): set by
+    /// [`PlanFile::new`], checked on reading; empty in files written before plans carried one
+    /// (read as they are, without that check).
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub digest: String,
     /// What the writer measured, if anything.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub measured: Option<serde_json::Value>,
@@ -68,6 +75,45 @@ pub enum PlanFileError {
 pub const MAX_PLAN_VERTICES: usize = 1_000_001;
 
 impl PlanFile {
+    /// The file of a plan: `report` planned from `inputs`, sealed by their digest.
+    pub fn new(
+        report: PlanReport,
+        inputs: PlanInputs,
+        measured: Option<serde_json::Value>,
+    ) -> PlanFile {
+        let digest = PlanFile::digest_of(&report, &inputs);
+        PlanFile {
+            report,
+            inputs,
+            digest,
+            measured,
+        }
+    }
+
+    /// The digest of a report and its inputs: the first 16 bytes of SHA-256 over their JSON, in
+    /// hex (as results units are sealed). Over the values as read, so the file's layout (white
+    /// space, the order of its fields) does not change it; every value does.
+    pub fn digest_of(report: &PlanReport, inputs: &PlanInputs) -> String {
+        use sha2::Digest;
+        #[derive(Serialize)]
+        struct Sealed<'a> {
+            format: &'static str,
+            report: &'a PlanReport,
+            inputs: &'a PlanInputs,
+        }
+        let sealed = Sealed {
+            format: "cosmo-lab plan file 1",
+            report,
+            inputs,
+        };
+        // Plain data: serialising cannot fail.
+        let json = serde_json::to_vec(&sealed).unwrap_or_default();
+        sha2::Sha256::digest(&json)[..16]
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
     /// Read and check a plan file (`file` names it in errors). Files written before the whole
     /// physics was recorded (no `physics`) are read with the defaults of their time
     /// ([`SimParams::recorded_before_physics`]).
@@ -93,11 +139,51 @@ impl PlanFile {
             )
         })?;
         let measured = object.remove("measured");
+        let digest = match object.remove("digest") {
+            None => String::new(),
+            Some(serde_json::Value::String(d)) => d,
+            Some(_) => return Err(shape("digest".into(), "expected a string".into())),
+        };
+        // `dt_s` and `solver_iterations` repeat the physics' (files written before the whole
+        // physics was recorded have only them): each is checked against the physics' range
+        // here and against the physics it repeats in `check`, so an edit names it.
+        let invalid = |path: &str, problem: String| PlanFileError::Invalid {
+            file: file.to_string(),
+            path: path.to_string(),
+            problem,
+        };
+        let dt = match object.get("dt_s") {
+            None => None,
+            Some(v) => Some(v.as_f64().ok_or_else(|| {
+                shape("dt_s".into(), format!("{v}: expected a number of seconds"))
+            })?),
+        };
+        let iterations = match object.get("solver_iterations") {
+            None => None,
+            Some(v) => Some(v.as_u64().ok_or_else(|| {
+                shape(
+                    "solver_iterations".into(),
+                    format!("{v}: expected a whole number"),
+                )
+            })?),
+        };
+        let legacy = SimParams {
+            dt_s: dt.unwrap_or(SimParams::default().dt_s),
+            solver_iterations: iterations.map_or(SimParams::default().solver_iterations, |n| {
+                usize::try_from(n).unwrap_or(usize::MAX)
+            }),
+            ..SimParams::default()
+        };
+        if let Err(crate::sim::BuildError::InvalidParam { name, expected, .. }) = legacy.validate()
+        {
+            return Err(invalid(
+                name,
+                format!("{}: expected {expected}", object[name]),
+            ));
+        }
         if !object.contains_key("physics") {
-            // Before the whole physics was recorded: the step and solver iterations only.
-            let dt = object.get("dt_s").and_then(|v| v.as_f64());
-            let iterations = object.get("solver_iterations").and_then(|v| v.as_u64());
             if let (Some(dt), Some(n)) = (dt, iterations) {
+                // Before the whole physics was recorded: the step and solver iterations only.
                 let old = SimParams::recorded_before_physics(dt, n as usize);
                 let old =
                     serde_json::to_value(old).map_err(|e| shape(".".into(), e.to_string()))?;
@@ -115,9 +201,24 @@ impl PlanFile {
         let plan = PlanFile {
             report,
             inputs,
+            digest,
             measured,
         };
         plan.check(file)?;
+        // Last: a field out of range or out of the tree is named above; what passes every check
+        // and still differs from what was planned is caught here.
+        if !plan.digest.is_empty() && plan.digest != PlanFile::digest_of(&plan.report, &plan.inputs)
+        {
+            return Err(PlanFileError::Invalid {
+                file: file.to_string(),
+                path: "digest".into(),
+                problem: format!(
+                    "{}: not the digest of the plan's content: a field was edited after the plan \
+                     was written (plan again rather than edit a plan)",
+                    plan.digest
+                ),
+            });
+        }
         Ok(plan)
     }
 
@@ -236,6 +337,25 @@ impl PlanFile {
         r.physics
             .validate()
             .map_err(|e| bad("physics", e.to_string()))?;
+        // The legacy fields repeat the physics' (range-checked on reading).
+        if r.dt_s.to_bits() != r.physics.dt_s.to_bits() {
+            return Err(bad(
+                "dt_s",
+                format!(
+                    "{}: but the plan's physics.dt_s is {}",
+                    r.dt_s, r.physics.dt_s
+                ),
+            ));
+        }
+        if r.solver_iterations != r.physics.solver_iterations {
+            return Err(bad(
+                "solver_iterations",
+                format!(
+                    "{}: but the plan's physics.solver_iterations is {}",
+                    r.solver_iterations, r.physics.solver_iterations
+                ),
+            ));
+        }
         for (i, p) in r.primitives.iter().enumerate() {
             if !Primitive::for_robot(&robot).contains(p) {
                 return Err(bad(
@@ -380,14 +500,14 @@ mod tests {
             &mut |_| {},
         )
         .unwrap();
-        PlanFile {
-            report: plan.report,
-            inputs: PlanInputs {
+        PlanFile::new(
+            plan.report,
+            PlanInputs {
                 robot_text: robot.to_text(),
                 gait: gaits,
             },
-            measured: None,
-        }
+            None,
+        )
     }
 
     #[test]

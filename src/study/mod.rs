@@ -28,7 +28,8 @@ use crate::failure::FailureSet;
 use crate::learn::{Fitness, FitnessProblem};
 use crate::limits::{self, Limit};
 use crate::plan::{RrtParams, Termination};
-use crate::recovery::run::{RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunConfig};
+use crate::recovery::run::{RecoveryPhase, RecoveryRun, RecoveryRunConfig};
+use crate::recovery::RecoveryMemo;
 use crate::recovery::{
     threshold_from_healthy, RecoveryOutcome, RecoveryReport, RecoveryStep, ThresholdError,
 };

@@ -217,11 +217,11 @@ impl Planner {
     /// replays it, with the path to (x, y) when both are given.
     pub fn report(&self, x: Option<f64>, y: Option<f64>) -> Result<String, JsError> {
         let goal = x.zip(y).map(|(x, y)| [x, y]);
-        let file = p::PlanFile {
-            report: self.plan.report(goal).map_err(js_err)?,
-            inputs: self.inputs.clone(),
-            measured: None,
-        };
+        let file = p::PlanFile::new(
+            self.plan.report(goal).map_err(js_err)?,
+            self.inputs.clone(),
+            None,
+        );
         Ok(file.to_json())
     }
 }

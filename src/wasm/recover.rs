@@ -7,7 +7,8 @@ use super::{js_err, strict, to_js};
 use crate::assets;
 use crate::cpg::GaitFile;
 use crate::options::{LearnOptions, PlanOptions, RecoverOptions};
-use crate::recovery::run::{RecoveryMemo, RecoveryPhase, RecoveryRun, RecoveryRunNeed};
+use crate::recovery::run::{RecoveryPhase, RecoveryRun, RecoveryRunNeed};
+use crate::recovery::RecoveryMemo;
 use crate::recovery::{RecoveryFile, RecoveryInputs};
 use wasm_bindgen::prelude::*;
 

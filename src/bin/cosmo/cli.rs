@@ -52,7 +52,7 @@ enum Command {
     /// Join shard results into the result of the unsharded experiment.
     Merge(crate::merge::Args),
     /// Compare PSO and CMA-ES on a benchmark function at the same evaluation budget.
-    OptimizeBench(crate::bench::OptimizeArgs),
+    OptimizeBench(crate::optimize_bench::OptimizeArgs),
     /// Measure simulation throughput for a robot (default: the 9-module cross), natively.
     Bench(crate::bench::Args),
 }
@@ -94,7 +94,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Recover(a) => crate::recover::run(a)?,
         Command::Experiment(a) => crate::experiment::run(a)?,
         Command::Merge(a) => crate::merge::run(a)?,
-        Command::OptimizeBench(a) => crate::bench::optimize(a)?,
+        Command::OptimizeBench(a) => crate::optimize_bench::optimize(a)?,
         Command::Bench(a) => crate::bench::run(a)?,
     }
     Ok(ExitCode::SUCCESS)

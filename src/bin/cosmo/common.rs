@@ -44,7 +44,7 @@ pub(crate) struct PhysicsArgs {
     #[arg(long)]
     ground_contact_hz: Option<f64>,
     /// Servo gains kp (N·m/rad), kd (N·m·s/rad), as KP,KD.
-    #[arg(long, value_parser = parse_pair)]
+    #[arg(long, value_parser = parse_pair, allow_hyphen_values = true)]
     servo_gains: Option<(f64, f64)>,
 }
 
@@ -57,13 +57,52 @@ fn parse_pair(s: &str) -> Result<(f64, f64), String> {
 }
 
 impl PhysicsArgs {
-    /// The defaults with the flags given.
-    pub(crate) fn params(&self) -> SimParams {
+    /// The defaults with the flags given, checked (see [`PhysicsArgs::over`]).
+    pub(crate) fn params(&self) -> Result<SimParams> {
         self.over(SimParams::default())
     }
 
-    /// `base` with the flags given.
-    pub(crate) fn over(&self, base: SimParams) -> SimParams {
+    /// `base` with the flags given, checked as [`SimParams::validate`] checks before any work
+    /// starts: a value out of range names the flag that set it (`--dt: simulation parameter
+    /// dt_s = ... is out of range`), whatever else is wrong with the command.
+    pub(crate) fn over(&self, base: SimParams) -> Result<SimParams> {
+        let p = self.set(base);
+        if let Err(e) = p.validate() {
+            let cosmo::sim::BuildError::InvalidParam { name, .. } = &e else {
+                return Err(e.into());
+            };
+            return Err(match self.flag_of(name) {
+                Some(flag) => anyhow::anyhow!("{flag}: {e}"),
+                None => e.into(),
+            });
+        }
+        Ok(p)
+    }
+
+    /// The flag that set the physics field `name`, if one was given.
+    fn flag_of(&self, name: &str) -> Option<&'static str> {
+        match name {
+            "dt_s" => self.dt.is_some().then_some("--dt"),
+            "solver_iterations" => self.solver_iterations.map(|_| "--solver-iterations"),
+            "pgs_iterations" => self.pgs_iterations.map(|_| "--pgs-iterations"),
+            "stabilization_iterations" => self
+                .stabilization_iterations
+                .map(|_| "--stabilization-iterations"),
+            "length_unit_m" => self.length_unit.map(|_| "--length-unit"),
+            "contact_prediction_m" => self.contact_prediction.map(|_| "--contact-prediction"),
+            "contact_natural_frequency_hz" => self.contact_hz.map(|_| "--contact-hz"),
+            "ground_contact_natural_frequency_hz" => {
+                self.ground_contact_hz.map(|_| "--ground-contact-hz")
+            }
+            "servo.stiffness_nm_per_rad" | "servo.damping_nms_per_rad" => {
+                self.servo_gains.map(|_| "--servo-gains")
+            }
+            _ => None,
+        }
+    }
+
+    /// `base` with the flags given, unchecked.
+    fn set(&self, base: SimParams) -> SimParams {
         let mut p = base;
         if let Some(dt) = self.dt {
             p.dt_s = dt;
@@ -268,7 +307,5 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
 
 /// The physics a gait file was learned with, with the physics flags given over it.
 pub fn gait_physics(gaits: &GaitFile, flags: &PhysicsArgs) -> Result<SimParams> {
-    let p = flags.over(cosmo::learn::recorded_physics(gaits, "gait file")?);
-    p.validate()?;
-    Ok(p)
+    flags.over(cosmo::learn::recorded_physics(gaits, "gait file")?)
 }

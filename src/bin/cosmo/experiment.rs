@@ -5,7 +5,8 @@ use crate::common::{evaluate_on, read_input, run_on, thread_pool, write_file, Ph
 use crate::svg::{box_plot, BoxGroup};
 use anyhow::{bail, Context, Result};
 use cosmo::cosmo_plan::CosmoState;
-use cosmo::recovery::run::{RecoveryMemo, RecoveryPhase};
+use cosmo::recovery::run::RecoveryPhase;
+use cosmo::recovery::RecoveryMemo;
 use cosmo::study::{
     parse_experiment, run_experiment, to_csv, units_in_order, Checkpoint, ExperimentOverrides,
     ExperimentResults, Resume, Shard, UnitResult,
@@ -174,9 +175,8 @@ pub fn run(a: Args) -> Result<()> {
     // Physics flags override what the gaits were learned with; only a real change is recorded
     // in the experiment (so results without flags are the browser's, byte for byte).
     let recorded = cosmo::learn::recorded_physics(&gaits, "gait file")?;
-    let physics = a.physics.over(recorded.clone());
+    let physics = a.physics.over(recorded.clone())?;
     if physics != recorded {
-        physics.validate()?;
         exp.physics = Some(physics);
     }
     let pool = thread_pool(a.threads)?;

@@ -21,7 +21,7 @@ pub struct Args {
 /// Write the robot's MJCF model under the physics flags to `--out` (default: standard output).
 pub fn run(a: Args) -> Result<()> {
     let robot = load_robot(&a.robot)?;
-    let xml = cosmo::sim::mjcf::mjcf(&robot, &a.physics.params())?;
+    let xml = cosmo::sim::mjcf::mjcf(&robot, &a.physics.params()?)?;
     match a.out {
         Some(path) => write_file(&path, xml)?,
         None => out!("{xml}"),

@@ -88,7 +88,7 @@ pub fn run(a: Args) -> Result<()> {
         failures: fail,
         max_hinge_separation_mm,
         warm_start: String::new(),
-        physics: Some(physics.params()),
+        physics: Some(physics.params()?),
     };
     let (failures, mut config) = options.config(&r)?;
     if no_guard {

@@ -144,14 +144,14 @@ pub fn run(a: Args) -> Result<()> {
     };
     // The plan file (the core's): the report, what it was planned from (so `cosmo replay`
     // needs nothing else), and what this run measured.
-    let file = PlanFile {
-        report: result.report,
-        inputs: PlanInputs {
+    let file = PlanFile::new(
+        result.report,
+        PlanInputs {
             robot_text: robot.to_text(),
             gait: gaits,
         },
-        measured: Some(serde_json::to_value(&measured)?),
-    };
+        Some(serde_json::to_value(&measured)?),
+    );
     let m = &measured;
     let report = &file.report;
     let json = file.to_json() + "\n";

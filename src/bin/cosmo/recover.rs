@@ -106,7 +106,16 @@ pub fn run(a: Args) -> Result<()> {
                 always_detach: false,
             };
             let physics = gait_physics(&gaits, &a.physics)?;
-            let (failures, config) = options.config(&robot, physics.clone())?;
+            // The core names its option; here it is the flag.
+            let (failures, config) =
+                options
+                    .config(&robot, physics.clone())
+                    .map_err(|e| match e {
+                        cosmo::Error::Option(o) if o.option == "failures" => {
+                            anyhow::anyhow!("--fail: {}", o.message)
+                        }
+                        e => e.into(),
+                    })?;
             let inputs = RecoveryInputs {
                 robot_text: robot.to_text(),
                 gait: gaits.clone(),
@@ -132,7 +141,7 @@ pub fn run(a: Args) -> Result<()> {
         &config,
         &parallel,
         &mut evaluate,
-        &cosmo::recovery::run::RecoveryMemo::default(),
+        &cosmo::recovery::RecoveryMemo::default(),
         &mut |phase| {
             step += 1;
             let what = match phase {

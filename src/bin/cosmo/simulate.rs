@@ -68,7 +68,7 @@ pub fn run(a: Args) -> Result<()> {
             .with_gait_file(&file, primitive)
             .with_context(|| format!("gait file {path}"))?;
     }
-    req.params = physics.over(req.params);
+    req.params = physics.over(req.params)?;
     req.params.track_penetration = penetration;
     let report = learn::simulate(&req)?;
     if json {

@@ -123,5 +123,14 @@ export interface RecoverOptions {
 /** The plan `cosmo plan` makes for the same options, tree bit for bit. */
 export function plan(robot: Robot | { text: string; file: string }, gaitText: string, options?: PlanOptions, onIteration?: (p: { done: number; total: number; vertices: number; coverage: number }) => void): PlanReport;
 /** The recovery file `cosmo recover --json` writes for the same options: the report with its inputs (`cosmo recover --rerun` runs it again). */
-export function recover(robot: Robot, gaitText: string, options: RecoverOptions): { outcome: string; steps: unknown[]; inputs: { robot_text: string; gait: unknown; options: RecoverOptions; physics: unknown }; [more: string]: unknown };
+export function recover(robot: Robot, gaitText: string, options: RecoverOptions): RecoveryFile;
+
+/** The recovery file `cosmo recover --json` writes: the report with its inputs. */
+export interface RecoveryFile {
+  outcome: "healthy_enough" | "recovered_by_relearning" | "recovered_by_detaching" | "not_recovered";
+  /** Every plan's coverage and every re-learning, in order. */
+  steps: unknown[];
+  inputs: { robot_text: string; gait: unknown; options: RecoverOptions; physics: unknown };
+  [more: string]: unknown;
+}
 export function failureSpaceSize(modules: number, maxBroken: number, kinds?: ("fix" | "free")[]): bigint;

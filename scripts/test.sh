@@ -41,10 +41,12 @@ node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo
 cargo test
 cargo test --target wasm32-unknown-unknown --test wasm
 
-# The node API (node/) over the nodejs build, against the native CLI; its example runs. They
-# run in node while the browser's build below compiles in cargo (one core each, a minute less).
+# The node API (node/) over the nodejs build, against the native CLI; its example runs; its npm
+# package, packed, installs into an empty folder and works there (tests/package). They run in
+# node while the browser's build below compiles in cargo (one core each, a minute less).
 bash scripts/build-wasm.sh dev node
-( npm run test:node && node node/example.js ) > target/node-tests.log 2>&1 &
+( npm run test:node && node node/example.js && bash scripts/pack-node.sh built && npm run test:package ) \
+  > target/node-tests.log 2>&1 &
 node_tests=$!
 trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$node_tests" 2>/dev/null || true' EXIT
 

@@ -147,25 +147,7 @@ fn write_files(dir: &Path) {
 /// failures, the tree, the path (`plan-NAME.json`; `plan.json` as written).
 fn plan_files(dir: &Path) {
     let plan = dir.join("plan.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
-        .args([
-            "plan",
-            "cross",
-            "--iterations",
-            "2",
-            "--max-expansions",
-            "2",
-        ])
-        .args(["--seconds", "0.5", "--out"])
-        .arg(&plan)
-        .current_dir(ROOT)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    write_plan(&plan);
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&plan).unwrap()).unwrap();
     assert!(written["vertices"].as_array().unwrap().len() >= 3);
@@ -205,6 +187,29 @@ fn plan_files(dir: &Path) {
         edit(&mut p);
         std::fs::write(dir.join(format!("plan-{name}.json")), p.to_string()).unwrap();
     }
+}
+
+/// A small plan of the cross (3 iterations of 2 expansions of 1 s primitives) into `path`.
+fn write_plan(path: &Path) {
+    let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args([
+            "plan",
+            "cross",
+            "--iterations",
+            "3",
+            "--max-expansions",
+            "2",
+        ])
+        .args(["--seconds", "1", "--out"])
+        .arg(path)
+        .current_dir(ROOT)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 /// A plan's path to the root, with `vertex` as given.
@@ -463,27 +468,7 @@ fn readers_hold_on_seeded_mutations_of_the_shipped_files() {
     let dir = std::env::temp_dir().join(format!("cosmo-mutations-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let plan = dir.join("plan.json");
-    let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
-        .args([
-            "plan",
-            "cross",
-            "--iterations",
-            "3",
-            "--max-expansions",
-            "2",
-            "--seconds",
-            "1",
-            "--out",
-        ])
-        .arg(&plan)
-        .current_dir(ROOT)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    write_plan(&plan);
     type Target = fn(&[u8]);
     let targets: [(&str, Target, Vec<PathBuf>, usize); 6] = [
         ("robot", cosmo::fuzz::robot, files("robots", "robot"), 400),

@@ -28,6 +28,12 @@ function node(...args) {
   return r.stdout;
 }
 
+/** Write a script of `lines` into the install folder as `name` and run it there; its stdout. */
+function script(name, lines) {
+  fs.writeFileSync(path.join(dir, name), lines.join("\n"));
+  return node(name);
+}
+
 test("the tarball holds the package and nothing of the app or the Rust sources", () => {
   assert.ok(fs.existsSync(tarball), `${tarball} is missing: run bash scripts/pack-node.sh dev first`);
   // One version for the crate and the package.
@@ -109,9 +115,8 @@ test("a TypeScript file type-checks against the package's types, and a misuse do
 });
 
 test("the ES module entry for pages loads the same core, and the main entry imports from ESM", () => {
-  fs.writeFileSync(
-    path.join(dir, "web.mjs"),
-    [
+  const got = JSON.parse(
+    script("web.mjs", [
       'import fs from "node:fs";',
       'import { fileURLToPath } from "node:url";',
       'import { initSync, shippedRobotText, simulateJson } from "cosmo-lab/web";',
@@ -120,9 +125,8 @@ test("the ES module entry for pages loads the same core, and the main entry impo
       'const web = JSON.parse(simulateJson(shippedRobotText("cross"), "cross.robot", { seconds: 1, failures: "3:free" }));',
       'const cjs = cosmo.simulate(cosmo.loadRobot("cross"), { seconds: 1, failures: "3:free" });',
       "console.log(JSON.stringify({ web: web.trajectory_hash, cjs: cjs.trajectory_hash, progress: web.progress }));",
-    ].join("\n"),
+    ]),
   );
-  const got = JSON.parse(node("web.mjs"));
   const native = JSON.parse(execFileSync(CLI, ["simulate", "cross", "--seconds", "1", "--fail", "3:free", "--json"], { encoding: "utf8" }));
   assert.equal(got.web, native.trajectory_hash);
   assert.equal(got.cjs, native.trajectory_hash);
@@ -130,9 +134,8 @@ test("the ES module entry for pages loads the same core, and the main entry impo
 });
 
 test("errors reach the caller as the README says", () => {
-  fs.writeFileSync(
-    path.join(dir, "errors.js"),
-    [
+  const [unknown, two, range, module] = JSON.parse(
+    script("errors.js", [
       'const cosmo = require("cosmo-lab");',
       "const said = [];",
       "for (const f of [",
@@ -144,9 +147,8 @@ test("errors reach the caller as the README says", () => {
       "  try { f(); said.push(null); } catch (e) { said.push(e instanceof Error ? e.message : String(e)); }",
       "}",
       "console.log(JSON.stringify(said));",
-    ].join("\n"),
+    ]),
   );
-  const [unknown, two, range, module] = JSON.parse(node("errors.js"));
   assert.match(unknown, /^no-such-robot: neither a shipped robot \(cross, .*\) nor a readable file \(ENOENT\)$/);
   assert.match(two, /^two\.robot:3: /);
   assert.match(range, /iterations = 200000 is out of range: expected 1 to 100 000/);

@@ -39,6 +39,63 @@ const fn case(
     }
 }
 
+/// How long one case of the table may take before it counts as a hang (the slowest, a tiny
+/// recovery of the cross, takes a few seconds in the test profile).
+const HANG: std::time::Duration = std::time::Duration::from_secs(120);
+
+/// Run `command` to its end and take its output, or kill it once `limit` has passed: a hang
+/// fails its case instead of stalling the test command.
+fn output_within(
+    mut command: Command,
+    limit: std::time::Duration,
+) -> Result<std::process::Output, String> {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = command
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("cannot start: {e}"))?;
+    // Each stream is read to its end on its own thread (a full pipe would block the child);
+    // both end when the child exits.
+    let (tx, rx) = std::sync::mpsc::channel();
+    for (i, mut stream) in [
+        Box::new(child.stdout.take().unwrap()) as Box<dyn Read + Send>,
+        Box::new(child.stderr.take().unwrap()),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            let _ = stream.read_to_end(&mut bytes);
+            let _ = tx.send((i, bytes));
+        });
+    }
+    let deadline = std::time::Instant::now() + limit;
+    let mut streams = [Vec::new(), Vec::new()];
+    for _ in 0..2 {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        match rx.recv_timeout(left) {
+            Ok((i, bytes)) => streams[i] = bytes,
+            Err(_) => {
+                let _ = child.kill();
+                let _ = child.wait();
+                return Err(format!("still running after {} s: a hang", limit.as_secs()));
+            }
+        }
+    }
+    let status = child.wait().map_err(|e| e.to_string())?;
+    let [stdout, stderr] = streams;
+    Ok(std::process::Output {
+        status,
+        stdout,
+        stderr,
+    })
+}
+
 /// Files the table refers to, written into `dir`.
 fn write_files(dir: &Path) {
     let cross = cosmo::robot::builtin("cross").unwrap().unwrap().to_text();
@@ -375,11 +432,15 @@ fn every_hostile_input_is_refused_with_a_clear_message() {
                 None => a.to_string(),
             })
             .collect();
-        let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
-            .args(&args)
-            .current_dir(ROOT)
-            .output()
-            .unwrap();
+        let mut command = Command::new(env!("CARGO_BIN_EXE_cosmo"));
+        command.args(&args).current_dir(ROOT);
+        let out = match output_within(command, HANG) {
+            Ok(out) => out,
+            Err(hung) => {
+                failed.push(format!("{:?}: {hung}", c.args));
+                continue;
+            }
+        };
         let err = String::from_utf8_lossy(&out.stderr);
         let ok = out.status.code() == Some(c.status)
             && err.contains(c.says)
@@ -469,7 +530,7 @@ fn readers_hold_on_seeded_mutations_of_the_shipped_files() {
     std::fs::create_dir_all(&dir).unwrap();
     let plan = dir.join("plan.json");
     write_plan(&plan);
-    type Target = fn(&[u8]);
+    type Target = fn(&[u8]) -> bool;
     let targets: [(&str, Target, Vec<PathBuf>, usize); 6] = [
         ("robot", cosmo::fuzz::robot, files("robots", "robot"), 400),
         ("map", cosmo::fuzz::map, files("maps", "map"), 400),
@@ -499,7 +560,12 @@ fn readers_hold_on_seeded_mutations_of_the_shipped_files() {
         assert!(!seeds.is_empty(), "{name}: no seed files");
         for seed in &seeds {
             let bytes = std::fs::read(seed).unwrap();
-            target(&bytes); // the file itself
+            // The file itself: what the project ships, its readers accept.
+            assert!(
+                target(&bytes),
+                "{name}: the shipped file {} is refused by its reader",
+                seed.display()
+            );
             for i in 0..per_seed {
                 let m = mutate(&bytes, &mut rng);
                 let held = std::panic::catch_unwind(|| target(&m));

@@ -363,3 +363,40 @@ fn a_killed_shard_resumes_from_its_checkpoint_to_the_same_results() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("another experiment's"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The shipped findings are what their shards merge into: `cosmo merge` of docs/results/shards
+/// gives docs/results/*.json, and its CSV and box plot, byte for byte (no simulation: the
+/// shards hold the runs), so a hand edit of a published number, or a CSV that no longer says
+/// what its JSON says, fails here.
+#[test]
+fn the_shipped_results_are_the_merge_of_their_shards_byte_for_byte() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/results");
+    let dir = std::env::temp_dir().join(format!("cosmo-shipped-merge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, shards) in [("cross", 8), ("dog", 4), ("s-shape", 2)] {
+        let inputs: Vec<String> = (0..shards)
+            .map(|i| {
+                let p = root.join(format!("shards/{name}-{i}-of-{shards}.json"));
+                p.to_string_lossy().into_owned()
+            })
+            .collect();
+        let out = |ext: &str| {
+            dir.join(format!("{name}.{ext}"))
+                .to_string_lossy()
+                .into_owned()
+        };
+        let mut args = vec!["merge"];
+        args.extend(inputs.iter().map(String::as_str));
+        let (json, csv, svg) = (out("json"), out("csv"), out("svg"));
+        args.extend(["--out", &json, "--csv", &csv, "--svg", &svg]);
+        ok(&cosmo(&args));
+        for ext in ["json", "csv", "svg"] {
+            let shipped = std::fs::read(root.join(format!("{name}.{ext}"))).unwrap();
+            assert!(
+                std::fs::read(out(ext)).unwrap() == shipped,
+                "docs/results/{name}.{ext} is not the merge of its {shards} shards"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -139,36 +139,36 @@ fn simulate_rejects_bad_failures_and_gaits_clearly() {
 
 #[test]
 fn a_gait_file_drives_the_simulation() {
-    let dir = std::env::temp_dir().join(format!("cosmo-cli-gait2-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let gait = dir.join("g.json");
-    // The default forward wave, written as a gait file: the same report as without --gait.
-    let params: Vec<String> = (0..9).map(|_| "0.5,0.5,0.0,0.0".to_string()).collect();
-    std::fs::write(
-        &gait,
-        format!(
-            r#"{{"robot":"cross","primitives":{{"forward":{{"params":[{}]}}}}}}"#,
-            params.join(",")
-        ),
-    )
-    .unwrap();
-    let with = cosmo(&[
-        "simulate",
-        "cross",
-        "--seconds",
-        "1",
-        "--gait",
-        gait.to_str().unwrap(),
-        "--json",
-    ]);
-    assert!(
-        with.status.success(),
-        "{}",
-        String::from_utf8_lossy(&with.stderr)
+    // The shipped cross gaits, left: the report plays the file's gait, and its progress is the
+    // fitness the file records for it (15 s at the physics it was learned with, the default),
+    // not the default wave's.
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/robots/gaits/cross.json");
+    let gaits: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
+    let left = &gaits["primitives"]["left"];
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["simulate", "cross", "--primitive", "left", "--json"];
+        args.extend(extra);
+        let out = cosmo(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let with = run(&["--gait", file]);
+    assert_eq!(with["default_gait"], false);
+    assert_eq!(with["gait"], left["params"]);
+    assert_eq!(
+        with["progress"].as_f64().unwrap().to_bits(),
+        left["fitness"].as_f64().unwrap().to_bits(),
+        "the recorded fitness, bit for bit"
     );
-    let v: serde_json::Value = serde_json::from_slice(&with.stdout).unwrap();
-    assert_eq!(v["default_gait"], false);
-    assert_eq!(v["gait"].as_array().unwrap().len(), 36);
+    let without = run(&[]);
+    assert_eq!(without["default_gait"], true);
+    assert_ne!(without["progress"], with["progress"]);
+    assert_ne!(without["gait"], with["gait"]);
 }
 
 #[test]

@@ -83,6 +83,40 @@ fn the_cosmo_rrt_is_deterministic_and_its_paths_replay_bit_for_bit() {
         .count();
     assert_eq!(cov, 100.0 * visited as f64 / 400.0);
     assert!(visited >= 1);
+    // The cells again, from the vertices' positions alone (method §6.4): 5-unit cells of the
+    // 100 × 100 area at the file's origin, centred on the start, row-major.
+    let origin = &a["area"]["origin"];
+    let (ox, oy) = (origin[0].as_f64().unwrap(), origin[1].as_f64().unwrap());
+    assert_eq!(
+        (ox, oy),
+        (
+            vertices[0]["x"].as_f64().unwrap() - 50.0,
+            vertices[0]["y"].as_f64().unwrap() - 50.0
+        )
+    );
+    let mut cells = vec![false; 400];
+    for v in vertices {
+        let cell = |p: f64, o: f64| (((p - o) / 5.0).floor() as usize).min(19);
+        let (c, r) = (
+            cell(v["x"].as_f64().unwrap(), ox),
+            cell(v["y"].as_f64().unwrap(), oy),
+        );
+        cells[r * 20 + c] = true;
+    }
+    let flags: Vec<bool> = a["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_bool().unwrap())
+        .collect();
+    assert_eq!(
+        flags, cells,
+        "the plan's cells are not those of its vertices"
+    );
+    assert_eq!(
+        cov,
+        100.0 * cells.iter().filter(|&&c| c).count() as f64 / 400.0
+    );
     let path = &a["path"];
     let n = path["primitives"].as_array().unwrap().len();
     assert_eq!(path["vertices"].as_array().unwrap().len(), n + 1);

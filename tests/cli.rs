@@ -424,3 +424,239 @@ fn a_closed_pipe_is_quiet_and_a_full_disk_is_an_error() {
     assert_eq!(names, ["x.xml"]);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Run `cosmo ARGS` and read its standard output as JSON (it must succeed).
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = cosmo(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+/// Every physics flag reaches the physics: each one given sets its field in the physics a plan
+/// records (the file the replay, recovery and experiment read back), and the flags that change
+/// the cross's motion change its trajectory. (Measured: `--length-unit`, `--contact-recycling`
+/// and `--contact-hz` leave the shipped robots' 15 s runs bit for bit as they are: their
+/// modules never touch each other, and rapier's length unit and contact recycling change none
+/// of their contacts; so for those the recorded physics is what is checked.)
+#[test]
+fn every_physics_flag_reaches_the_physics() {
+    let hash = |flags: &[&str]| {
+        let mut args = vec!["simulate", "cross", "--seconds", "1", "--json"];
+        args.extend(flags);
+        json_of(&args)["trajectory_hash"].clone()
+    };
+    let base = hash(&[]);
+    let flags: [(&str, &str, &str, bool); 11] = [
+        ("--dt", "0.004", "dt_s", true),
+        ("--solver-iterations", "8", "solver_iterations", true),
+        ("--pgs-iterations", "2", "pgs_iterations", true),
+        (
+            "--stabilization-iterations",
+            "2",
+            "stabilization_iterations",
+            true,
+        ),
+        ("--warmstart-joints", "true", "warmstart_joints", true),
+        ("--contact-prediction", "0.02", "contact_prediction_m", true),
+        (
+            "--ground-contact-hz",
+            "40",
+            "ground_contact_natural_frequency_hz",
+            true,
+        ),
+        ("--servo-gains", "20,0.5", "servo", true),
+        ("--length-unit", "0.5", "length_unit_m", false),
+        ("--contact-recycling", "false", "contact_recycling", false),
+        ("--contact-hz", "20", "contact_natural_frequency_hz", false),
+    ];
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-flags-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("p.json");
+    let out = out.to_str().unwrap();
+    for (flag, value, field, moves) in flags {
+        let given = format!("{flag}={value}");
+        if moves {
+            assert_ne!(hash(&[&given]), base, "{flag} changed nothing");
+        }
+        let plan = json_of(&[
+            "plan",
+            "cross",
+            "--iterations",
+            "1",
+            "--max-expansions",
+            "1",
+            "--seconds",
+            "0.2",
+            &given,
+            "--out",
+            out,
+            "--json",
+        ]);
+        let recorded = &plan["physics"][field];
+        let expected: serde_json::Value = match field {
+            "servo" => serde_json::json!([20.0, 0.5]),
+            _ => serde_json::from_str(value).unwrap(),
+        };
+        let got = match field {
+            "servo" => serde_json::json!([
+                recorded["stiffness_nm_per_rad"],
+                recorded["damping_nms_per_rad"]
+            ]),
+            _ => recorded.clone(),
+        };
+        let same = match (got.as_f64(), expected.as_f64()) {
+            (Some(a), Some(b)) => a == b,
+            _ => got == expected,
+        };
+        assert!(
+            same,
+            "{flag}: the plan's physics.{field} is {got}, not {expected}"
+        );
+        assert_ne!(
+            serde_json::to_value(SimParams::default()).unwrap()[field],
+            plan["physics"][field],
+            "{flag}: {value} is the default, so this checks nothing"
+        );
+        assert_eq!(
+            json_of(&["replay", out, "--goal", "1,1", "--json"])["same_state"],
+            true,
+            "{flag}"
+        );
+    }
+    // --penetration measures the ground penetration, which is otherwise not tracked.
+    let accuracy = |flags: &[&str]| {
+        let mut args = vec!["simulate", "cross", "--seconds", "1", "--json"];
+        args.extend(flags);
+        json_of(&args)["accuracy"]["max_penetration_m"]
+            .as_f64()
+            .unwrap()
+    };
+    assert_eq!(accuracy(&[]), 0.0);
+    let p = accuracy(&["--penetration"]);
+    assert!(p > 0.0 && p < 0.01, "{p} m");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The physics flags of recover and experiment are recorded in what they write, so a rerun is
+/// at the same physics.
+#[test]
+fn recover_and_experiment_record_their_physics_flags() {
+    let rec = json_of(&[
+        "recover",
+        "snake",
+        "--fail",
+        "2:fix",
+        "--threshold",
+        "99",
+        "--iterations",
+        "1",
+        "--seconds",
+        "0.5",
+        "--learn-iterations",
+        "1",
+        "--particles",
+        "2",
+        "--rounds",
+        "1",
+        "--pgs-iterations",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(rec["inputs"]["physics"]["pgs_iterations"], 2);
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-exp-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("r.json");
+    let tiny = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/robots/experiments/tiny.experiment"
+    );
+    let o = cosmo(&[
+        "experiment",
+        tiny,
+        "--primitive-seconds",
+        "0.05",
+        "--solver-iterations",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(results["physics"]["solver_iterations"], 8);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `cosmo scene` prints the scene the simulator builds; `failures --count` the size of the
+/// failure space (E2.2); `plan --svg` draws the tree; `bench --accuracy` every robot and
+/// primitive.
+#[test]
+fn scene_failure_counts_plan_drawings_and_the_accuracy_matrix() {
+    let scene = json_of(&["scene", "cross"]);
+    assert_eq!(scene["robot"], "cross");
+    assert_eq!(scene["bodies"].as_array().unwrap().len(), 10);
+    assert_eq!(scene["hinges"].as_array().unwrap().len(), 9);
+    let boxes: usize = scene["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["boxes"].as_array().unwrap().len())
+        .sum();
+    assert_eq!(boxes, 9 * 2 * 2, "two boxes per half");
+    let count = cosmo(&["failures", "cross", "--max-broken", "2", "--count"]);
+    let text = String::from_utf8_lossy(&count.stdout);
+    // 1 + 9·2 + 36·4 states.
+    assert!(
+        text.contains("at most 2 broken: 163 failure states"),
+        "{text}"
+    );
+
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-svg-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("p.svg");
+    let plan = json_of(&[
+        "plan",
+        "cross",
+        "--iterations",
+        "2",
+        "--max-expansions",
+        "2",
+        "--seconds",
+        "0.5",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawing.starts_with("<svg") && drawing.trim_end().ends_with("</svg>"));
+    let edges = plan["edges"].as_array().unwrap().len();
+    assert!(edges >= 1);
+    assert!(
+        drawing.matches("<polyline").count() >= edges && drawing.contains("<circle"),
+        "a line per edge and the start"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+
+    let m = cosmo(&[
+        "bench",
+        "--accuracy",
+        "--dt",
+        "0.02",
+        "--solver-iterations",
+        "2",
+        "--json",
+    ]);
+    assert!(m.status.success(), "{}", String::from_utf8_lossy(&m.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
+    let text = v.to_string();
+    for robot in ["cross", "dog", "s-shape", "snake", "caterpillar", "lizard"] {
+        assert!(
+            text.contains(robot),
+            "{robot} missing from the accuracy matrix"
+        );
+    }
+}

@@ -660,3 +660,65 @@ fn scene_failure_counts_plan_drawings_and_the_accuracy_matrix() {
         );
     }
 }
+
+/// `cosmo bench --convergence` on a tiny ladder of one robot: its table, and `--reuse` resuming
+/// it: the same table without playing anything again, only a new setting played, and another
+/// study's file refused.
+#[test]
+fn the_convergence_study_runs_a_tiny_ladder_and_resumes_it() {
+    let dir = std::env::temp_dir().join(format!("cosmo-cli-conv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let study = dir.join("study.json");
+    let study = study.to_str().unwrap();
+    let run = |ladder: &str, random: &str, more: &[&str]| {
+        let mut args = vec![
+            "bench",
+            "--convergence",
+            "--robots",
+            "snake",
+            "--random",
+            random,
+            "--ladder",
+            ladder,
+            "--reference",
+            "60,4,1,1",
+            "--skip-reference-check",
+        ];
+        args.extend(more);
+        let out = cosmo(&args);
+        let text = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+        (out.status.code(), text(&out.stdout), text(&out.stderr))
+    };
+    let (status, first, played) = run("60,2,1,1", "1", &["--out", study]);
+    assert_eq!(status, Some(0), "{played}");
+    // 2 default waves, 2 shipped gaits, 1 random gait; both settings played.
+    assert!(first.contains("Convergence study: 5 runs"), "{first}");
+    assert!(
+        first.contains("1/60 s × 2 × 1 pgs × 1 stab        1/2     0/2      0/1"),
+        "{first}"
+    );
+    assert!(
+        first.contains("1/60 s × 4 × 1 pgs × 1 stab        2/2     2/2      1/1"),
+        "{first}"
+    );
+    assert_eq!(played.matches("5 runs in").count(), 2, "{played}");
+    let (status, again, replayed) = run("60,2,1,1", "1", &["--reuse", study, "--out", study]);
+    assert_eq!(
+        (status, again.as_str(), replayed.as_str()),
+        (Some(0), first.as_str(), "")
+    );
+    let (status, more, replayed) = run("60,2,1,1;60,3,1,1", "1", &["--reuse", study]);
+    assert_eq!(status, Some(0));
+    assert_eq!(replayed.matches("runs in").count(), 1, "{replayed}");
+    assert!(replayed.contains("1/60 s × 3 × 1 pgs"), "{replayed}");
+    for line in first
+        .lines()
+        .filter(|l| l.contains("1/60 s × 2 × 1 pgs × 1 stab  "))
+    {
+        assert!(more.contains(line), "{line} changed on resuming");
+    }
+    let (status, _, refused) = run("60,2,1,1", "2", &["--reuse", study]);
+    assert_eq!(status, Some(2), "{refused}");
+    assert!(refused.contains("another study"), "{refused}");
+    std::fs::remove_dir_all(&dir).ok();
+}

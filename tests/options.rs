@@ -92,22 +92,60 @@ fn typescript_declares_the_cores_option_fields() {
     }
 }
 
+/// The default `cosmo COMMAND --help` shows for `--FLAG`.
+fn cli_default(command: &str, flag: &str) -> f64 {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args([command, "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&out.stdout);
+    let start = help
+        .find(&format!("--{flag} <"))
+        .unwrap_or_else(|| panic!("cosmo {command} has no --{flag}"));
+    let block = &help[start..];
+    let at = block.find("[default: ").unwrap() + "[default: ".len();
+    let value = &block[at..at + block[at..].find(']').unwrap()];
+    value.parse().unwrap()
+}
+
+/// The options refuse unknown fields, and the CLI's defaults are the core's: what each flag's
+/// help shows as its default is the options type's `Default`, which the bindings (node, the
+/// browser) deserialise into.
 #[test]
 fn options_refuse_unknown_fields_and_default_as_the_cli() {
     let e = serde_json::from_str::<LearnOptions>(r#"{"particels": 3}"#).unwrap_err();
     assert!(e.to_string().contains("unknown field `particels`"), "{e}");
     let d = LearnOptions::default();
-    assert_eq!((d.particles, d.iterations, d.seconds), (20, 200, 15.0));
     let p = PlanOptions::default();
-    assert_eq!((p.iterations, p.expansions, p.seconds), (300, 10, 15.0));
     let r = RecoverOptions::default();
-    assert_eq!(
+    let table: [(&str, &str, f64); 18] = [
+        ("learn", "particles", d.particles as f64),
+        ("learn", "iterations", d.iterations as f64),
+        ("learn", "seed", d.seed as f64),
+        ("learn", "seconds", d.seconds),
         (
-            r.plan_iterations,
-            r.learn_iterations,
-            r.rounds,
-            r.healthy_runs
+            "learn",
+            "max-hinge-separation-mm",
+            d.max_hinge_separation_mm,
         ),
-        (300, 200, 3, 3)
-    );
+        ("plan", "iterations", p.iterations as f64),
+        ("plan", "max-expansions", p.expansions as f64),
+        ("plan", "seed", p.seed as f64),
+        ("plan", "seconds", p.seconds),
+        ("recover", "seed", r.seed as f64),
+        ("recover", "iterations", r.plan_iterations as f64),
+        ("recover", "max-expansions", r.expansions as f64),
+        ("recover", "learn-iterations", r.learn_iterations as f64),
+        ("recover", "particles", r.particles as f64),
+        ("recover", "rounds", r.rounds as f64),
+        ("recover", "healthy-runs", r.healthy_runs as f64),
+        ("recover", "margin", r.margin_percent),
+        ("recover", "seconds", r.seconds),
+    ];
+    for (command, flag, core) in table {
+        assert_eq!(cli_default(command, flag), core, "cosmo {command} --{flag}");
+    }
+    // The method's budgets (method §5, §6, §8), whichever side states them.
+    assert_eq!((d.particles, d.iterations, d.seconds), (20, 200, 15.0));
+    assert_eq!((p.iterations, p.expansions, p.seconds), (300, 10, 15.0));
 }

@@ -16,13 +16,13 @@ pub struct Args {
     #[arg(long, default_value = "all")]
     primitive: String,
     /// Swarm size (PSO) or population (CMA-ES).
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = cosmo::options::LearnOptions::default().particles)]
     particles: usize,
     /// The optimiser: pso (the thesis's) or cmaes.
     #[arg(long, default_value = "pso", value_parser = ["pso", "cmaes"])]
     optimizer: String,
     /// Iterations per primitive.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = cosmo::options::LearnOptions::default().iterations)]
     iterations: usize,
     /// Broken modules, e.g. 3:fix,5:free (present from the start).
     #[arg(long, default_value = "")]
@@ -31,17 +31,17 @@ pub struct Args {
     #[arg(long)]
     warm_start: Option<String>,
     /// Seed of every random choice.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = cosmo::options::LearnOptions::default().seed)]
     seed: u64,
     /// Worker threads for evaluations (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
     /// Simulated seconds per evaluation (T_sim).
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = cosmo::options::LearnOptions::default().seconds)]
     seconds: f64,
     /// The fitness's accuracy bar: a run whose hinges separate further (mm) scores the
     /// worst value, like a diverged one.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = cosmo::options::LearnOptions::default().max_hinge_separation_mm)]
     max_hinge_separation_mm: f64,
     /// Write the gait file here (default: standard output).
     #[arg(long)]

@@ -33,10 +33,10 @@ pub struct Args {
     #[arg(long)]
     pub gait: Option<String>,
     /// RRT iterations.
-    #[arg(long, default_value_t = 300)]
+    #[arg(long, default_value_t = cosmo::options::PlanOptions::default().iterations)]
     pub iterations: usize,
     /// Expansions chained per iteration while they get closer to the sample.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = cosmo::options::PlanOptions::default().expansions)]
     pub max_expansions: usize,
     /// A goal X,Y (units): report the path to the vertex nearest it.
     #[arg(long, allow_hyphen_values = true)]
@@ -45,13 +45,13 @@ pub struct Args {
     #[arg(long, default_value = "")]
     pub fail: String,
     /// Seed of the samples.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = cosmo::options::PlanOptions::default().seed)]
     pub seed: u64,
     /// Worker threads for the primitives of an expansion (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
     /// Simulated seconds per primitive (T_prim).
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = cosmo::options::PlanOptions::default().seconds)]
     pub seconds: f64,
     /// Print the plan as JSON.
     #[arg(long)]

@@ -27,31 +27,31 @@ pub struct Args {
     #[arg(long)]
     pub threshold: Option<f64>,
     /// Seed of the plans (and, offset per round, of the learning).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().seed)]
     pub seed: u64,
     /// RRT iterations per plan.
-    #[arg(long, default_value_t = 300)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().plan_iterations)]
     pub iterations: usize,
     /// Chained expansions per RRT iteration.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().expansions)]
     pub max_expansions: usize,
     /// PSO iterations per primitive per re-learning.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().learn_iterations)]
     pub learn_iterations: usize,
     /// PSO swarm size.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().particles)]
     pub particles: usize,
     /// Re-learning rounds per phase at most.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().rounds)]
     pub rounds: usize,
     /// Healthy plans the threshold is computed from.
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().healthy_runs)]
     pub healthy_runs: usize,
     /// How far under the lowest healthy coverage the threshold sits, percentage points.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().margin_percent)]
     pub margin: f64,
     /// Simulated seconds per primitive and per fitness evaluation.
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = cosmo::options::RecoverOptions::default().seconds)]
     pub seconds: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]

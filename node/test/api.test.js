@@ -69,6 +69,21 @@ test("a gait file learned at other physics plans and recovers at that physics, a
   const rec = cosmo.recover(cross, text, { failures: "0:fix", threshold: 99, planIterations: 2, seconds: 1, learnIterations: 1, particles: 2, rounds: 1 });
   const nativeRec = JSON.parse(cli("recover", "cross", "--gait", gaitFile, "--fail", "0:fix", "--threshold", "99", "--iterations", "2", "--seconds", "1", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--json"));
   assert.deepEqual(rec.steps, nativeRec.steps);
+  // At that physics, recorded: the recovery file says so, as the CLI's does.
+  assert.deepEqual(rec.inputs.physics, file.learning.physics);
+  assert.deepEqual(rec.inputs.physics, nativeRec.inputs.physics);
+  // node's files are the CLI's: `cosmo replay` replays the plan bit for bit, and `cosmo
+  // recover --rerun` runs the recovery again to the same report.
+  const dir = path.dirname(gaitFile);
+  const withGoal = cosmo.plan(cross, text, { ...options, goal: [1, 1] });
+  fs.writeFileSync(path.join(dir, "plan.json"), JSON.stringify(withGoal));
+  const replayed = JSON.parse(cli("replay", path.join(dir, "plan.json"), "--json"));
+  assert.equal(replayed.same_state, true);
+  assert.equal(replayed.vertex, withGoal.path.vertex);
+  fs.writeFileSync(path.join(dir, "recovery.json"), JSON.stringify(rec));
+  const rerun = JSON.parse(cli("recover", "--rerun", path.join(dir, "recovery.json"), "--json"));
+  assert.deepEqual(rerun.steps, rec.steps);
+  assert.equal(rerun.outcome, rec.outcome);
 });
 
 test("bad input is a clear error", () => {

@@ -66,7 +66,13 @@ SlurmdLogFile=$work/slurm/slurmd.log
 NodeName=$host CPUs=$(nproc) State=UNKNOWN
 PartitionName=debug Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
-sleep 1 # munged makes its socket
+# Slurm authenticates through munged's socket: wait until munged answers on it.
+for _ in $(seq 100); do
+  munge -n -S "$work/munge/run/munge.socket.2" 2>/dev/null | unmunge -S "$work/munge/run/munge.socket.2" >/dev/null 2>&1 && break
+  sleep 0.1
+done
+munge -n -S "$work/munge/run/munge.socket.2" >/dev/null 2>&1 ||
+  { echo "munged never answered on its socket"; cat "$work/munge/munged.log" "$work/munge/out"; exit 1; }
 slurmctld -D -f "$SLURM_CONF" > "$work/slurm/ctld.out" 2>&1 &
 pids+=($!)
 slurmd -D -f "$SLURM_CONF" > "$work/slurm/d.out" 2>&1 &

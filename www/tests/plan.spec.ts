@@ -106,12 +106,20 @@ test("a goal lights the path and the robot replays it to the vertex's state", as
   await page.mouse.click(c[0], c[1]);
   await expect(page.locator("#plan-path")).toContainText(`path: 1 primitive (`);
   await expect(page.locator("#plan-path")).toContainText("bit for bit", { timeout: 30_000 });
-  // A click on the ground in 3D sets a goal too: the root's position gives the empty path.
+  // A click on the ground in 3D sets a goal too: a point off the robot (the cross spans 2 units
+  // from its centre along x and y, so the diagonal 3.5 units out is bare ground).
   await page.locator("#replay-live").click();
   await expect(page.locator("#replay-bar")).toBeHidden();
-  const g = await hook<[number, number]>(page, "groundPoint", vs[0].x + 0.1, vs[0].y + 0.1);
+  const goal = [vs[0].x + 3.5, vs[0].y - 3.5];
+  const g = await hook<[number, number]>(page, "groundPoint", goal[0], goal[1]);
+  // What the click itself says, not what the replay before it left: the text is emptied first,
+  // and must name the vertex nearest the clicked point.
+  await page.locator("#plan-path").evaluate((e) => (e.textContent = ""));
   await page.mouse.click(g[0], g[1]);
-  await expect(page.locator("#plan-path")).toContainText(/path:|the root is the vertex nearest/);
+  const nearest = vs.reduce((best, v, i) => (Math.hypot(v.x - goal[0], v.y - goal[1]) < Math.hypot(vs[best].x - goal[0], vs[best].y - goal[1]) ? i : best), 0);
+  await expect(page.locator("#plan-path")).toContainText(
+    nearest === 0 ? "the root is the vertex nearest the goal" : `to vertex ${nearest},`,
+  );
 });
 
 test("a worker killed mid-plan is replaced and the tree does not change", async ({ page }, info) => {

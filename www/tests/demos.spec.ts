@@ -30,7 +30,12 @@ test("the basic RRT grows in 2D boxes and bowls, step by step and to 20, 200 and
   const png = info.outputPath("export.png");
   await dl.saveAs(png);
   expect(readFileSync(png).subarray(1, 4).toString()).toBe("PNG");
+  // The bowl's own run, not the box's status left on the page: its drawing replaces the box's
+  // (another region, another tree) before its status is read.
+  const drawing = () => page.locator("#canvas").evaluate((c) => (c as HTMLCanvasElement).toDataURL());
+  const box = await drawing();
   await page.selectOption("#region", "bowl");
+  await expect.poll(drawing, { timeout: 60_000 }).not.toBe(box);
   await expect(status(page)).toContainText("2000 iterations");
   await page.screenshot({ path: info.outputPath("rrt2d-bowl.png") });
   await page.click("#reset");

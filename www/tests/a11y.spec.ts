@@ -3,6 +3,7 @@
 // from the keyboard and say their state in words; the demos' tabs are tabs.
 import AxeBuilder from "@axe-core/playwright";
 import { expect, test, type Page } from "@playwright/test";
+import { timeWentBack, watchTime } from "./live";
 
 const PAGES = ["./?robot=cross", "./demos.html", "./results.html", "./?robot=cross&embed=1"];
 
@@ -51,6 +52,7 @@ test("a module is chosen and broken from the keyboard, and says its state in wor
   const time = () => page.evaluate(() => (window as unknown as { cosmo: { frame(): { time: number } | null } }).cosmo.frame()?.time ?? 0);
   await expect.poll(time, { timeout: 30_000 }).toBeGreaterThan(1);
   const before = await time();
+  await watchTime(page);
   const b = page.locator('#module-list button[data-module="4"]');
   await expect(b).toHaveAccessibleName("4 b2: healthy");
   // Tab from the list's first module to the fifth, then press it.
@@ -72,8 +74,9 @@ test("a module is chosen and broken from the keyboard, and says its state in wor
   await page.keyboard.press("Enter");
   await expect(b).toHaveAccessibleName("4 b2: healthy");
   await expect(page).not.toHaveURL(/fail=/);
-  // None of it restarted the run.
+  // None of it restarted the run: time never went back, not for a frame.
   expect(await time()).toBeGreaterThanOrEqual(before);
+  expect(await timeWentBack(page)).toBeNull();
   // Every module labelled, on request.
   await page.getByRole("checkbox", { name: "label every module in the view" }).check();
   await expect.poll(async () => (await page.evaluate(() => (window as unknown as { cosmo: { labels(): string[] } }).cosmo.labels())).length).toBe(9);

@@ -2,7 +2,7 @@
 // a test here fails without its fix.
 import { expect, test, type Page } from "@playwright/test";
 
-import { cosmo, live } from "./live";
+import { cosmo, live, timeWentBack, watchTime } from "./live";
 
 test("arrow keys skip the primitives a robot does not have", async ({ page }) => {
   await live(page, "./?robot=caterpillar");
@@ -104,6 +104,7 @@ test("clicking a module breaks it in the running simulation, which goes on inste
   // Well into the run, so a restart (time back to about 0) cannot pass for going on.
   await expect.poll(async () => (await state()).time, { timeout: 30_000 }).toBeGreaterThan(1.5);
   const before = (await state()).time;
+  await watchTime(page);
   const p = (await page.evaluate(() => (window as unknown as { cosmo: { screenPoint(m: number): [number, number] } }).cosmo.screenPoint(2)))!;
   await page.mouse.click(p[0], p[1]);
   await expect.poll(async () => (await state()).hinge).toBe("fixed");
@@ -112,6 +113,8 @@ test("clicking a module breaks it in the running simulation, which goes on inste
   await page.locator("#heal").click();
   await expect.poll(async () => (await state()).hinge).toBe("healthy");
   expect((await state()).time).toBeGreaterThanOrEqual(before);
+  // Time never went back around either action, not for a frame: no restart.
+  expect(await timeWentBack(page)).toBeNull();
 });
 
 test("each demo has a legend that says what its colours are", async ({ page }) => {

@@ -15,3 +15,27 @@ export async function live(page: Page, url: string) {
   await page.goto(url);
   await expect.poll(async () => (await cosmo(page)).frame?.time ?? 0, { timeout: 30_000 }).toBeGreaterThan(0.2);
 }
+
+/**
+ * Watch the simulated time on every animation frame from now on; `timeWentBack` then says
+ * whether it ever went back (a restart of the run), however briefly, so a restart cannot pass
+ * for going on because time had grown again by the time a test looked.
+ */
+export async function watchTime(page: Page) {
+  await page.evaluate(() => {
+    const w = window as unknown as { cosmo: Cosmo; timeWentBack: [number, number] | null };
+    w.timeWentBack = null;
+    let last = w.cosmo.frame()?.time ?? 0;
+    const tick = () => {
+      const t = w.cosmo.frame()?.time ?? 0;
+      if (t < last && !w.timeWentBack) w.timeWentBack = [last, t];
+      last = t;
+      requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  });
+}
+
+/** Whether the simulated time went back since `watchTime`: [from, to], or null. */
+export const timeWentBack = (page: Page) =>
+  page.evaluate(() => (window as unknown as { timeWentBack: [number, number] | null }).timeWentBack);

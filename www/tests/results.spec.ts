@@ -52,6 +52,43 @@ test("a file that is not results, or was edited by hand, says so, with where", a
   await expect(page.locator("#error")).toContainText("edited.json: case 'end-fix' run 0: digest");
 });
 
+/** What a shipped results file says, counted here from the file itself (not from the page). */
+function counted(name: string) {
+  type Run = { outcome: string; before_detaching_percent: number | null; after_detaching_percent: number | null };
+  const r = JSON.parse(readFileSync(resolve(__dirname, `../../docs/results/${name}.json`), "utf8")) as {
+    threshold_percent: number;
+    cases: { name: string; runs: Run[] }[];
+  };
+  const runs = r.cases.flatMap((c) => c.runs);
+  const outcomes = (o: string) => runs.filter((x) => x.outcome === o).length;
+  const median = (v: number[]) => {
+    const s = [...v].sort((a, b) => a - b);
+    return s.length % 2 ? s[(s.length - 1) / 2] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2;
+  };
+  let [keep, detach, tie] = [0, 0, 0];
+  for (const c of r.cases) {
+    const before = median(c.runs.map((x) => x.before_detaching_percent ?? NaN));
+    const after = median(c.runs.map((x) => x.after_detaching_percent ?? NaN));
+    if (before > after) keep++;
+    else if (after > before) detach++;
+    else if (before === after) tie++;
+  }
+  return {
+    cases: r.cases.length,
+    runsPerCase: Math.max(...r.cases.map((c) => c.runs.length)),
+    runs: runs.length,
+    threshold: r.threshold_percent,
+    healthyEnough: outcomes("healthy_enough"),
+    relearning: outcomes("recovered_by_relearning"),
+    detaching: outcomes("recovered_by_detaching"),
+    not: outcomes("not_recovered"),
+    keep,
+    detach,
+    tie,
+    firstCase: r.cases[0].name,
+  };
+}
+
 test("the page opens with the shipped findings, each with a caption made from its file", async ({ page }) => {
   const errors: string[] = [];
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
@@ -61,21 +98,30 @@ test("the page opens with the shipped findings, each with a caption made from it
   // Nothing loaded or run: the cross's findings are there, plot, table and caption.
   await expect(page.getByRole("tab", { name: "cross" })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
-  await expect(caption).toContainText("14 failure cases × 3 runs, at the converged physics (steps of 1/200 s");
-  await expect(caption).toContainText("the threshold, 2 points under the lowest, is 11.5 %");
-  await expect(caption).toContainText("Of 42 recoveries, 21 were healthy enough as they were, 10 recovered by re-learning their gaits, 8 by detaching the broken modules, and 3 not at all");
-  await expect(caption).toContainText("beats detaching them (red) in 4 of 14 cases, detaching wins in 9, 1 tie");
-  await expect(page.locator("#plot svg")).toContainText("three-inner-free");
-  await expect(page.locator("#table tr")).toHaveCount(1 + 42);
+  // The numbers come from the files (counted above), so re-running an experiment changes the
+  // expectations with the files, and a caption that drifts from its file fails.
+  const cross = counted("cross");
+  await expect(caption).toContainText(`${cross.cases} failure cases × ${cross.runsPerCase} runs, at the converged physics (steps of 1/200 s`);
+  await expect(caption).toContainText(`the threshold, 2 points under the lowest, is ${cross.threshold} %`);
+  await expect(caption).toContainText(
+    `Of ${cross.runs} recoveries, ${cross.healthyEnough} were healthy enough as they were, ${cross.relearning} recovered by re-learning their gaits, ${cross.detaching} by detaching the broken modules, and ${cross.not} not at all`,
+  );
+  await expect(caption).toContainText(
+    `beats detaching them (red) in ${cross.keep} of ${cross.cases} cases, detaching wins in ${cross.detach}, ${cross.tie} tie`,
+  );
+  await expect(page.locator("#plot svg")).toContainText(cross.firstCase);
+  await expect(page.locator("#table tr")).toHaveCount(1 + cross.runs);
   await page.getByRole("tab", { name: "dog" }).click();
-  await expect(caption).toContainText("10 failure cases × 3 runs, at the converged physics");
-  await expect(caption).toContainText("the threshold, 2 points under the lowest, is 4.5 %");
-  await expect(caption).toContainText("Of 30 recoveries, 13 were healthy enough as they were, 17 recovered by re-learning");
-  await expect(page.locator("#plot svg")).toContainText("head-fix");
-  await expect(page.locator("#table tr")).toHaveCount(1 + 30);
+  const dog = counted("dog");
+  await expect(caption).toContainText(`${dog.cases} failure cases × ${dog.runsPerCase} runs, at the converged physics`);
+  await expect(caption).toContainText(`the threshold, 2 points under the lowest, is ${dog.threshold} %`);
+  await expect(caption).toContainText(`Of ${dog.runs} recoveries, ${dog.healthyEnough} were healthy enough as they were, ${dog.relearning} recovered by re-learning`);
+  await expect(page.locator("#plot svg")).toContainText(dog.firstCase);
+  await expect(page.locator("#table tr")).toHaveCount(1 + dog.runs);
   await page.getByRole("tab", { name: "s-shape" }).click();
-  await expect(caption).toContainText("4 failure cases × 3 runs");
-  await expect(page.locator("#status")).toContainText("s-shape: 4 cases, 12 runs");
+  const s = counted("s-shape");
+  await expect(caption).toContainText(`${s.cases} failure cases × ${s.runsPerCase} runs`);
+  await expect(page.locator("#status")).toContainText(`s-shape: ${s.cases} cases, ${s.runs} runs`);
   // A file from before the physics was recorded (the old findings, docs/results/old-physics):
   // its caption says it is not converged.
   await page.locator("#load").setInputFiles(resolve(__dirname, "../../docs/results/old-physics/cross.json"));

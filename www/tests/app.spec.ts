@@ -94,12 +94,17 @@ test("a failure at a chosen second happens then, and the link restores it", asyn
   await expect(page.locator("#fail-at")).toHaveValue("6");
   await expect(page.locator("#seed")).toHaveValue("7");
   await expect(page.locator('#bar [data-primitive="left"]')).toHaveClass(/active/);
-  // The failure is 6 s in: time enough for a loaded machine to show a frame before it (3 s was
-  // not, with two other simulations running beside the browser).
+  // The failure is 6 s in. Paused at the first frame seen, the state before it is read while
+  // the simulation stands still, instead of racing a loaded machine's polls against simulated
+  // time; then it runs on past the failure.
   await simulatedPast(page, 0.1);
+  await page.locator("#pause").click();
+  await expect(page.locator("#pause")).toHaveText("run");
   const before = await cosmo(page);
   expect(before.frame!.time).toBeLessThan(6);
   expect(before.robot?.hingeStates[4]).toBe("healthy");
+  await page.locator("#pause").click();
+  await expect(page.locator("#pause")).toHaveText("pause");
   await simulatedPast(page, 6.2);
   await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[4]).toBe("free");
   await expect(page).toHaveURL(/fail=4%3Afree/);

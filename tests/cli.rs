@@ -444,11 +444,13 @@ fn json_of(args: &[&str]) -> serde_json::Value {
 /// of their contacts; so for those the recorded physics is what is checked.)
 #[test]
 fn every_physics_flag_reaches_the_physics() {
-    let hash = |flags: &[&str]| {
+    // One second of the cross with `flags`: the simulate report.
+    let simulated = |flags: &[&str]| {
         let mut args = vec!["simulate", "cross", "--seconds", "1", "--json"];
         args.extend(flags);
-        json_of(&args)["trajectory_hash"].clone()
+        json_of(&args)
     };
+    let hash = |flags: &[&str]| simulated(flags)["trajectory_hash"].clone();
     let base = hash(&[]);
     let flags: [(&str, &str, &str, bool); 11] = [
         ("--dt", "0.004", "dt_s", true),
@@ -529,9 +531,7 @@ fn every_physics_flag_reaches_the_physics() {
     }
     // --penetration measures the ground penetration, which is otherwise not tracked.
     let accuracy = |flags: &[&str]| {
-        let mut args = vec!["simulate", "cross", "--seconds", "1", "--json"];
-        args.extend(flags);
-        json_of(&args)["accuracy"]["max_penetration_m"]
+        simulated(flags)["accuracy"]["max_penetration_m"]
             .as_f64()
             .unwrap()
     };

@@ -107,10 +107,16 @@ test("a goal lights the path and the robot replays it to the vertex's state", as
   await expect(page.locator("#plan-path")).toContainText(`path: 1 primitive (`);
   await expect(page.locator("#plan-path")).toContainText("bit for bit", { timeout: 30_000 });
   // A click on the ground in 3D sets a goal too: a point off the robot (the cross spans 2 units
-  // from its centre along x and y, so the diagonal 3.5 units out is bare ground).
+  // from its centre along x and y, so the diagonal 3.5 units out is bare ground). The live robot
+  // walks and the camera follows it, so it is paused first: the point under the click is then
+  // the point asked for, and the robot is not walking onto it (a slow machine once clicked the
+  // robot itself, and no goal was set).
   await page.locator("#replay-live").click();
   await expect(page.locator("#replay-bar")).toBeHidden();
-  const goal = [vs[0].x + 3.5, vs[0].y - 3.5];
+  await page.locator("#pause").click();
+  await expect(page.locator("#pause")).toHaveText("run");
+  const here = (await hook<[number, number]>(page, "drawnCentre"))!;
+  const goal = [here[0] + 3.5, here[1] - 3.5];
   const g = await hook<[number, number]>(page, "groundPoint", goal[0], goal[1]);
   // What the click itself says, not what the replay before it left: the text is emptied first,
   // and must name the vertex nearest the clicked point.

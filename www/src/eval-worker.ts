@@ -53,7 +53,15 @@ self.onmessage = async (e: MessageEvent<ToEval>) => {
       post({ v: PROTOCOL_VERSION, type: "done", task: m.task, result: state }, state ? [state.snapshot.buffer as ArrayBuffer] : []);
     }
   } catch (err) {
-    post({ v: PROTOCOL_VERSION, type: "error", task: m.task, message: err instanceof Error ? err.message : String(err) });
+    // The core's refusals (a bad problem) come as plain Errors (wasm-bindgen's JsError): an answer.
+    // Anything else is a crash: a wasm trap (a panic in the core, after which this instance is
+    // not to be trusted) or a fault of this script. Thrown out of the handler, it reaches the
+    // pool's onerror, which replaces this worker and sends the task again.
+    if (err instanceof Error && err.constructor === Error) post({ v: PROTOCOL_VERSION, type: "error", task: m.task, message: err.message });
+    else
+      setTimeout(() => {
+        throw err;
+      });
   }
 };
 

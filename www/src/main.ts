@@ -95,8 +95,12 @@ requestAnimationFrame(frame);
   learned: learn.learned,
   plottedIterations: learn.plottedIterations,
   poolRestarts: () => pool.restarts,
-  /** Kill the worker that gets the n-th task from now, mid-task (a crash, for tests). */
-  crashWorkerAtTask: (n: number) => (pool.crashAtDispatch = pool.dispatched + n),
+  /** Send the n-th task from now broken, so that it throws in its worker, a real crash; `times`
+   * times in a row (for tests). */
+  crashWorkerAtTask: (n: number, times = 1) => {
+    pool.crashAtDispatch = pool.dispatched + n;
+    pool.crashTimes = times;
+  },
   colour: (m: number) => view.colour(m),
   labels: () => view.shownLabels(),
   ...plan.probe,

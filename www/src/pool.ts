@@ -1,6 +1,7 @@
 // A pool of evaluation workers, one wasm instance each. Tasks are independent; results come
 // back in task order whatever worker ran them, so a run's numbers do not depend on the pool's
-// size or timing. A worker that crashes is replaced and its task sent again.
+// size or timing. A worker that crashes is replaced and its task sent again; a task that crashes
+// a second worker fails the batch, so a task that always crashes cannot loop.
 import { isCurrent, PROTOCOL_VERSION, type FromEval, type PoolTask, type ToEval, type WireState } from "./protocol";
 
 /** A gait vector to score. */
@@ -35,8 +36,13 @@ export class WorkerPool {
   restarts = 0;
   /** Tasks sent to workers so far (every batch). */
   dispatched = 0;
-  /** For tests: kill the worker that gets this dispatch, just after sending it the task. */
+  /** For tests: the task that gets this dispatch goes out broken (no job), which throws in the
+   * worker outside the core's answers, an uncaught error as a wasm trap is; `crashTimes` times. */
   crashAtDispatch: number | null = null;
+  crashTimes = 1;
+  private crashTask: { task: number; left: number } | null = null;
+  /** Workers each task of the current batch has crashed. */
+  private crashes = new Map<number, number>();
 
   constructor(readonly size: number, private readonly spawn: () => Worker) {
     for (let i = 0; i < size; i++) this.slots.push(this.start(i));
@@ -54,7 +60,7 @@ export class WorkerPool {
     // An uncaught error or a wasm trap in the worker: replace it and run its task again.
     worker.onerror = (e) => {
       e.preventDefault();
-      this.crashed(i);
+      this.crashed(i, e.message);
     };
     return slot;
   }
@@ -85,13 +91,19 @@ export class WorkerPool {
     }
   }
 
-  /** Treat worker `i` as crashed: terminate it, start a new one, send its task again. */
-  crashed(i: number) {
+  /** Worker `i` crashed: terminate it and start a new one; its task runs again, unless that task
+   * has now crashed two workers, which fails the batch. */
+  private crashed(i: number, message: string) {
     const old = this.slots[i];
     old.worker.terminate();
     this.restarts++;
-    if (old.busy !== null && this.results[old.busy] === undefined) this.queue.unshift(old.busy);
     this.slots[i] = this.start(i);
+    const t = old.busy;
+    if (t === null || this.results[t] !== undefined) return;
+    const n = (this.crashes.get(t) ?? 0) + 1;
+    this.crashes.set(t, n);
+    if (n >= 2) return this.fail(new Error(`task ${t + 1} of ${this.batch.length} crashed two workers (${message}); the run stops here`));
+    this.queue.unshift(t);
   }
 
   private feed(): void {
@@ -99,13 +111,14 @@ export class WorkerPool {
       if (slot.busy !== null || this.queue.length === 0) continue;
       const t = this.queue.shift()!;
       slot.busy = t;
-      const m: ToEval = { v: PROTOCOL_VERSION, type: "task", task: this.taskBase + t, job: this.batch[t] };
-      slot.worker.postMessage(m);
       if (++this.dispatched === this.crashAtDispatch) {
         this.crashAtDispatch = null;
-        this.crashed(this.slots.indexOf(slot));
-        return this.feed();
+        this.crashTask = { task: this.taskBase + t, left: this.crashTimes };
       }
+      const broken = this.crashTask?.task === this.taskBase + t && this.crashTask.left-- > 0;
+      const job = broken ? (null as unknown as PoolTask) : this.batch[t];
+      const m: ToEval = { v: PROTOCOL_VERSION, type: "task", task: this.taskBase + t, job };
+      slot.worker.postMessage(m);
     }
   }
 
@@ -139,6 +152,7 @@ export class WorkerPool {
     this.taskBase += this.batch.length + 1;
     this.batch = tasks;
     this.results = new Array(tasks.length).fill(undefined);
+    this.crashes.clear();
     this.pending = tasks.length;
     this.queue = tasks.map((_, i) => i);
     return new Promise((resolve, reject) => {

@@ -267,5 +267,8 @@ $("exp-json").addEventListener("click", () => lastResults && saveBlob(new Blob([
   progress: () => ({ ...progress, running: running !== null }),
   results: () => lastResults,
   poolRestarts: () => pool.restarts,
-  crashWorkerAtTask: (n: number) => (pool.crashAtDispatch = pool.dispatched + n),
+  crashWorkerAtTask: (n: number, times = 1) => {
+    pool.crashAtDispatch = pool.dispatched + n;
+    pool.crashTimes = times;
+  },
 };

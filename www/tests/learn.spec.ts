@@ -1,6 +1,7 @@
 // Learning in the browser: the optimiser on the page, evaluations in the worker pool. A small
 // run draws its convergence plot and gives exactly the gait file `cosmo learn` writes for the
-// same options; killing a worker mid-run changes nothing.
+// same options; killing a worker mid-run changes nothing, and a task that keeps crashing stops the
+// run with a message.
 import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { resolve } from "node:path";
@@ -70,7 +71,8 @@ test("a small learning run draws its plot and equals the native run", async ({ p
 
 test("a worker killed mid-run is replaced and the result does not change", async ({ page }) => {
   await setUp(page, 6, 4, 11);
-  // The worker that gets the 10th task (in the second iteration) is killed while it runs it.
+  // The 10th task (in the second iteration) goes to its worker broken: it throws there, uncaught,
+  // the worker dies (its onerror, as a wasm trap would), and the task runs again on a new one.
   await page.evaluate(() => (window as unknown as { cosmo: { crashWorkerAtTask(n: number): void } }).cosmo.crashWorkerAtTask(10));
   await page.locator("#learn-run").click();
   await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
@@ -79,4 +81,18 @@ test("a worker killed mid-run is replaced and the result does not change", async
   const browser = (await hook(page, "learned")) as string;
   const cli = native(["--primitive", "forward", "--particles", "6", "--iterations", "4", "--seconds", "2", "--seed", "11"]);
   expect(browser).toBe(cli);
+});
+
+test("a task that crashes two workers stops the run with a message, and the next run works", async ({ page }) => {
+  await setUp(page, 4, 2, 5);
+  await page.evaluate(() => (window as unknown as { cosmo: { crashWorkerAtTask(n: number, times: number): void } }).cosmo.crashWorkerAtTask(3, 2));
+  await page.locator("#learn-run").click();
+  await expect(page.locator("#error")).toContainText("task 3 of 4 crashed two workers", { timeout: 60_000 });
+  await expect(page.locator("#learn-run")).toBeEnabled();
+  expect(await hook(page, "poolRestarts")).toBe(2);
+  // The page goes on: the same run again, with the two replaced workers, is the CLI's.
+  await page.locator("#learn-run").click();
+  await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
+  const cli = native(["--primitive", "forward", "--particles", "4", "--iterations", "2", "--seconds", "2", "--seed", "5"]);
+  expect(await hook(page, "learned")).toBe(cli);
 });

@@ -1,7 +1,7 @@
 // Experiments in the browser: a tiny experiment file runs in the worker pool, plots its box
 // plots and gives the results file `cosmo experiment` writes, byte for byte, also with a worker
-// killed mid-run; reloading mid-experiment resumes from IndexedDB and ends with the results of
-// an uninterrupted run; a malformed experiment file says where.
+// killed mid-run; stopping and running again, and reloading, mid-experiment resume from
+// IndexedDB and end with the results of an uninterrupted run; a malformed experiment file says where.
 import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { readFileSync } from "node:fs";
@@ -37,20 +37,33 @@ test("a tiny experiment plots its box plots and writes the CLI's results", async
   expect(errors).toEqual([]);
 });
 
-test("reloading mid-experiment resumes and ends with the uninterrupted results", async ({ page }, info) => {
-  // Two waits of up to two minutes each (the runs before and after the reload) and the CLI's run.
-  test.setTimeout(300_000);
+test("stop, run again and reload mid-experiment each go on from the stored units, to the uninterrupted results", async ({ page }, info) => {
+  // Three waits of up to two minutes each (before the stop, before the reload, after it) and the CLI's run.
+  test.setTimeout(400_000);
   await page.goto("./results.html?experiment=tiny");
   await expect(page.locator("#exp-runs")).toHaveValue("2");
   await page.fill("#exp-runs", "3");
   await page.fill("#exp-plan", "4");
   await page.locator("#exp-run").click();
-  // 3 healthy runs and 2 × 3 recovery runs; reload once a few are stored.
-  await expect.poll(async () => (await hook<{ done: number }>(page, "progress")).done, { timeout: 120_000 }).toBeGreaterThanOrEqual(4);
+  // 3 healthy runs and 2 × 3 recovery runs. Stop once two are stored: the stop says where it
+  // stopped, and running again resumes those units.
+  await expect.poll(async () => (await hook<{ done: number }>(page, "progress")).done, { timeout: 120_000 }).toBeGreaterThanOrEqual(2);
+  await page.locator("#exp-stop").click();
+  await expect(page.locator("#exp-status")).toContainText("run again to go on from there");
+  const stopped = Number((await page.locator("#exp-status").textContent())!.match(/stopped at (\d+)\/9 units/)![1]);
+  expect(stopped).toBeGreaterThanOrEqual(2);
+  await expect(page.locator("#exp-run")).toBeEnabled();
+  await page.locator("#exp-run").click();
+  await expect(page.locator("#exp-status")).toContainText("resumed from this browser");
+  const again = await hook<{ restored: number }>(page, "progress");
+  expect(again.restored).toBeGreaterThanOrEqual(stopped);
+  expect(again.restored).toBeLessThan(9);
+  // Reload once a few more are stored.
+  await expect.poll(async () => (await hook<{ done: number }>(page, "progress")).done, { timeout: 120_000 }).toBeGreaterThanOrEqual(again.restored + 2);
   await page.reload();
   await expect(page.locator("#exp-status")).toContainText("done: 9 units", { timeout: 120_000 });
   const p = await hook<{ restored: number }>(page, "progress");
-  expect(p.restored).toBeGreaterThanOrEqual(4);
+  expect(p.restored).toBeGreaterThanOrEqual(again.restored + 2);
   expect(p.restored).toBeLessThan(9);
   await expect(page.locator("#exp-status")).toContainText(`(${p.restored} resumed)`);
   expect(await hook<string>(page, "results")).toBe(cli(info.outputPath("tiny3.json"), ["--runs", "3", "--plan-iterations", "4"]));

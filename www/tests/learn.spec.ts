@@ -96,3 +96,22 @@ test("a task that crashes two workers stops the run with a message, and the next
   const cli = native(["--primitive", "forward", "--particles", "4", "--iterations", "2", "--seconds", "2", "--seed", "5"]);
   expect(await hook(page, "learned")).toBe(cli);
 });
+
+test("cancel stops learning mid-run, offers nothing, and the next run is the CLI's", async ({ page }) => {
+  await setUp(page, 4, 300, 5);
+  await page.locator("#learn-run").click();
+  await expect(page.locator("#learn-status")).toContainText("forward 2/300", { timeout: 60_000 });
+  await page.locator("#learn-cancel").click();
+  await expect(page.locator("#learn-status")).toHaveText("cancelled");
+  await expect(page.locator("#learn-run")).toBeEnabled();
+  await expect(page.locator("#learn-cancel")).toBeDisabled();
+  await expect(page.locator("#learn-offer")).toBeHidden();
+  expect(await hook(page, "learned")).toBeNull();
+  expect(await hook(page, "plottedIterations")).toBeLessThan(300);
+  // Nothing of the cancelled batch reaches the next run: it is the CLI's, byte for byte.
+  await page.fill("#iterations", "2");
+  await page.locator("#learn-run").click();
+  await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
+  const cli = native(["--primitive", "forward", "--particles", "4", "--iterations", "2", "--seconds", "2", "--seed", "5"]);
+  expect(await hook(page, "learned")).toBe(cli);
+});

@@ -128,6 +128,21 @@ test("a goal lights the path and the robot replays it to the vertex's state", as
   );
 });
 
+test("cancel stops a plan at an iteration boundary: the tree so far is the CLI's plan of that many iterations", async ({ page }, info) => {
+  await plan(page, 200, 2, 2, 3);
+  await page.locator("#plan-run").click();
+  await expect(page.locator("#plan-status")).toContainText("iteration 3/200", { timeout: 60_000 });
+  await page.locator("#plan-cancel").click();
+  await expect(page.locator("#plan-status")).toContainText("cancelled at");
+  await expect(page.locator("#plan-run")).toBeEnabled();
+  const k = Number((await page.locator("#plan-status").textContent())!.match(/cancelled at (\d+)\/200 iterations/)![1]);
+  expect(k).toBeGreaterThanOrEqual(3);
+  expect(k).toBeLessThan(200);
+  const browser = JSON.parse((await hook<string>(page, "planReport"))!);
+  const cli = native(info.outputPath("native.json"), ["--iterations", String(k), "--max-expansions", "2", "--seconds", "2", "--seed", "3"]);
+  for (const key of ["vertices", "edges", "coverage_percent", "cells", "primitives"]) expect(browser[key], key).toEqual(cli[key]);
+});
+
 test("a worker killed mid-plan is replaced and the tree does not change", async ({ page }, info) => {
   await plan(page, 6, 2, 2, 3);
   await page.evaluate(() => (window as unknown as { cosmo: { crashWorkerAtTask(n: number): void } }).cosmo.crashWorkerAtTask(7));

@@ -4,6 +4,7 @@
 // recovery file `cosmo recover --rerun` runs again to the same report.
 import { expect, test, type Page } from "@playwright/test";
 import { execFileSync, spawnSync } from "node:child_process";
+import { readFileSync } from "node:fs";
 import { resolve } from "node:path";
 import { download, expectPng, expectSvg } from "./download";
 
@@ -58,4 +59,34 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   expect(again.stderr).toContain("the same report bit for bit");
   await page.screenshot({ path: info.outputPath("recovery.png") });
   expect(errors).toEqual([]);
+});
+
+test("cancel stops a recovery mid-plan, keeps no report, and frees the pool for a plan", async ({ page }, info) => {
+  await page.goto("./?robot=cross&fail=4:free");
+  await expect.poll(() => hook(page, "robot")).not.toBeNull();
+  const set = { "#rec-iterations": 200, "#rec-expansions": 10, "#rec-seconds": 1, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": 99, "#rec-seed": 4 };
+  for (const [id, v] of Object.entries(set)) await page.fill(id, String(v));
+  await page.locator("#rec-run").click();
+  await expect(page.locator("#rec-status")).toContainText(/iteration [2-9]\/200/, { timeout: 60_000 });
+  await page.locator("#rec-cancel").click();
+  await expect(page.locator("#rec-status")).toHaveText("cancelled");
+  await expect(page.locator("#rec-run")).toBeEnabled();
+  await expect(page.locator("#rec-json")).toBeDisabled();
+  await expect(page.locator("#rec-outcome")).toHaveText("");
+  const r = await hook<{ running: boolean; report: string | null }>(page, "recovery");
+  expect(r.running).toBe(false);
+  expect(r.report).toBeNull();
+  // The pool is free and clean: a plan of the broken cross runs and is the CLI's tree (a recovery
+  // still running would hold the pool, and the plan would fail).
+  await page.fill("#plan-iterations", "2");
+  await page.fill("#plan-expansions", "2");
+  await page.fill("#plan-seconds", "2");
+  await page.fill("#plan-seed", "3");
+  await page.locator("#plan-run").click();
+  await expect(page.locator("#plan-status")).toContainText("done: 2/2 iterations", { timeout: 60_000 });
+  const browser = JSON.parse((await page.evaluate(() => (window as unknown as { cosmo: { planReport(): string } }).cosmo.planReport()))!);
+  const out = info.outputPath("plan.json");
+  execFileSync(COSMO, ["plan", "cross", "--fail", "4:free", "--iterations", "2", "--max-expansions", "2", "--seconds", "2", "--seed", "3", "--json", "--out", out], { stdio: "ignore" });
+  const cli = JSON.parse(readFileSync(out, "utf8"));
+  for (const key of ["vertices", "edges", "cells", "failures"]) expect(browser[key], key).toEqual(cli[key]);
 });

@@ -243,3 +243,102 @@ impl Simulation {
         Ok(sim)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cpg::Controller;
+    use std::collections::BTreeSet;
+
+    /// A line of `n` modules on their sides (vertical hinges), `n + 1` bodies.
+    fn line(n: usize) -> Robot {
+        let mut text = format!("name line-{n}\n");
+        for k in 0..n {
+            text += &format!("module m{k} {k} 0 0 rolled\n");
+        }
+        for k in 1..n {
+            text += &format!("dock m{} m{k}\n", k - 1);
+        }
+        crate::robot::parse_robot(&text, "line.robot").unwrap()
+    }
+
+    /// Folds a line into a meander on the ground: hinges +90°, +90°, −90°, −90°, ... turn it
+    /// back and forth, and two bodies one body apart along the line (halves of docked
+    /// neighbours, an excluded pair) come to lie side by side, flush.
+    struct Meander;
+
+    impl Controller for Meander {
+        fn targets(&mut self, t_s: f64, out: &mut [f64]) {
+            let a = HINGE_RANGE.1 * (t_s / 2.0).min(1.0);
+            for (k, o) in out.iter_mut().enumerate() {
+                *o = if k % 4 < 2 { a } else { -a };
+            }
+        }
+    }
+
+    /// Body pairs with an active contact now (body indices; the ground as `usize::MAX`).
+    fn touching(sim: &Simulation) -> BTreeSet<[usize; 2]> {
+        let body = |c: ColliderHandle| {
+            usize::try_from(sim.physics.colliders[c].user_data).unwrap_or(usize::MAX)
+        };
+        sim.physics
+            .narrow_phase
+            .contact_pairs()
+            .filter(|p| p.has_any_active_contact())
+            .map(|p| (body(p.collider1), body(p.collider2)))
+            .map(|(a, b)| [a.min(b), a.max(b)])
+            .collect()
+    }
+
+    /// The distance between the colliders of bodies `a` and `b` now (m).
+    fn gap(sim: &Simulation, a: usize, b: usize) -> f32 {
+        let collider =
+            |b: usize| &sim.physics.colliders[sim.physics.bodies[sim.bodies[b]].colliders()[0]];
+        let (ca, cb) = (collider(a), collider(b));
+        let d =
+            rapier3d::parry::query::distance(ca.position(), ca.shape(), cb.position(), cb.shape());
+        d.unwrap().distance
+    }
+
+    /// Excluded pairs never touch, on the path for few bodies (collision-group bits: a line
+    /// of 12 modules, 13 bodies) and on the path for more than 31 (a constraint-free joint per
+    /// pair: 34 modules, 35 bodies), while the line folds into a meander that lays excluded
+    /// pairs side by side. The test has teeth: excluded pairs come within a millimetre of each
+    /// other, and the contacts counted are real (the ground's are among them).
+    #[test]
+    fn excluded_pairs_never_touch_with_few_bodies_or_many() {
+        for n in [12, 34] {
+            let robot = line(n);
+            let s = scene::scene(&robot);
+            assert_eq!(s.bodies.len() > 31, n > 31);
+            let excluded: BTreeSet<[usize; 2]> = s.excluded_pairs.iter().copied().collect();
+            let mut sim =
+                Simulation::new(&robot, &FailureSet::healthy(), &SimParams::default()).unwrap();
+            let (mut seen, mut closest) = (0, f32::INFINITY);
+            for _ in 0..30 {
+                assert!(
+                    sim.run(&mut Meander, 0.1).is_none(),
+                    "{} diverged",
+                    robot.name
+                );
+                let now = touching(&sim);
+                seen += now.len();
+                let wrong: Vec<_> = now.intersection(&excluded).collect();
+                assert!(
+                    wrong.is_empty(),
+                    "{}: excluded pairs in contact: {wrong:?}",
+                    robot.name
+                );
+                for &[a, b] in &excluded {
+                    closest = closest.min(gap(&sim, a, b));
+                }
+            }
+            assert!(seen >= 30, "{}: no contacts seen", robot.name);
+            assert!(
+                closest < 1e-3,
+                "{}: no excluded pair came side by side: {closest} m",
+                robot.name
+            );
+        }
+    }
+}

@@ -59,7 +59,7 @@ test("the robot picker shows another shipped robot", async ({ page }, info) => {
   expect(errors).toEqual([]);
 });
 
-test("clicking a module fails it: its colour and the URL change", async ({ page }, info) => {
+test("clicking a module fails it: its colour, pattern, words and the URL change", async ({ page }, info) => {
   await page.goto("./?robot=cross");
   await simulatedPast(page, 0.2);
   await page.locator("#pause").click();
@@ -72,9 +72,17 @@ test("clicking a module fails it: its colour and the URL change", async ({ page 
   await expect(page).toHaveURL(/fail=2%3Afix/);
   await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[2]).toBe("fixed");
   await expect.poll(() => hook<number>("colour", 2)).not.toBe(healthy);
-  const fixed = await hook<number>("colour", 2);
-  expect(fixed >> 16).toBeGreaterThan(fixed & 0xff); // red, not blue
+  // The documented colours: blue healthy, red fix-joint (and amber free-joint below).
+  expect(healthy).toBe(0x3d7bd9);
+  expect(await hook<number>("colour", 2)).toBe(0xd9453d);
   expect(await hook<number>("colour", 0)).toBe(healthy); // the others stay as they were
+  // Not by colour alone: the module list hatches a fix-joint and dots a free-joint, and says the
+  // state in words, as does the label over the module in the view.
+  const item = page.locator("#module-list button").nth(2);
+  const pattern = () => item.evaluate((b) => { const c = getComputedStyle(b); return `${c.backgroundImage} ${c.borderLeftStyle}`; });
+  await expect(item).toHaveText(/^2 f2: fix-joint$/);
+  expect(await pattern()).toMatch(/^repeating-linear-gradient\(45deg.* solid$/);
+  expect(await page.evaluate(() => (window as unknown as { cosmo: { labels(): string[] } }).cosmo.labels())).toContain("2 f2 · fix-joint");
   await expect(page.locator("#failures")).toContainText("module 2: fix-joint");
   await expect(page.locator("#space")).toContainText("835 with fix and free");
   await page.screenshot({ path: info.outputPath("fixed.png") });
@@ -83,10 +91,17 @@ test("clicking a module fails it: its colour and the URL change", async ({ page 
   await page.mouse.click(again[0], again[1]);
   await expect(page).toHaveURL(/fail=2%3Afree/);
   await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[2]).toBe("free");
+  expect(await hook<number>("colour", 2)).toBe(0xe0a526);
+  await expect(item).toHaveText(/^2 f2: free-joint$/);
+  expect(await pattern()).toMatch(/^radial-gradient\(.* dashed$/);
+  expect(await page.evaluate(() => (window as unknown as { cosmo: { labels(): string[] } }).cosmo.labels())).toContain("2 f2 · free-joint");
   const third = (await hook<[number, number]>("screenPoint", 2))!;
   await page.mouse.click(third[0], third[1]);
   await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[2]).toBe("healthy");
   await expect(page).not.toHaveURL(/fail=/);
+  expect(await hook<number>("colour", 2)).toBe(healthy);
+  await expect(item).toHaveText(/^2 f2: healthy$/);
+  expect(await pattern()).toBe("none solid");
 });
 
 test("a failure at a chosen second happens then, and the link restores it", async ({ page }) => {
@@ -126,6 +141,28 @@ test("a malformed robot file shows its error at its line, and the robot stays", 
   const before = (await cosmo(page)).frame!.time;
   await simulatedPast(page, before + 0.5);
   expect((await cosmo(page)).robot?.name).toBe("robots/cross.robot");
+});
+
+test("a robot file dropped on the page loads and runs", async ({ page }) => {
+  await page.goto("./");
+  await simulatedPast(page, 0.2);
+  const text = "name dropped\nmodule a 0 0 0 pitch-y\nmodule b 1 0 0 pitch-y\nmodule c 2 0 0 pitch-y\ndock a b\ndock b c\n";
+  const dt = await page.evaluateHandle((t) => {
+    const d = new DataTransfer();
+    d.items.add(new File([t], "dropped.robot", { type: "text/plain" }));
+    return d;
+  }, text);
+  // Dragging over the page marks the view as a drop target.
+  await page.dispatchEvent("#view", "dragover", { dataTransfer: dt });
+  await expect(page.locator("body")).toHaveClass(/dragging/);
+  await page.dispatchEvent("#view", "drop", { dataTransfer: dt });
+  await expect(page.locator("body")).not.toHaveClass(/dragging/);
+  await expect.poll(async () => (await cosmo(page)).robot?.name).toBe("dropped.robot");
+  expect((await cosmo(page)).robot?.modules).toBe(3);
+  await expect(page.locator("#editor")).toHaveValue(text);
+  // It runs: simulated time goes on for the dropped robot.
+  const t = (await cosmo(page)).frame!.time;
+  await simulatedPast(page, t + 0.3);
 });
 
 test("the grid editor and the text editor stay in sync and drive the robot", async ({ page }, info) => {

@@ -5,7 +5,7 @@
 import { expect, test, type Page } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { resolve } from "node:path";
-import { writeFileSync } from "node:fs";
+import { readFileSync, writeFileSync } from "node:fs";
 import { download, expectPng, expectSvg } from "./download";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
@@ -97,7 +97,7 @@ test("a task that crashes two workers stops the run with a message, and the next
   expect(await hook(page, "learned")).toBe(cli);
 });
 
-test("cancel stops learning mid-run, offers nothing, and the next run is the CLI's", async ({ page }) => {
+test("cancel stops learning mid-run and offers nothing; the next run is the CLI's, downloads as its gait file, and discards", async ({ page }, info) => {
   await setUp(page, 4, 300, 5);
   await page.locator("#learn-run").click();
   await expect(page.locator("#learn-status")).toContainText("forward 2/300", { timeout: 60_000 });
@@ -114,4 +114,18 @@ test("cancel stops learning mid-run, offers nothing, and the next run is the CLI
   await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
   const cli = native(["--primitive", "forward", "--particles", "4", "--iterations", "2", "--seconds", "2", "--seed", "5"]);
   expect(await hook(page, "learned")).toBe(cli);
+  // The offer downloads the learned gaits as the file `cosmo learn` writes, byte for byte; the
+  // gaits driving the robot download as their own file (the shipped one).
+  await expect(page.locator("#learn-offer")).toBeVisible();
+  expect((await download(page, "#learn-download", info.outputPath("learned.json"))).toString("utf8")).toBe(cli);
+  const shipped = readFileSync(resolve(__dirname, "../../robots/gaits/cross.json"), "utf8");
+  expect((await download(page, "#gait-download", info.outputPath("driving.json"))).toString("utf8")).toBe(shipped);
+  // "discard them": the offer goes, the robot keeps its gaits, and nothing is kept for a reload.
+  await page.getByRole("button", { name: "discard them" }).click();
+  await expect(page.locator("#learn-offer")).toBeHidden();
+  await expect(page.locator("#gait-source")).toHaveText("shipped gaits");
+  expect((await download(page, "#gait-download", info.outputPath("after.json"))).toString("utf8")).toBe(shipped);
+  await page.reload();
+  await expect.poll(() => hook(page, "robot")).not.toBeNull();
+  await expect(page.locator("#gait-source")).toHaveText("shipped gaits");
 });

@@ -3,6 +3,7 @@ import { expect, test } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { readFileSync } from "node:fs";
 import { resolve } from "node:path";
+import { expectPng } from "./download";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
 const TINY = resolve(__dirname, "../../robots/experiments/tiny.experiment");
@@ -14,7 +15,13 @@ test("a CLI results file loads, plots as box plots, and exports", async ({ page 
   const errors: string[] = [];
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
-  await page.locator("#load").setInputFiles(json);
+  // Dropped on the page (the picker's path is the other tests').
+  const dt = await page.evaluateHandle((t) => {
+    const d = new DataTransfer();
+    d.items.add(new File([t], "tiny.json", { type: "application/json" }));
+    return d;
+  }, readFileSync(json, "utf8"));
+  await page.dispatchEvent("body", "drop", { dataTransfer: dt });
   await expect(page.locator("#status")).toContainText("snake: 2 cases, 4 runs, threshold 50.0 %");
   // Healthy first, then each case keeping (blue) and after detaching (red): 5 boxes.
   const svg = page.locator("#plot svg");
@@ -31,10 +38,46 @@ test("a CLI results file loads, plots as box plots, and exports", async ({ page 
   expect(readFileSync(got, "utf8")).toBe(readFileSync(csv, "utf8"));
   const [svgDl] = await Promise.all([page.waitForEvent("download"), page.click("#svg")]);
   expect(svgDl.suggestedFilename()).toBe("tiny.svg");
+  const svgFile = info.outputPath("plot.svg");
+  await svgDl.saveAs(svgFile);
+  // The SVG file is the plot: the same boxes of each colour, labels and threshold line.
+  const inFile = await page.evaluate((t) => {
+    const d = new DOMParser().parseFromString(t, "image/svg+xml");
+    return {
+      error: d.querySelector("parsererror") !== null,
+      blue: d.querySelectorAll('rect[stroke="#1f77b4"][fill="none"]').length,
+      red: d.querySelectorAll('rect[stroke="#d62728"][fill="none"]').length,
+      text: d.documentElement.textContent,
+    };
+  }, readFileSync(svgFile, "utf8"));
+  expect(inFile.error).toBe(false);
+  expect([inFile.blue, inFile.red]).toEqual([1 + 2 + 1, 2 + 1]);
+  expect(inFile.text).toContain("healthy");
+  expect(inFile.text).toContain("threshold 50.0 %");
   const [pngDl] = await Promise.all([page.waitForEvent("download"), page.click("#png")]);
   const png = info.outputPath("plot.png");
   await pngDl.saveAs(png);
-  expect(readFileSync(png).subarray(1, 4).toString()).toBe("PNG");
+  expectPng(readFileSync(png), 400, 200);
+  // The PNG is the plot drawn: decoded in the page, it has pixels of both box colours.
+  const px = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = `data:image/png;base64,${b64}`;
+    await img.decode();
+    const c = document.createElement("canvas");
+    [c.width, c.height] = [img.naturalWidth, img.naturalHeight];
+    const g = c.getContext("2d")!;
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const near = (i: number, [r, gr, b]: number[]) => Math.abs(d[i] - r) + Math.abs(d[i + 1] - gr) + Math.abs(d[i + 2] - b) < 40 && d[i + 3] > 200;
+    let blue = 0, red = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (near(i, [0x1f, 0x77, 0xb4])) blue++;
+      if (near(i, [0xd6, 0x27, 0x28])) red++;
+    }
+    return { blue, red };
+  }, readFileSync(png).toString("base64"));
+  expect(px.blue).toBeGreaterThan(100);
+  expect(px.red).toBeGreaterThan(100);
   expect(errors).toEqual([]);
 });
 

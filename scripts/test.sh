@@ -21,7 +21,13 @@ if [ -z "${CHROMIUM:-}" ] && [ ! -x /usr/bin/chromium ]; then
 fi
 
 cargo fmt --all -- --check
-cargo clippy --all-targets -- -D warnings
+# Clippy's lints, with warnings as errors, run inside every build of our crate below (native:
+# lib, CLI, unit and integration tests, the targets `cargo clippy --all-targets` lints; and the
+# wasm builds too): clippy-driver wraps the compiler for the workspace's crates, as `cargo clippy`
+# itself does for its check, so the dependencies are not type-checked a second time (about two
+# minutes from a clean clone). CLIPPY_ARGS is how cargo-clippy hands clippy-driver its arguments.
+export RUSTC_WORKSPACE_WRAPPER="$(rustup which clippy-driver)"
+export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 
 # The wasm build through its JavaScript bindings, against the native CLI, bit for bit. (The
 # release profile only optimises our own crate further: Rust keeps IEEE float semantics at every

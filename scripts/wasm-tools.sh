@@ -7,5 +7,6 @@ wb=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; 
 if ! wasm-bindgen --version 2>/dev/null | grep -qx "wasm-bindgen $wb"; then
   # --locked fails: the cli's lockfile pins a crate version the registry no longer has.
   # No default features: they only add TLS, and the test runner talks to localhost alone.
-  cargo install wasm-bindgen-cli --version "$wb" --no-default-features
+  # (Not through test.sh's clippy wrapper: that is for our crate.)
+  env -u RUSTC_WORKSPACE_WRAPPER -u CLIPPY_ARGS cargo install wasm-bindgen-cli --version "$wb" --no-default-features
 fi

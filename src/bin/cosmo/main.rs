@@ -5,11 +5,13 @@
 /// `print!` to standard output where a closed pipe ends the program quietly with status 0, as
 /// Unix tools do (`cosmo failures lizard --list | head -1`), and any other write error (a full
 /// disk) with a message and status 1: never a panic.
+#[cfg(not(target_arch = "wasm32"))]
 macro_rules! out {
     ($($t:tt)*) => { crate::write_stdout(format_args!($($t)*)) };
 }
 
 /// `println!` as [`out!`].
+#[cfg(not(target_arch = "wasm32"))]
 macro_rules! outln {
     () => { crate::write_stdout(format_args!("\n")) };
     ($($t:tt)*) => { crate::write_stdout(format_args!("{}\n", format_args!($($t)*))) };

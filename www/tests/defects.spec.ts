@@ -1,8 +1,11 @@
 // Small defects a first visit found (issue "the first visit"), each checked where it showed:
 // a test here fails without its fix.
 import { expect, test, type Page } from "@playwright/test";
-
+import { spawnSync } from "node:child_process";
+import { resolve } from "node:path";
 import { cosmo, live, timeWentBack, watchTime } from "./live";
+
+const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
 
 test("arrow keys skip the primitives a robot does not have", async ({ page }) => {
   await live(page, "./?robot=caterpillar");
@@ -134,16 +137,18 @@ test("each demo has a legend that says what its colours are", async ({ page }) =
 });
 
 test("a budget too small for a threshold is refused, not a broken robot called healthy enough", async ({ page }) => {
-  // (Found with the cross; the snake shows it for less.) Twelve iterations of at most 2
-  // expansions of 6 s primitives: the healthy snake's lowest of three plans covers 2.75 %, and 2
-  // points under it (0.75 %) used to be the threshold, which the snake with its middle stuck
-  // reached: "healthy enough".
-  test.setTimeout(240_000);
+  // (Found with the cross.) A threshold 2 points under the healthy robot's lowest coverage, when
+  // that is 4 % or less, used to count a broken robot as "healthy enough". Two iterations of at
+  // most 2 expansions of 2 s primitives: the refusal, said as `cosmo recover` says it.
   await live(page, "./?robot=snake&fail=2:fix");
-  const set = { "#rec-iterations": 12, "#rec-expansions": 2, "#rec-seconds": 6, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": "", "#rec-seed": 0 };
+  const set = { "#rec-iterations": 2, "#rec-expansions": 2, "#rec-seconds": 2, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": "", "#rec-seed": 0 };
   for (const [id, v] of Object.entries(set)) await page.fill(id, String(v));
+  const cli = spawnSync(COSMO, ["recover", "snake", "--fail", "2:fix", "--iterations", "2", "--max-expansions", "2", "--seconds", "2", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--seed", "0"], { encoding: "utf8" });
+  expect(cli.status).not.toBe(0);
+  const refusal = cli.stderr.trim().split("\n").pop()!;
+  expect(refusal).toMatch(/^no recovery threshold: the healthy robot's lowest coverage, \d+\.\d\d %, is not above twice the margin of 2 points/);
   await page.locator("#rec-run").click();
-  await expect(page.locator("#error")).toContainText("no recovery threshold: the healthy robot's lowest coverage, 2.75 %, is not above twice the margin of 2 points", { timeout: 200_000 });
+  await expect(page.locator("#error")).toContainText(refusal, { timeout: 60_000 });
   await expect(page.locator("#rec-outcome")).not.toContainText("healthy enough");
   await expect(page.locator("#rec-run")).toBeEnabled();
 });

@@ -14,14 +14,15 @@ const hook = <T>(page: Page, f: string) =>
   page.evaluate((f) => (window as unknown as Record<string, Record<string, () => unknown>>).cosmo[f](), f) as Promise<T>;
 
 test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async ({ page }, info) => {
-  // Four plans and two re-learnings of the cross at the converged physics: about a minute here,
-  // and the CLI's recovery twice (its own, and the downloaded file run again).
+  // Four plans (2 iterations of at most 3 expansions) and two re-learnings of the cross at the
+  // converged physics, and the CLI's recovery twice (its own, and the downloaded file run again):
+  // about half a minute here.
   test.setTimeout(240_000);
   const errors: string[] = [];
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./?robot=cross&fail=4:free");
   await expect.poll(() => hook(page, "robot")).not.toBeNull();
-  const set = { "#rec-iterations": 2, "#rec-expansions": 10, "#rec-seconds": 1, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": 99, "#rec-seed": 4 };
+  const set = { "#rec-iterations": 2, "#rec-expansions": 3, "#rec-seconds": 1, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": 99, "#rec-seed": 4 };
   for (const [id, v] of Object.entries(set)) await page.fill(id, String(v));
   await page.locator("#rec-run").click();
   // The timeline shows the step under way while it runs.
@@ -44,7 +45,7 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   expect(await hook<number[]>(page, "leaving")).toEqual([4]);
   await expect.poll(async () => (await hook<{ modules: number }>(page, "robot")).modules, { timeout: 10_000 }).toBe(detach.modules_after);
   const browser = JSON.parse(r.report);
-  const cli = JSON.parse(execFileSync(COSMO, ["recover", "cross", "--fail", "4:free", "--threshold", "99", "--iterations", "2", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--seconds", "1", "--seed", "4", "--json"], { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] }));
+  const cli = JSON.parse(execFileSync(COSMO, ["recover", "cross", "--fail", "4:free", "--threshold", "99", "--iterations", "2", "--max-expansions", "3", "--learn-iterations", "1", "--particles", "2", "--rounds", "1", "--seconds", "1", "--seed", "4", "--json"], { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] }));
   for (const k of ["outcome", "steps", "initial_coverage_percent", "best_before_detaching_percent", "best_after_detaching_percent", "failures", "gaits", "threshold_percent"])
     expect(browser[k], k).toEqual(cli[k]);
   // The timeline exports as SVG and PNG; the report as the CLI's JSON.

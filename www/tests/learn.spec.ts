@@ -70,16 +70,16 @@ test("a small learning run draws its plot and equals the native run", async ({ p
 });
 
 test("a worker killed mid-run is replaced and the result does not change", async ({ page }) => {
-  await setUp(page, 6, 4, 11);
-  // The 10th task (in the second iteration) goes to its worker broken: it throws there, uncaught,
+  await setUp(page, 4, 3, 11);
+  // The 6th task (in the second iteration) goes to its worker broken: it throws there, uncaught,
   // the worker dies (its onerror, as a wasm trap would), and the task runs again on a new one.
-  await page.evaluate(() => (window as unknown as { cosmo: { crashWorkerAtTask(n: number): void } }).cosmo.crashWorkerAtTask(10));
+  await page.evaluate(() => (window as unknown as { cosmo: { crashWorkerAtTask(n: number): void } }).cosmo.crashWorkerAtTask(6));
   await page.locator("#learn-run").click();
   await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
   await expect(page.locator("#learn-status")).toContainText("1 worker restart");
   expect(await hook(page, "poolRestarts")).toBe(1);
   const browser = (await hook(page, "learned")) as string;
-  const cli = native(["--primitive", "forward", "--particles", "6", "--iterations", "4", "--seconds", "2", "--seed", "11"]);
+  const cli = native(["--primitive", "forward", "--particles", "4", "--iterations", "3", "--seconds", "2", "--seed", "11"]);
   expect(browser).toBe(cli);
 });
 

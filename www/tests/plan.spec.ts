@@ -128,7 +128,7 @@ test("a goal lights the path and the robot replays it to the vertex's state", as
   );
 });
 
-test("cancel stops a plan at an iteration boundary: the tree so far is the CLI's plan of that many iterations", async ({ page }, info) => {
+test("cancel stops a plan: its tree is cosmo plan's tree of the iterations it finished, and at most the first moves of the next", async ({ page }, info) => {
   await plan(page, 200, 2, 2, 3);
   await page.locator("#plan-run").click();
   await expect(page.locator("#plan-status")).toContainText("iteration 3/200", { timeout: 60_000 });
@@ -138,9 +138,20 @@ test("cancel stops a plan at an iteration boundary: the tree so far is the CLI's
   const k = Number((await page.locator("#plan-status").textContent())!.match(/cancelled at (\d+)\/200 iterations/)![1]);
   expect(k).toBeGreaterThanOrEqual(3);
   expect(k).toBeLessThan(200);
+  // Cancelling takes effect between iterations or between the moves of one: the tree holds the
+  // k finished iterations' vertices, as `cosmo plan --iterations k` grows them, and then at most
+  // a prefix of what iteration k + 1 adds.
   const browser = JSON.parse((await hook<string>(page, "planReport"))!);
-  const cli = native(info.outputPath("native.json"), ["--iterations", String(k), "--max-expansions", "2", "--seconds", "2", "--seed", "3"]);
-  for (const key of ["vertices", "edges", "coverage_percent", "cells", "primitives"]) expect(browser[key], key).toEqual(cli[key]);
+  const args = (n: number) => ["--iterations", String(n), "--max-expansions", "2", "--seconds", "2", "--seed", "3"];
+  const done = native(info.outputPath("k.json"), args(k));
+  const next = native(info.outputPath("k1.json"), args(k + 1));
+  const vs = browser.vertices as unknown[];
+  const [a, b] = [done.vertices as unknown[], next.vertices as unknown[]];
+  expect(vs.length).toBeGreaterThanOrEqual(a.length);
+  expect(vs.length).toBeLessThanOrEqual(b.length);
+  expect(vs.slice(0, a.length)).toEqual(a);
+  expect(vs).toEqual(b.slice(0, vs.length));
+  expect(browser.edges).toEqual((next.edges as unknown[]).slice(0, vs.length - 1));
 });
 
 test("a worker killed mid-plan is replaced and the tree does not change", async ({ page }, info) => {

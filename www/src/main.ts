@@ -97,10 +97,7 @@ requestAnimationFrame(frame);
   poolRestarts: () => pool.restarts,
   /** Send the n-th task from now broken, so that it throws in its worker, a real crash; `times`
    * times in a row (for tests). */
-  crashWorkerAtTask: (n: number, times = 1) => {
-    pool.crashAtDispatch = pool.dispatched + n;
-    pool.crashTimes = times;
-  },
+  crashWorkerAtTask: (n: number, times = 1) => pool.crashAtTask(n, times),
   colour: (m: number) => view.colour(m),
   labels: () => view.shownLabels(),
   ...plan.probe,

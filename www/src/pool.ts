@@ -38,14 +38,21 @@ export class WorkerPool {
   dispatched = 0;
   /** For tests: the task that gets this dispatch goes out broken (no job), which throws in the
    * worker outside the core's answers, an uncaught error as a wasm trap is; `crashTimes` times. */
-  crashAtDispatch: number | null = null;
-  crashTimes = 1;
+  private crashAtDispatch: number | null = null;
+  private crashTimes = 1;
   private crashTask: { task: number; left: number } | null = null;
   /** Workers each task of the current batch has crashed. */
   private crashes = new Map<number, number>();
 
   constructor(readonly size: number, private readonly spawn: () => Worker) {
     for (let i = 0; i < size; i++) this.slots.push(this.start(i));
+  }
+
+  /** For tests: crash the worker that gets the n-th task from now (see `crashAtDispatch`), and
+   * the ones that get the same task again, `times` times in a row. */
+  crashAtTask(n: number, times = 1) {
+    this.crashAtDispatch = this.dispatched + n;
+    this.crashTimes = times;
   }
 
   /** Default size: one worker per core the browser reports. */

@@ -267,8 +267,5 @@ $("exp-json").addEventListener("click", () => lastResults && saveBlob(new Blob([
   progress: () => ({ ...progress, running: running !== null }),
   results: () => lastResults,
   poolRestarts: () => pool.restarts,
-  crashWorkerAtTask: (n: number, times = 1) => {
-    pool.crashAtDispatch = pool.dispatched + n;
-    pool.crashTimes = times;
-  },
+  crashWorkerAtTask: (n: number, times = 1) => pool.crashAtTask(n, times),
 };

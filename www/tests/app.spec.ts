@@ -1,7 +1,7 @@
 // The app in a real browser: it opens on the cross walking, switches robots, fails modules by
 // clicking them, and shows a malformed robot file's error at its line.
 import { expect, test, type Page } from "@playwright/test";
-import { download, expectPng, expectSvg } from "./download";
+import { download, dropFile, expectPng, expectSvg } from "./download";
 
 interface Frame { time: number; position: [number, number]; progress: number }
 interface Cosmo { frame(): Frame | null; robot(): { name: string; modules: number; hingeStates: string[] } | null }
@@ -147,15 +147,8 @@ test("a robot file dropped on the page loads and runs", async ({ page }) => {
   await page.goto("./");
   await simulatedPast(page, 0.2);
   const text = "name dropped\nmodule a 0 0 0 pitch-y\nmodule b 1 0 0 pitch-y\nmodule c 2 0 0 pitch-y\ndock a b\ndock b c\n";
-  const dt = await page.evaluateHandle((t) => {
-    const d = new DataTransfer();
-    d.items.add(new File([t], "dropped.robot", { type: "text/plain" }));
-    return d;
-  }, text);
   // Dragging over the page marks the view as a drop target.
-  await page.dispatchEvent("#view", "dragover", { dataTransfer: dt });
-  await expect(page.locator("body")).toHaveClass(/dragging/);
-  await page.dispatchEvent("#view", "drop", { dataTransfer: dt });
+  await dropFile(page, "#view", "dropped.robot", text, "text/plain", () => expect(page.locator("body")).toHaveClass(/dragging/));
   await expect(page.locator("body")).not.toHaveClass(/dragging/);
   await expect.poll(async () => (await cosmo(page)).robot?.name).toBe("dropped.robot");
   expect((await cosmo(page)).robot?.modules).toBe(3);

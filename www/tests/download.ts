@@ -8,6 +8,19 @@ export async function download(page: Page, selector: string, path: string): Prom
   return readFileSync(path);
 }
 
+/** Drop a file named `name` holding `text` on `selector`, as a drag from the desktop does: first
+ * `dragover`, then `drop`, with a real DataTransfer. `between` runs after the dragover. */
+export async function dropFile(page: Page, selector: string, name: string, text: string, type: string, between?: () => Promise<void>) {
+  const dt = await page.evaluateHandle(([t, n, ty]) => {
+    const d = new DataTransfer();
+    d.items.add(new File([t], n, { type: ty }));
+    return d;
+  }, [text, name, type] as const);
+  await page.dispatchEvent(selector, "dragover", { dataTransfer: dt });
+  await between?.();
+  await page.dispatchEvent(selector, "drop", { dataTransfer: dt });
+}
+
 /** An SVG document with at least `shapes` drawn elements of `tag`, in each of `colours`. */
 export function expectSvg(b: Buffer, tag: string, shapes: number, colours: string[] = []) {
   const s = b.toString("utf8");

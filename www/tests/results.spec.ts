@@ -3,7 +3,7 @@ import { expect, test } from "@playwright/test";
 import { execFileSync } from "node:child_process";
 import { readFileSync } from "node:fs";
 import { resolve } from "node:path";
-import { expectPng } from "./download";
+import { dropFile, expectPng } from "./download";
 
 const COSMO = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
 const TINY = resolve(__dirname, "../../robots/experiments/tiny.experiment");
@@ -16,12 +16,7 @@ test("a CLI results file loads, plots as box plots, and exports", async ({ page 
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
   // Dropped on the page (the picker's path is the other tests').
-  const dt = await page.evaluateHandle((t) => {
-    const d = new DataTransfer();
-    d.items.add(new File([t], "tiny.json", { type: "application/json" }));
-    return d;
-  }, readFileSync(json, "utf8"));
-  await page.dispatchEvent("body", "drop", { dataTransfer: dt });
+  await dropFile(page, "body", "tiny.json", readFileSync(json, "utf8"), "application/json");
   await expect(page.locator("#status")).toContainText("snake: 2 cases, 4 runs, threshold 50.0 %");
   // Healthy first, then each case keeping (blue) and after detaching (red): 5 boxes.
   const svg = page.locator("#plot svg");

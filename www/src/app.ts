@@ -179,6 +179,12 @@ export class App {
     return true;
   }
 
+  /** The shown robot's name as downloads begin with it: `dog` for robots/dog.robot. */
+  stem(): string {
+    const name = this.robot?.name ?? this.state.robot;
+    return name.replace(/^.*\//, "").replace(/\.robot$/, "") || "robot";
+  }
+
   download(name: string, text: string, type = "application/json") {
     saveBlob(new Blob([text], { type }), name);
   }
@@ -236,6 +242,18 @@ export class App {
 }
 
 /** A click (not a drag, which orbits) on the 3D view: the module under it, else the ground point. */
+/** Disable button `from` and enable `to`, the one that now makes sense (start → cancel, and back
+ * when the run ends). Focus follows if it was on `from` (disabled, it would drop to the page's
+ * body), so a keyboard user goes on from the control they used; focus elsewhere stays. */
+export function handOver(from: string, to: string) {
+  const a = $<HTMLButtonElement>(from);
+  const b = $<HTMLButtonElement>(to);
+  const focused = document.activeElement === a;
+  b.disabled = false;
+  a.disabled = true;
+  if (focused) b.focus();
+}
+
 export function onViewClick(app: App, f: (module: number | null, ground: [number, number] | null) => void) {
   let down: [number, number] | null = null;
   const el = app.view.renderer.domElement;

@@ -48,7 +48,9 @@ export function uplotSvg(u: uPlot, title: string, xLabel: string, yLabel: string
     out.push(`<line x1="${L}" x2="${W - R}" y1="${Y(v).toFixed(2)}" y2="${Y(v).toFixed(2)}" stroke="#e6e9ee"/>`);
     out.push(`<text x="${L - 6}" y="${(Y(v) + 4).toFixed(2)}" text-anchor="end" font-size="11">${log ? v.toExponential(0) : v}</text>`);
   }
-  for (const v of ticks(x0, x1)) {
+  // Whole x (iterations) gets whole ticks only.
+  const whole = xs.every(Number.isInteger);
+  for (const v of ticks(x0, x1).filter((t) => !whole || Number.isInteger(t))) {
     out.push(`<line x1="${X(v).toFixed(2)}" x2="${X(v).toFixed(2)}" y1="${T}" y2="${H - B}" stroke="#f0f2f5"/>`);
     out.push(`<text x="${X(v).toFixed(2)}" y="${H - B + 15}" text-anchor="middle" font-size="11">${v}</text>`);
   }

@@ -7,6 +7,8 @@ import type { Primitive } from "./protocol";
 export interface LessonStep {
   title: string;
   caption: string;
+  /** The caption in an embed, where it differs: an embed shows the view and its overlay only. */
+  embedCaption?: string;
   robot: string;
   failures: [number, "fix" | "free"][];
   primitive: Primitive;
@@ -41,7 +43,9 @@ export const LESSONS: Record<string, Lesson> = {
       {
         title: "Other primitives",
         caption:
-          "A primitive is the gait for one motion. The same cross turns its rhythms to go left: try the arrow keys, or the buttons over the view, for forward, backward, left and right.",
+          "A primitive is the gait for one motion. The same cross turns its rhythms to go left: try the arrow keys, or the ↑ ↓ ← → buttons at the top of the page, for forward, backward, left and right.",
+        embedCaption:
+          "A primitive is the gait for one motion. The same cross turns its rhythms to go left: try the ↑ ↓ ← → buttons over the view, or the arrow keys, for forward, backward, left and right.",
         robot: "cross",
         failures: [],
         primitive: "left",
@@ -49,7 +53,9 @@ export const LESSONS: Record<string, Lesson> = {
       {
         title: "Break its centre",
         caption:
-          "The centre module's hinge is stuck (a fix-joint failure, marked in red and hatched in the module list). Its four arms still swing, but the body no longer bends in the middle: see how much less it gets forward now.",
+          "The centre module's hinge is stuck (a fix-joint failure: red in the view, hatched in the module list). Its four arms still swing, but the body no longer bends in the middle: see how much less it gets forward now.",
+        embedCaption:
+          "The centre module's hinge is stuck (a fix-joint failure: red, its label says so). Its four arms still swing, but the body no longer bends in the middle: see how much less it gets forward now.",
         robot: "cross",
         failures: [[0, "fix"]],
         primitive: "forward",
@@ -58,7 +64,9 @@ export const LESSONS: Record<string, Lesson> = {
       {
         title: "A limp arm",
         caption:
-          "Now the healthy centre and a limp tip of the front arm (a free-joint failure, amber and dotted): its motor gives no torque and it swings where the others push it. A limp tip costs the cross far less than a stuck centre.",
+          "Now the healthy centre and a limp tip of the front arm (a free-joint failure: amber in the view, dotted in the module list): its motor gives no torque and it swings where the others push it. A limp tip costs the cross far less than a stuck centre.",
+        embedCaption:
+          "Now the healthy centre and a limp tip of the front arm (a free-joint failure: amber, its label says so): its motor gives no torque and it swings where the others push it. A limp tip costs the cross far less than a stuck centre.",
         robot: "cross",
         failures: [[2, "free"]],
         primitive: "forward",
@@ -68,6 +76,8 @@ export const LESSONS: Record<string, Lesson> = {
         title: "How far can it get? Plan",
         caption:
           "The planner chains primitives into a tree of places the robot can reach (a rapidly-exploring random tree). Press plan: coverage is the share of the floor around the robot that the tree reaches. Note the healthy cross's coverage.",
+        embedCaption:
+          "The planner chains primitives into a tree of places the robot can reach (a rapidly-exploring random tree); coverage is the share of the floor around the robot that the tree reaches. To plan, open this step in CoSMO Lab (the link above), where its plan is ready to run.",
         robot: "cross",
         failures: [],
         primitive: "forward",
@@ -78,6 +88,8 @@ export const LESSONS: Record<string, Lesson> = {
         title: "Plan the broken cross",
         caption:
           "The same plan, with the centre stuck. Press plan and compare its coverage with the healthy cross's: that drop is what a failure costs the robot.",
+        embedCaption:
+          "The same plan, with the centre stuck: its coverage drops, and that drop is what a failure costs the robot. To plan it, open this step in CoSMO Lab (the link above).",
         robot: "cross",
         failures: [[0, "fix"]],
         primitive: "forward",
@@ -88,6 +100,8 @@ export const LESSONS: Record<string, Lesson> = {
         title: "Let it recover",
         caption:
           "Recovery tries, in turn: plan as it is; re-learn every gait for the broken body while coverage rises; then detach the broken module (here a healthy one moves into the centre's place) and re-learn again, until coverage reaches a threshold a little under the healthy robot's. Press recover and watch the timeline (a few minutes at this budget).",
+        embedCaption:
+          "Recovery tries, in turn: plan as it is; re-learn every gait for the broken body while coverage rises; then detach the broken module (here a healthy one moves into the centre's place) and re-learn again, until coverage reaches a threshold a little under the healthy robot's. To run it, open this step in CoSMO Lab (the link above).",
         robot: "cross",
         failures: [[0, "fix"]],
         primitive: "forward",
@@ -105,3 +119,11 @@ export const LESSONS: Record<string, Lesson> = {
     ],
   },
 };
+
+/** Step `n` (1-based, clamped to the last) of the lesson called `name`, if there is such a lesson. */
+export function lessonStep(name: string | null, n: number): { lesson: Lesson; step: LessonStep; n: number } | undefined {
+  if (name === null || !Object.hasOwn(LESSONS, name)) return undefined;
+  const lesson = LESSONS[name];
+  const k = Math.max(1, Math.min(n, lesson.steps.length));
+  return { lesson, step: lesson.steps[k - 1], n: k };
+}

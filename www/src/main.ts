@@ -94,6 +94,7 @@ requestAnimationFrame(frame);
   screenPoint: (m: number) => view.screenPoint(m),
   learned: learn.learned,
   plottedIterations: learn.plottedIterations,
+  convergenceTicks: learn.convergenceTicks,
   poolRestarts: () => pool.restarts,
   /** Send the n-th task from now broken, so that it throws in its worker, a real crash; `times`
    * times in a row (for tests). */

@@ -59,6 +59,8 @@ export async function planInPool(
   let propagations = 0;
   const abort = () => planner.cancel();
   signal?.addEventListener("abort", abort);
+  // Cancelled while the core was loading: the abort event has gone by.
+  if (signal?.aborted) abort();
   try {
     for (;;) {
       const next = planner.ask() as

@@ -8,6 +8,8 @@ const COLOURS: Record<string, string> = { forward: "#3d7bd9", backward: "#d9453d
 export class ConvergencePlot {
   private plot: uPlot | null = null;
   private series: { primitive: string; best: number[]; mean: number[] }[] = [];
+  /** The iteration axis's tick labels as last drawn (tests read them). */
+  xTicks: string[] = [];
 
   constructor(private readonly host: HTMLElement) {}
 
@@ -21,7 +23,10 @@ export class ConvergencePlot {
         height: 180,
         title: "fitness (units) per iteration",
         scales: { x: { time: false } },
-        axes: [{ label: "iteration" }, {}],
+        // Iterations are whole: ticks only at whole steps.
+        axes: [{ label: "iteration", incrs: [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000], values: (_u, splits) => (this.xTicks = splits.map((v) => String(v))) }, {}],
+        // Whenever uPlot sets the legend off the plot (new data, the cursor leaving): latest values.
+        hooks: { setLegend: [() => this.showLast()] },
         series: [
           {},
           ...this.series.flatMap((s) => [
@@ -44,6 +49,15 @@ export class ConvergencePlot {
     this.plot?.setData(this.data());
   }
 
+  /** Off the plot (no cursor), the legend shows each series' latest value instead of "--". */
+  private showLast() {
+    const u = this.plot;
+    if (!u || u.cursor.idx != null) return;
+    const last = (v: number[]) => (v.length > 0 ? v.length - 1 : null);
+    // (Not fired again: this runs from the setLegend hook.)
+    u.setLegend({ idxs: [u.data[0].length - 1, ...this.series.flatMap((s) => [last(s.best), last(s.mean)])] }, false);
+  }
+
   private data(): uPlot.AlignedData {
     const n = Math.max(1, ...this.series.map((s) => s.best.length));
     const x = Array.from({ length: n }, (_, i) => i + 1);
@@ -51,9 +65,9 @@ export class ConvergencePlot {
     return [x, ...this.series.flatMap((s) => [col(s.best), col(s.mean)])] as uPlot.AlignedData;
   }
 
-  /** Download as SVG or PNG. */
-  download(kind: "svg" | "png") {
-    if (this.plot) void downloadUplot(this.plot, kind, "convergence", "fitness (units) per iteration", "iteration", "fitness (units)");
+  /** Save the plot as `STEM-convergence.svg` (or .png). */
+  download(kind: "svg" | "png", stem: string) {
+    if (this.plot) void downloadUplot(this.plot, kind, `${stem}-convergence`, "fitness (units) per iteration", "iteration", "fitness (units)");
   }
 
   /** The SVG export's text (tests read it). */
@@ -118,7 +132,8 @@ export class HingePlot {
   }
 
   /** Download as SVG or PNG. */
-  download(kind: "svg" | "png", module: number) {
-    void downloadUplot(this.plot, kind, `hinge-${module}`, `hinge of module ${module}: actual and commanded angle`, "time (s)", "angle (rad)");
+  /** Save the plot as `STEM-hinge-M.svg` (or .png). */
+  download(kind: "svg" | "png", module: number, stem: string) {
+    void downloadUplot(this.plot, kind, `${stem}-hinge-${module}`, `hinge of module ${module}: actual and commanded angle`, "time (s)", "angle (rad)");
   }
 }

@@ -1,7 +1,10 @@
 // What the URL holds (share and embed): robot (a shipped one's name, or an edited robot file's
 // text, compressed), failures, when they happen, primitive, seed. Parsing never trusts the URL:
-// unknown or malformed values fall back to the defaults.
+// unknown or malformed values fall back to the defaults. In a lesson's step, what the URL leaves
+// out (robot, failures, primitive) is the step's, so a typed `?lesson=cross&step=3` shows the
+// step's stuck centre.
 import { deflateSync, inflateSync, strFromU8, strToU8 } from "fflate";
+import { lessonStep } from "./lessons";
 import type { Primitive } from "./protocol";
 
 export interface AppState {
@@ -52,19 +55,24 @@ export function readState(search: string): AppState {
   }
   const at = Number(q.get("at") ?? 0);
   const seed = Number(q.get("seed") ?? 0);
-  const robot = q.get("robot") ?? "cross";
   const code = q.get("text");
   const file = q.get("file") ?? "";
+  const lesson = /^[a-z0-9-]{1,40}$/.test(q.get("lesson") ?? "") ? q.get("lesson") : null;
+  const step = Math.max(1, Math.min(100, Math.trunc(Number(q.get("step") ?? 1)) || 1));
+  const stepShown = lessonStep(lesson, step)?.step;
+  const robot = q.get("robot") ?? stepShown?.robot ?? "cross";
+  if (!q.has("fail")) for (const [m, k] of stepShown?.failures ?? []) failures.set(m, k);
+  const primitive = (q.get("primitive") ?? stepShown?.primitive) as Primitive;
   return {
     robot: /^[a-z0-9-]{1,40}$/.test(robot) ? robot : "cross",
     robotText: code ? decodeRobotText(code) : null,
     robotFile: /^[\w .-]{1,80}$/.test(file) ? file : "robot.robot",
     failures,
     failAtS: Number.isFinite(at) && at >= 0 && at <= 3600 ? at : 0,
-    primitive: PRIMITIVES.includes(q.get("primitive") as Primitive) ? (q.get("primitive") as Primitive) : "forward",
+    primitive: PRIMITIVES.includes(primitive) ? primitive : "forward",
     seed: Number.isSafeInteger(seed) && seed >= 0 ? seed : 0,
-    lesson: /^[a-z0-9-]{1,40}$/.test(q.get("lesson") ?? "") ? q.get("lesson") : null,
-    step: Math.max(1, Math.min(100, Math.trunc(Number(q.get("step") ?? 1)) || 1)),
+    lesson,
+    step,
   };
 }
 
@@ -77,7 +85,8 @@ export function writeState(s: AppState, embed?: boolean): string {
     q.set("text", encodeRobotText(s.robotText));
   }
   const fail = [...s.failures.entries()].sort((a, b) => a[0] - b[0]).map(([m, k]) => `${m}:${k}`).join(",");
-  if (fail) q.set("fail", fail);
+  // In a lesson, no failures is said (`fail=`): left out, the URL would mean the step's.
+  if (fail || s.lesson) q.set("fail", fail);
   if (s.failAtS) q.set("at", String(s.failAtS));
   q.set("primitive", s.primitive);
   if (s.seed) q.set("seed", String(s.seed));

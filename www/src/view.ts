@@ -35,8 +35,10 @@ export class View {
   private labels: { object: CSS2DObject; text: string }[] = [];
   private states: string[] = [];
   private readonly labelRenderer = new CSS2DRenderer();
-  /** Label every module (else only the broken and the selected ones). */
+  /** Label every module (else only the broken, the selected and the hovered ones). */
   private allLabels = false;
+  /** The module under the mouse pointer, labelled while it is there. */
+  private hovered: number | null = null;
   private selected: number | null = null;
   private hingeMaterial = new THREE.MeshStandardMaterial({ color: 0x2b2f36, metalness: 0.4, roughness: 0.5 });
   private sun: THREE.DirectionalLight;
@@ -72,6 +74,12 @@ export class View {
     ld.className = "labels";
     ld.setAttribute("aria-hidden", "true");
     host.appendChild(ld);
+    // A module's number and name show while the pointer is over it (a mouse: touch has no hover).
+    const canvas = this.renderer.domElement;
+    canvas.addEventListener("pointermove", (e) => {
+      if (e.pointerType === "mouse" && e.buttons === 0) this.hover(this.pick(e.clientX, e.clientY));
+    });
+    canvas.addEventListener("pointerleave", () => this.hover(null));
     this.scene.background = new THREE.Color(0xeef1f5);
     this.world.rotation.x = -Math.PI / 2;
     this.scene.add(this.world);
@@ -194,6 +202,13 @@ export class View {
     this.drawLabels();
   }
 
+  /** Label module `m` as the one under the pointer, or none. */
+  hover(m: number | null) {
+    if (m === this.hovered) return;
+    this.hovered = m;
+    this.drawLabels();
+  }
+
   /** Mark module `m` as selected (from the keyboard's module list), or none. */
   select(m: number | null) {
     if (this.selected !== null) this.materials[this.selected]?.emissive.setHex(0x000000);
@@ -210,7 +225,7 @@ export class View {
       const el = l.object.element;
       el.textContent = broken ? `${l.text} · ${STATE_WORDS[state]}` : l.text;
       el.className = `label ${state}${m === this.selected ? " selected" : ""}`;
-      l.object.visible = this.allLabels || broken || m === this.selected;
+      l.object.visible = this.allLabels || broken || m === this.selected || m === this.hovered;
     });
   }
 

@@ -99,3 +99,43 @@ test("the demos' tabs are tabs: one selected, arrow keys move between them", asy
   await expect(page.getByRole("tab", { name: "PSO on Ackley" })).toHaveAttribute("aria-selected", "true");
   await expect(page.getByRole("tabpanel")).toHaveAttribute("aria-labelledby", "tab-pso");
 });
+
+test("the arrow keys belong to the focused control; elsewhere they choose the primitive", async ({ page }) => {
+  // The dog, between the cross and the lizard in the picker: all three have the four primitives.
+  await page.goto("./?robot=dog");
+  await expect(page.locator("#module-list button").first()).toBeVisible();
+  const active = () => page.locator("#bar [data-primitive].active").getAttribute("data-primitive");
+  await expect.poll(active).toBe("forward");
+  // On the robot picker (and in a field) the arrows are the control's, not a primitive.
+  await page.locator("#robot").focus();
+  await page.keyboard.press("ArrowLeft");
+  await page.keyboard.press("ArrowDown");
+  await page.locator("#plan-iterations").focus();
+  await page.keyboard.press("ArrowRight");
+  expect(await active()).toBe("forward");
+  await expect(page).toHaveURL(/primitive=forward/);
+  // Off the controls they choose it.
+  await page.locator("#plan-iterations").blur();
+  await expect(page.locator('#bar [data-primitive="left"]')).toBeEnabled();
+  await page.keyboard.press("ArrowLeft");
+  await expect.poll(active).toBe("left");
+});
+
+test("starting and cancelling from the keyboard keeps focus on the control that now makes sense", async ({ page }) => {
+  await page.goto("./?robot=cross&fail=4:free");
+  await expect(page.locator("#module-list button")).toHaveCount(9);
+  for (const [run, cancel, status] of [
+    ["#learn-run", "#learn-cancel", "#learn-status"],
+    ["#plan-run", "#plan-cancel", "#plan-status"],
+    ["#rec-run", "#rec-cancel", "#rec-status"],
+  ]) {
+    await page.locator(run).focus();
+    await page.keyboard.press("Enter");
+    // Running: the start button is disabled and focus is on cancel, not dropped to the page.
+    await expect(page.locator(cancel)).toBeFocused();
+    await expect(page.locator(run)).toBeDisabled();
+    await page.keyboard.press("Enter");
+    await expect(page.locator(status)).toContainText("cancelled");
+    await expect(page.locator(run)).toBeFocused();
+  }
+});

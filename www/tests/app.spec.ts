@@ -42,8 +42,8 @@ test("opening the link shows the cross walking forward, without console errors",
 test("the hinge plot exports as SVG and PNG", async ({ page }, info) => {
   await page.goto("./");
   await simulatedPast(page, 1.5);
-  expectSvg(await download(page, "#hinge-svg", info.outputPath("hinge.svg")), "path", 2, ["#3d7bd9", "#1d2330"]);
-  expectPng(await download(page, "#hinge-png", info.outputPath("hinge.png")), 200, 100);
+  expectSvg(await download(page, "#hinge-svg", info.outputPath("hinge.svg"), "cross-hinge-0.svg"), "path", 2, ["#3d7bd9", "#1d2330"]);
+  expectPng(await download(page, "#hinge-png", info.outputPath("hinge.png"), "cross-hinge-0.png"), 200, 100);
 });
 
 test("the robot picker shows another shipped robot", async ({ page }, info) => {

@@ -73,7 +73,7 @@ test("copy link says copied, then what it does again", async ({ page, context })
   expect(await page.evaluate(() => navigator.clipboard.readText())).toContain("robot=dog");
 });
 
-test("on a phone the view keeps half the screen and the panels follow below it", async ({ page }) => {
+test("on a phone the view keeps half the screen and the page scrolls on to the panels below it", async ({ page }) => {
   await page.setViewportSize({ width: 390, height: 844 });
   await live(page, "./?robot=cross");
   const view = (await page.locator("#view").boundingBox())!;
@@ -81,9 +81,14 @@ test("on a phone the view keeps half the screen and the panels follow below it",
   expect(view.height).toBeGreaterThanOrEqual(844 / 2);
   expect(view.width).toBeGreaterThanOrEqual(380);
   expect(panel.y).toBeGreaterThanOrEqual(view.y + view.height - 1);
-  // The panels scroll on their own: the last section can be reached.
+  // The page itself scrolls, the panels at their full height below the view (not a scroll box of
+  // what the view leaves): the last section is reached by scrolling the page.
+  const scroll = await page.evaluate(() => ({ page: document.scrollingElement!.scrollHeight, panel: [document.getElementById("panel")!.scrollHeight, document.getElementById("panel")!.clientHeight] }));
+  expect(scroll.page).toBeGreaterThan(844 * 2);
+  expect(scroll.panel[0]).toBe(scroll.panel[1]);
   await page.locator("#editor").scrollIntoViewIfNeeded();
   await expect(page.locator("#editor")).toBeInViewport();
+  expect(await page.evaluate(() => window.scrollY)).toBeGreaterThan(844);
 });
 
 test("the file pickers can be reached from the keyboard", async ({ page }) => {

@@ -2,8 +2,11 @@
 import { expect, type Page } from "@playwright/test";
 import { readFileSync } from "node:fs";
 
-export async function download(page: Page, selector: string, path: string): Promise<Buffer> {
+/** Click `selector`, save what it downloads at `path` and return its bytes; `named`: the file
+ * name the page gives it (downloads are named alike: `dog-plan.json`, `dog-learned-gaits.json`). */
+export async function download(page: Page, selector: string, path: string, named?: string): Promise<Buffer> {
   const [dl] = await Promise.all([page.waitForEvent("download"), page.click(selector)]);
+  if (named !== undefined) expect(dl.suggestedFilename()).toBe(named);
   await dl.saveAs(path);
   return readFileSync(path);
 }

@@ -45,12 +45,24 @@ test("a small learning run draws its plot and equals the native run", async ({ p
   const sim = JSON.parse(execFileSync(COSMO, ["simulate", "cross", "--gait", file, "--primitive", "forward", "--seconds", "2", "--json"], { encoding: "utf8" }));
   expect(sim.progress).toBe(JSON.parse(browser).primitives.forward.fitness);
   // The convergence plot exports as SVG (a path per series) and PNG.
-  expectSvg(await download(page, "#conv-svg", info.outputPath("convergence.svg")), "path", 2, ["#3d7bd9"]);
-  expectPng(await download(page, "#conv-png", info.outputPath("convergence.png")), 200, 150);
+  expectSvg(await download(page, "#conv-svg", info.outputPath("convergence.svg"), "cross-convergence.svg"), "path", 2, ["#3d7bd9"]);
+  expectPng(await download(page, "#conv-png", info.outputPath("convergence.png"), "cross-convergence.png"), 200, 150);
   // The learned gaits are offered beside the shipped ones, not swapped in unasked (a small
   // run's gaits walk worse, and have one primitive of four): the robot keeps its gaits, and
   // nothing is kept for another page (a reload) to find.
+  // Its fitness (2 s trials) is not set beside the shipped gaits' (15 s trials) as if comparable.
   await expect(page.locator("#learn-compare")).toContainText(`forward ${JSON.parse(browser).primitives.forward.fitness.toFixed(2)} units (shipped gaits: `);
+  await expect(page.locator("#learn-compare")).toContainText("in 15 s trials of the healthy robot: not the same test");
+  await expect(page.locator("#learn-compare")).toContainText("Learned, in 2 s trials of the healthy robot");
+  // The convergence plot's iteration axis is whole iterations; off the plot its legend shows
+  // the latest values, not "--".
+  const ticks = (await hook(page, "convergenceTicks")) as string[];
+  expect(ticks.length).toBeGreaterThan(0);
+  for (const t of ticks) expect(t).toMatch(/^\d+$/);
+  const legend = await page.locator("#convergence .u-legend .u-value").allTextContents();
+  expect(legend.length).toBe(3);
+  expect(legend).not.toContain("--");
+  expect(legend[0]).toBe("3");
   await expect(page.locator("#learn-compare")).toContainText("These gaits have no backward, left, right");
   await expect(page.locator("#gait-source")).toHaveText("shipped gaits");
   const other = await page.context().newPage();
@@ -117,9 +129,9 @@ test("cancel stops learning mid-run and offers nothing; the next run is the CLI'
   // The offer downloads the learned gaits as the file `cosmo learn` writes, byte for byte; the
   // gaits driving the robot download as their own file (the shipped one).
   await expect(page.locator("#learn-offer")).toBeVisible();
-  expect((await download(page, "#learn-download", info.outputPath("learned.json"))).toString("utf8")).toBe(cli);
+  expect((await download(page, "#learn-download", info.outputPath("learned.json"), "cross-learned-gaits.json")).toString("utf8")).toBe(cli);
   const shipped = readFileSync(resolve(__dirname, "../../robots/gaits/cross.json"), "utf8");
-  expect((await download(page, "#gait-download", info.outputPath("driving.json"))).toString("utf8")).toBe(shipped);
+  expect((await download(page, "#gait-download", info.outputPath("driving.json"), "cross-gaits.json")).toString("utf8")).toBe(shipped);
   // "discard them": the offer goes, the robot keeps its gaits, and nothing is kept for a reload.
   await page.getByRole("button", { name: "discard them" }).click();
   await expect(page.locator("#learn-offer")).toBeHidden();

@@ -2,7 +2,9 @@
 // step), with a caption, the fields it fills and the panel it is about; embedded, its caption
 // sits in the embed's overlay and its links stay embeds.
 import { expect, test, type Page } from "@playwright/test";
+import { LESSONS } from "../src/lessons";
 
+const labels = (page: Page) => page.evaluate(() => (window as unknown as { cosmo: { labels(): string[] } }).cosmo.labels());
 const robot = (page: Page) =>
   page.evaluate(() => (window as unknown as { cosmo: { robot(): { hingeStates: string[] } | null } }).cosmo.robot());
 
@@ -39,6 +41,97 @@ test("a lesson's steps lead from the walking cross to its recovery, each a link 
   await expect(page).not.toHaveURL(/lesson=/);
   await expect(page).toHaveURL(/fail=0(%3A|:)fix/);
   await expect(box).toBeHidden();
+});
+
+test("a typed step link alone gives the step's robot, failures and primitive, embedded or not", async ({ page }) => {
+  test.setTimeout(120_000); // five page loads, each building its robot
+  const states = async () => (await robot(page))?.hingeStates;
+  const healthy = Array(9).fill("healthy");
+  // Step 2 turns left; step 3 has the centre stuck, step 4 a limp tip, as their captions say.
+  await page.goto("./?lesson=cross&step=2");
+  await expect(page.locator('#bar [data-primitive="left"]')).toHaveClass(/active/);
+  await expect.poll(states).toEqual(healthy);
+  await page.goto("./?lesson=cross&step=3");
+  await expect.poll(states).toEqual(["fixed", ...healthy.slice(1)]);
+  await expect(page.locator('#bar [data-primitive="forward"]')).toHaveClass(/active/);
+  // What the page then shares says so in full.
+  await expect(page).toHaveURL(/fail=0(%3A|:)fix/);
+  await page.goto("./?lesson=cross&step=4");
+  await expect.poll(states).toEqual(["healthy", "healthy", "free", ...healthy.slice(3)]);
+  // A step the student mended stays mended in its link (`fail=` says none).
+  await page.goto("./?lesson=cross&step=3&fail=");
+  await expect.poll(states).toEqual(healthy);
+  await expect(page).toHaveURL(/fail=&|fail=$/);
+  // Embedded, "open in CoSMO Lab" opens the step as it is.
+  await page.goto("./?lesson=cross&step=6&embed=1");
+  await expect.poll(states).toEqual(["fixed", ...healthy.slice(1)]);
+  const open = await page.locator("#embed-open").getAttribute("href");
+  expect(open).toMatch(/fail=0%3Afix/);
+  expect(open).toMatch(/lesson=cross&step=6/);
+  expect(open).not.toMatch(/embed=1/);
+});
+
+test("each caption is true of what is on screen: the lesson numbers every module, an embed's captions speak of its own view", async ({ page }) => {
+  // Step 1 speaks of "the numbers over the modules": they are there, one per module.
+  await page.goto("./?lesson=cross&step=1");
+  await expect.poll(async () => (await labels(page)).length).toBe(9);
+  expect(await labels(page)).toContain("0 c");
+  await expect(page.locator(".labels .label").filter({ hasText: /^4 / })).toBeVisible();
+  // An embed shows the view and its overlay only: no caption it shows speaks of a panel, the
+  // module list or a button the embed does not have.
+  for (const [i, step] of LESSONS.cross.steps.entries()) {
+    const shown = step.embedCaption ?? step.caption;
+    expect(shown, `step ${i + 1}`).not.toMatch(/module list|panel|press|at the top/i);
+  }
+  await page.setViewportSize({ width: 800, height: 500 });
+  await page.goto("./?lesson=cross&step=3&embed=1");
+  await expect(page.locator("#embed-lesson .lesson-caption")).toHaveText(LESSONS.cross.steps[2].embedCaption!);
+  // "Its label says so": the stuck centre's label says fix-joint, in the embed too.
+  await expect.poll(() => labels(page)).toContain("0 c · fix-joint");
+  await expect(page.locator("#embed-lesson .lesson-caption")).not.toContainText("module list");
+});
+
+test("outside a lesson a module's number shows while the mouse is over it", async ({ page }) => {
+  await page.goto("./?robot=cross");
+  await expect.poll(() => robot(page)).not.toBeNull();
+  await page.locator("#pause").click();
+  expect(await labels(page)).toEqual([]);
+  const at = (await page.evaluate(() => (window as unknown as { cosmo: { screenPoint(m: number): [number, number] | null } }).cosmo.screenPoint(4)))!;
+  await page.mouse.move(at[0], at[1]);
+  await expect.poll(() => labels(page)).toEqual(["4 b2"]);
+  // Off the robot, no label.
+  const view = (await page.locator("#view canvas").first().boundingBox())!;
+  await page.mouse.move(view.x + 5, view.y + view.height - 5);
+  await expect.poll(() => labels(page)).toEqual([]);
+});
+
+test("a step that points at a panel keeps its own title and instruction in view, beside the view and on a phone", async ({ page }) => {
+  test.setTimeout(120_000); // five page loads
+  const box = page.getByRole("region", { name: "lesson step" });
+  const stepInView = async (n: number) => {
+    await expect(box).toContainText(`step ${n} of 8`);
+    await expect(box.locator("h2")).toBeInViewport({ ratio: 1 });
+    await expect(box.locator(".lesson-caption")).toBeInViewport({ ratio: 1 });
+  };
+  await page.setViewportSize({ width: 1400, height: 900 });
+  for (const [n, panel] of [[5, "#plan"], [6, "#plan"], [7, "#recover"]] as const) {
+    await page.goto(`./?lesson=cross&step=${n}`);
+    await expect(page.locator(panel)).toHaveClass(/lesson-focus/);
+    // The panel came into view (its heading, below the step), and the step stayed.
+    await expect(page.locator(`${panel} h2`)).toBeInViewport({ ratio: 1 });
+    await stepInView(n);
+    const step = (await box.boundingBox())!;
+    const heading = (await page.locator(`${panel} h2`).boundingBox())!;
+    expect(heading.y).toBeGreaterThanOrEqual(step.y + step.height);
+  }
+  await page.setViewportSize({ width: 390, height: 844 });
+  for (const n of [3, 6]) {
+    await page.goto(`./?lesson=cross&step=${n}`);
+    await stepInView(n);
+    // On a phone the step leads on to its panel with a link.
+    await box.getByRole("link", { name: /^go to the panel/ }).click();
+    await expect(page.locator(n === 3 ? "#failures-panel h2" : "#plan h2")).toBeInViewport();
+  }
 });
 
 test("an embedded step shows its caption in the overlay and its links stay embeds; the last leads to the results", async ({ page }) => {

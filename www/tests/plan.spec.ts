@@ -57,9 +57,9 @@ test("a plan draws its tree and coverage, the tree cosmo plan grows", async ({ p
   });
   expect(coloured).toBeGreaterThan(50);
   // The top view exports as SVG (cells and edges) and PNG; the plan as the CLI's JSON.
-  expectSvg(await download(page, "#plan-svg", info.outputPath("top.svg")), "line", p.vertices - 1);
-  expectPng(await download(page, "#plan-png", info.outputPath("top.png")), 400, 400);
-  const json = JSON.parse((await download(page, "#plan-json", info.outputPath("plan.json"))).toString("utf8"));
+  expectSvg(await download(page, "#plan-svg", info.outputPath("top.svg"), "cross-plan.svg"), "line", p.vertices - 1);
+  expectPng(await download(page, "#plan-png", info.outputPath("top.png"), "cross-plan.png"), 400, 400);
+  const json = JSON.parse((await download(page, "#plan-json", info.outputPath("plan.json"), "cross-plan.json")).toString("utf8"));
   sameTree(json, browser);
   // The downloaded plan is a plan file: `cosmo replay` replays it to its last vertex's state.
   const last = json.vertices[json.vertices.length - 1];
@@ -132,6 +132,11 @@ test("cancel stops a plan: its tree is cosmo plan's tree of the iterations it fi
   await plan(page, 200, 2, 2, 3);
   await page.locator("#plan-run").click();
   await expect(page.locator("#plan-status")).toContainText("iteration 3/200", { timeout: 60_000 });
+  // A module clicked while the plan runs stays as it is, and the page says why.
+  await page.locator('#module-list button[data-module="4"]').click();
+  await expect(page.locator("#error")).toContainText("module 4 stays as it is while the plan runs");
+  await expect(page.locator('#module-list button[data-module="4"]')).toHaveAccessibleName(/: healthy$/);
+  await expect(page).not.toHaveURL(/fail=/);
   await page.locator("#plan-cancel").click();
   await expect(page.locator("#plan-status")).toContainText("cancelled at");
   await expect(page.locator("#plan-run")).toBeEnabled();

@@ -49,12 +49,12 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   for (const k of ["outcome", "steps", "initial_coverage_percent", "best_before_detaching_percent", "best_after_detaching_percent", "failures", "gaits", "threshold_percent"])
     expect(browser[k], k).toEqual(cli[k]);
   // The timeline exports as SVG and PNG; the report as the CLI's JSON.
-  expectSvg(await download(page, "#rec-svg", info.outputPath("timeline.svg")), "rect", 5);
-  expectPng(await download(page, "#rec-png", info.outputPath("timeline.png")), 400, 200);
+  expectSvg(await download(page, "#rec-svg", info.outputPath("timeline.svg"), "cross-recovery.svg"), "rect", 5);
+  expectPng(await download(page, "#rec-png", info.outputPath("timeline.png"), "cross-recovery.png"), 400, 200);
   // The browser's recovery file has the CLI's inputs, and the CLI runs it again to the same report.
   expect(browser.inputs).toEqual(cli.inputs);
   const saved = info.outputPath("recovery.json");
-  expect(JSON.parse((await download(page, "#rec-json", saved)).toString("utf8")).steps).toEqual(cli.steps);
+  expect(JSON.parse((await download(page, "#rec-json", saved, "cross-recovery.json")).toString("utf8")).steps).toEqual(cli.steps);
   const again = spawnSync(COSMO, ["recover", "--rerun", saved], { encoding: "utf8" });
   expect(again.status, again.stderr).toBe(0);
   expect(again.stderr).toContain("the same report bit for bit");

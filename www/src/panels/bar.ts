@@ -33,7 +33,12 @@ export function barPanel(app: App) {
   });
   for (const b of document.querySelectorAll<HTMLButtonElement>("[data-primitive]")) b.addEventListener("click", () => app.setPrimitive(b.dataset.primitive as Primitive));
   window.addEventListener("keydown", (e) => {
-    if (e.target instanceof HTMLTextAreaElement || e.target instanceof HTMLInputElement) return;
+    // The arrow keys are the focused control's first (a select's options, a field's caret, a
+    // widget's own keys); only on the page, the view or a plain button do they choose a primitive.
+    const t = e.target;
+    if (e.defaultPrevented || e.altKey || e.ctrlKey || e.metaKey) return;
+    if (t instanceof HTMLSelectElement || t instanceof HTMLTextAreaElement || t instanceof HTMLInputElement) return;
+    if (t instanceof HTMLElement && (t.isContentEditable || t.closest('[role="tablist"], [role="listbox"], [role="slider"], [role="menu"], [role="radiogroup"], dialog'))) return;
     const p = KEYS[e.key];
     if (!p) return;
     e.preventDefault();

@@ -32,7 +32,8 @@ export function failuresPanel(app: App) {
     });
   };
   const cycle = (m: number) => {
-    if (app.planning) return; // a plan is of the robot as it is
+    // A plan is of the robot as it was when it started: said, not silently ignored.
+    if (app.planning) return app.showError(`module ${m} stays as it is while the plan runs (it plans the robot as it started): break or mend it once the plan is done or cancelled`);
     const now = state.failures.get(m);
     const next = now === undefined ? "fix" : now === "fix" ? "free" : "healthy";
     if (next === "healthy") state.failures.delete(m);

@@ -24,7 +24,7 @@ export function hingesPanel(app: App) {
       plot.clear();
     }
   });
-  $("hinge-svg").addEventListener("click", () => plot.download("svg", module()));
-  $("hinge-png").addEventListener("click", () => plot.download("png", module()));
+  $("hinge-svg").addEventListener("click", () => plot.download("svg", module(), app.stem()));
+  $("hinge-png").addEventListener("click", () => plot.download("png", module(), app.stem()));
   return { draw: () => plot.draw() };
 }

@@ -2,7 +2,7 @@
 // is offered beside the gaits driving the robot, never swapped in unasked: used, it drives the
 // robot and is kept in this browser; discarded, nothing changes. Gait files download and upload
 // (the same JSON `cosmo learn` writes).
-import { $, type App } from "../app";
+import { $, handOver, type App } from "../app";
 import { learnInPool, type LearnOptions } from "../learn";
 import { ConvergencePlot } from "../plots";
 
@@ -13,8 +13,8 @@ export function learnPanel(app: App) {
   let lastLearned: string | null = null;
   /** A learned gait file offered, not yet used or discarded. */
   let pendingText: string | null = null;
-  $("conv-svg").addEventListener("click", () => convergence.download("svg"));
-  $("conv-png").addEventListener("click", () => convergence.download("png"));
+  $("conv-svg").addEventListener("click", () => convergence.download("svg", app.stem()));
+  $("conv-png").addEventListener("click", () => convergence.download("png", app.stem()));
 
   app.listen((m) => {
     if (m.type !== "loaded") return;
@@ -52,8 +52,7 @@ export function learnPanel(app: App) {
     const o = options();
     if (o.primitives.length === 0) return app.showError("choose at least one primitive to learn");
     const run = (app.learning = new AbortController());
-    $<HTMLButtonElement>("learn-run").disabled = true;
-    $<HTMLButtonElement>("learn-cancel").disabled = false;
+    handOver("learn-run", "learn-cancel");
     convergence.reset(o.primitives);
     const started = performance.now();
     const status = $("learn-status");
@@ -79,8 +78,7 @@ export function learnPanel(app: App) {
       if (!aborted) app.showError(e instanceof Error ? e.message : String(e));
     } finally {
       app.learning = null;
-      $<HTMLButtonElement>("learn-run").disabled = false;
-      $<HTMLButtonElement>("learn-cancel").disabled = true;
+      handOver("learn-cancel", "learn-run");
     }
   });
   $("learn-cancel").addEventListener("click", () => app.learning?.abort());
@@ -95,10 +93,15 @@ export function learnPanel(app: App) {
         return null;
       }
     };
+    // The two fitnesses compare only if they come from the same test: trials as long, the same
+    // modules broken. Else each says what it was measured on, and that they differ.
+    const body = (f: string) => (f ? `broken robot (${f})` : "healthy robot");
     let trial = "";
     try {
-      const s = (JSON.parse(current) as { learning?: { seconds?: number } }).learning?.seconds;
-      if (typeof s === "number") trial = ` in ${s} s trials`;
+      const g = JSON.parse(current) as { failures?: string; learning?: { seconds?: number } };
+      const s = g.learning?.seconds;
+      const same = s === o.seconds && (g.failures ?? "") === o.failures;
+      if (typeof s === "number") trial = same ? ", the same trials" : ` in ${s} s trials of the ${body(g.failures ?? "")}: not the same test`;
     } catch {
       // the default wave: no gait file
     }
@@ -109,7 +112,7 @@ export function learnPanel(app: App) {
     });
     const missing = (app.robot?.primitives ?? []).filter((p) => !o.primitives.includes(p));
     $("learn-compare").textContent =
-      `Learned, in ${o.seconds} s trials with ${o.particles} particles × ${o.iterations} iterations: ${parts.join("; ")}. ` +
+      `Learned, in ${o.seconds} s trials of the ${body(o.failures)} with ${o.particles} particles × ${o.iterations} iterations: ${parts.join("; ")}. ` +
       `The robot still walks with ${currentName}.` +
       (missing.length ? ` These gaits have no ${missing.join(", ")}: with them the robot cannot ${missing.length > 1 ? "go those ways" : "go that way"} until you learn ${missing.length > 1 ? "them" : "it"}.` : "");
     $("learn-offer").hidden = false;
@@ -127,12 +130,12 @@ export function learnPanel(app: App) {
   });
   $("learn-download").addEventListener("click", () => {
     const r = app.robot;
-    if (pendingText && r) app.download(`${r.name.replace(/^.*\//, "").replace(/\.robot$/, "")}-learned-gaits.json`, pendingText);
+    if (pendingText && r) app.download(`${app.stem()}-learned-gaits.json`, pendingText);
   });
 
   $("gait-download").addEventListener("click", () => {
     const r = app.robot;
-    if (r?.gait) app.download(`${r.name.replace(/^.*\//, "").replace(/\.robot$/, "")}-gaits.json`, r.gait);
+    if (r?.gait) app.download(`${app.stem()}-gaits.json`, r.gait);
   });
   $<HTMLInputElement>("gait-upload").addEventListener("change", async (e) => {
     const f = (e.target as HTMLInputElement).files?.[0];
@@ -143,5 +146,5 @@ export function learnPanel(app: App) {
   });
   $("gait-shipped").addEventListener("click", () => void app.forgetGait());
 
-  return { learned: () => lastLearned, plottedIterations: () => convergence.points() };
+  return { learned: () => lastLearned, plottedIterations: () => convergence.points(), convergenceTicks: () => convergence.xTicks };
 }

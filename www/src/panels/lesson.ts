@@ -2,8 +2,11 @@
 // overlay), links to the previous and next steps (each a full URL state, so a teacher can link
 // to or embed any step), the fields the step fills, and the panel it is about.
 import { $, type App } from "../app";
-import { LESSONS, type LessonStep } from "../lessons";
+import { LESSONS, lessonStep } from "../lessons";
 import { writeState, type AppState } from "../state";
+
+/** The layout with the panels under the view, not beside it (as style.css says). */
+const ONE_COLUMN = "(max-width: 700px)";
 
 /** The address of step `n` (1-based) of `lesson`, as an embed or not. */
 export function stepUrl(lesson: string, n: number, embed: boolean): string {
@@ -24,18 +27,17 @@ export function stepUrl(lesson: string, n: number, embed: boolean): string {
 
 export function lessonPanel(app: App, embed: boolean) {
   const { state } = app;
-  const lesson = state.lesson ? LESSONS[state.lesson] : undefined;
-  if (!lesson || !state.lesson) return;
+  const at = lessonStep(state.lesson, state.step);
+  if (!at || !state.lesson) return;
   const name = state.lesson;
-  const n = Math.min(state.step, lesson.steps.length);
-  const step: LessonStep = lesson.steps[n - 1];
+  const { lesson, step, n } = at;
   const box = $(embed ? "embed-lesson" : "lesson");
   box.hidden = false;
   const h = document.createElement(embed ? "strong" : "h2");
   h.textContent = `${lesson.title} · step ${n} of ${lesson.steps.length}: ${step.title}`;
   const p = document.createElement("p");
   p.className = "lesson-caption";
-  p.textContent = step.caption;
+  p.textContent = (embed ? step.embedCaption : undefined) ?? step.caption;
   const nav = document.createElement("p");
   nav.className = "lesson-nav";
   const link = (text: string, href: string, label: string) => {
@@ -53,6 +55,10 @@ export function lessonPanel(app: App, embed: boolean) {
     nav.append(" ", link("leave the lesson", `${location.pathname}${writeState(leave, false)}`, "leave the lesson"));
   }
   box.replaceChildren(h, p, nav);
+  // A lesson numbers every module in the view, embedded or not: its captions name them.
+  app.view.setLabels(true);
+  const all = document.getElementById("show-labels") as HTMLInputElement | null;
+  if (all) all.checked = true;
   for (const [id, v] of Object.entries(step.fields ?? {})) {
     const input = document.getElementById(id) as HTMLInputElement | null;
     if (input) input.value = String(v);
@@ -60,7 +66,16 @@ export function lessonPanel(app: App, embed: boolean) {
   if (step.panel && !embed) {
     const panel = $(step.panel);
     panel.classList.add("lesson-focus");
-    // Once the page is laid out: the caption stays at the top, the panel comes into view.
-    requestAnimationFrame(() => panel.scrollIntoView({ block: "nearest" }));
+    const heading = panel.querySelector("h2")?.firstChild?.textContent?.trim() ?? "the panel";
+    nav.append(" ", link(`↓ ${heading}`, `#${step.panel}`, `go to the panel: ${heading}`));
+    // Once the page is laid out. Side by side, the panels scroll in their own column under the
+    // step (sticky at its top): the panel comes into view just below the step. In one column (a
+    // phone: the view first, then the step, then the panels, the page scrolling) scrolling to
+    // the panel would leave the step behind: the step stays in view, its link leads on.
+    requestAnimationFrame(() => {
+      if (matchMedia(ONE_COLUMN).matches) return;
+      panel.style.scrollMarginTop = `${box.offsetHeight + 12}px`;
+      panel.scrollIntoView({ block: "start" });
+    });
   }
 }

@@ -1,7 +1,7 @@
 // The Plan panel: the RRT here, every expansion's primitives in the pool; the tree grows in 3D
 // and in the top view; a goal (a click on the ground or the top view) lights the path to its
 // nearest vertex, and the robot replays it from the start (the replay bar).
-import { $, onViewClick, type App } from "../app";
+import { $, handOver, onViewClick, type App } from "../app";
 import { planInPool, type Planner, type PlanOptions } from "../plan";
 import { PROTOCOL_VERSION, type ReplayData } from "../protocol";
 import { PRIMITIVE_COLOURS, TopView } from "../topview";
@@ -92,8 +92,7 @@ export function planPanel(app: App) {
     clear();
     const run = (app.planning = new AbortController());
     planSettings = o;
-    $<HTMLButtonElement>("plan-run").disabled = true;
-    $<HTMLButtonElement>("plan-cancel").disabled = false;
+    handOver("plan-run", "plan-cancel");
     const status = $("plan-status");
     const bar = $<HTMLProgressElement>("plan-progress");
     status.textContent = "starting…";
@@ -127,8 +126,7 @@ export function planPanel(app: App) {
       app.showError(e instanceof Error ? e.message : String(e));
     } finally {
       app.planning = null;
-      $<HTMLButtonElement>("plan-run").disabled = false;
-      $<HTMLButtonElement>("plan-cancel").disabled = true;
+      handOver("plan-cancel", "plan-run");
     }
   });
   $("plan-cancel").addEventListener("click", () => app.planning?.abort());
@@ -227,7 +225,7 @@ export function planPanel(app: App) {
     showFrame();
   });
   $("replay-live").addEventListener("click", stopReplay);
-  const name = () => app.robot?.name ?? "plan";
+  const name = () => app.stem();
   $("plan-svg").addEventListener("click", () => app.download(`${name()}-plan.svg`, topView.svg(), "image/svg+xml"));
   $("plan-png").addEventListener("click", async () => {
     const b = await topView.png();

@@ -1,7 +1,7 @@
 // The Recover panel (A5): the core's state machine here, its plans and learning runs in the
 // pool; a timeline of the steps against the threshold; detached modules leave the robot in 3D
 // and the detached robot takes over.
-import { $, type App } from "../app";
+import { $, handOver, type App } from "../app";
 import { PROTOCOL_VERSION } from "../protocol";
 import { recoverInPool, type RecoverOptions, type RecoveryStep } from "../recover";
 import { timeline } from "../timeline";
@@ -21,6 +21,8 @@ export function recoverPanel(app: App) {
   let threshold: number | null = null;
   let healthy: number[] = [];
   let svg: SVGSVGElement | null = null;
+  /** The recovered robot's name for the downloads (after a detach the view shows another robot). */
+  let stem = "robot";
   /** The modules the last detaching sent out of the robot (tests read it). */
   let lastLeaving: number[] = [];
   const buttons = ["rec-svg", "rec-png", "rec-json"];
@@ -55,11 +57,11 @@ export function recoverPanel(app: App) {
     if (!o.failures) return app.showError("break at least one module first: click modules to cycle healthy → fix-joint → free-joint");
     const run = (app.recovering = new AbortController());
     report = null;
+    stem = app.stem();
     steps = [];
     healthy = [];
     threshold = o.threshold ?? null;
-    $<HTMLButtonElement>("rec-run").disabled = true;
-    $<HTMLButtonElement>("rec-cancel").disabled = false;
+    handOver("rec-run", "rec-cancel");
     for (const id of buttons) $<HTMLButtonElement>(id).disabled = true;
     $("rec-outcome").textContent = "";
     const status = $("rec-status");
@@ -112,17 +114,16 @@ export function recoverPanel(app: App) {
       if (!aborted) app.showError(e instanceof Error ? e.message : String(e));
     } finally {
       app.recovering = null;
-      $<HTMLButtonElement>("rec-run").disabled = false;
-      $<HTMLButtonElement>("rec-cancel").disabled = true;
+      handOver("rec-cancel", "rec-run");
     }
   });
   $("rec-cancel").addEventListener("click", () => {
     app.recovering?.abort();
     pool.cancel();
   });
-  $("rec-svg").addEventListener("click", () => svg && downloadSvg(svg, "recovery.svg"));
-  $("rec-png").addEventListener("click", () => svg && void downloadPng(svg, "recovery.png"));
-  $("rec-json").addEventListener("click", () => report && app.download("recovery.json", report + "\n"));
+  $("rec-svg").addEventListener("click", () => svg && downloadSvg(svg, `${stem}-recovery.svg`));
+  $("rec-png").addEventListener("click", () => svg && void downloadPng(svg, `${stem}-recovery.png`));
+  $("rec-json").addEventListener("click", () => report && app.download(`${stem}-recovery.json`, report + "\n"));
 
   return {
     leaving: () => [...lastLeaving],

@@ -75,6 +75,15 @@ function drawTree2d(t: Tree, colour = "#3d7bd9") {
   ctx.stroke();
   ctx.fillStyle = "#1d2330";
   for (let i = 0; i < t.parents.length; i++) ctx.fillRect(px(t.points[2 * i]) - 1.5, py(t.points[2 * i + 1]) - 1.5, 3, 3);
+  // The root, where the tree starts: a marked dot with its name, visible before any iteration.
+  if (t.parents.length > 0) {
+    const [x, y] = [px(t.points[0]), py(t.points[1])];
+    ctx.beginPath();
+    ctx.arc(x, y, 6, 0, 2 * Math.PI);
+    ctx.fill();
+    ctx.font = "12px system-ui, sans-serif";
+    ctx.fillText("start", x + 9, y + 4);
+  }
 }
 
 function drawPath2d(t: Tree) {
@@ -117,7 +126,7 @@ async function rrt2d(n: number) {
   disc(s.goal[0], s.goal[1], s.goal[2], "rgba(47,158,91,0.35)");
   drawTree2d(t);
   drawPath2d(t);
-  status(`${t.iterations} iterations, ${t.parents.length} vertices${t.reached ? ", goal reached" : ""}`);
+  status(t.iterations === 0 ? "0 iterations, 1 vertex, the start: press step or run to grow the tree" : `${t.iterations} iterations, ${t.parents.length} vertices${t.reached ? ", goal reached" : ""}`);
   return t;
 }
 
@@ -181,7 +190,7 @@ async function rrt3d(n: number) {
     frame.position.set(50, 50, 100);
   }
   v.content.add(frame);
-  status(`${t.iterations} iterations, ${t.parents.length} vertices${t.reached ? ", goal reached" : ""}`);
+  status(t.iterations === 0 ? "0 iterations, 1 vertex, the start: press step or run to grow the tree" : `${t.iterations} iterations, ${t.parents.length} vertices${t.reached ? ", goal reached" : ""}`);
   return t;
 }
 

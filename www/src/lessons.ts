@@ -43,7 +43,7 @@ export const LESSONS: Record<string, Lesson> = {
       {
         title: "Other primitives",
         caption:
-          "A primitive is the gait for one motion. The same cross turns its rhythms to go left: try the arrow keys, or the ↑ ↓ ← → buttons at the top of the page, for forward, backward, left and right.",
+          "A primitive is the gait for one motion. The same cross turns its rhythms to go left: try the ↑ ↓ ← → buttons at the top of the page (or the arrow keys) for forward, backward, left and right.",
         embedCaption:
           "A primitive is the gait for one motion. The same cross turns its rhythms to go left: try the ↑ ↓ ← → buttons over the view, or the arrow keys, for forward, backward, left and right.",
         robot: "cross",

@@ -79,7 +79,7 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
     ),
   );
   for (const id of ["svg", "png", "csv"]) ($(id) as HTMLButtonElement).disabled = false;
-  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${r.threshold_percent.toFixed(1)} %${digested ? "" : " (written before results carried digests: its numbers are not checked against hand edits)"}`;
+  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${r.threshold_percent.toFixed(1)} %${digested ? "" : " (an older file: this page cannot tell whether its numbers were edited by hand)"}`;
 }
 
 // The shipped findings, one tab each; the first shows on load, before anything is run.

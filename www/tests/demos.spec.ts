@@ -12,7 +12,19 @@ test("the basic RRT grows in 2D boxes and bowls, step by step and to 20, 200 and
   const errors: string[] = [];
   page.on("pageerror", (e) => errors.push(e.message));
   await page.goto("./demos.html?demo=rrt2d&seed=3");
-  await expect(status(page)).toContainText("0 iterations, 1 vertices");
+  await expect(status(page)).toContainText("0 iterations, 1 vertex, the start: press step or run");
+  // Before any iteration the start is drawn to be seen (a dot with its name, not a 3 px square).
+  const dark = await page.evaluate(() => {
+    const c = document.getElementById("canvas") as HTMLCanvasElement;
+    const d = c.getContext("2d")!.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 200 && d[i] < 80 && d[i + 1] < 80 && d[i + 2] < 80) n++;
+    return n;
+  });
+  expect(dark).toBeGreaterThan(60);
+  // The run-to buttons stand apart.
+  const [b20, b200] = [(await page.locator('[data-target="20"]').boundingBox())!, (await page.locator('[data-target="200"]').boundingBox())!];
+  expect(b200.x - (b20.x + b20.width)).toBeGreaterThanOrEqual(3);
   await page.click("#step");
   await expect(status(page)).toContainText("1 iterations");
   await page.click('[data-target="20"]');
@@ -39,7 +51,7 @@ test("the basic RRT grows in 2D boxes and bowls, step by step and to 20, 200 and
   await expect(status(page)).toContainText("2000 iterations");
   await page.screenshot({ path: info.outputPath("rrt2d-bowl.png") });
   await page.click("#reset");
-  await expect(status(page)).toContainText("0 iterations, 1 vertices");
+  await expect(status(page)).toContainText("0 iterations, 1 vertex, the start: press step or run");
   expect(errors).toEqual([]);
 });
 

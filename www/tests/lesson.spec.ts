@@ -148,3 +148,22 @@ test("an embedded step shows its caption in the overlay and its links stay embed
   const view = (await page.locator("#view").boundingBox())!;
   expect(view.height).toBeGreaterThan(0.9 * 500);
 });
+
+test("small wording: the step's links stand apart, and a touch phone is not told to use arrow keys", async ({ page, browser }) => {
+  await page.goto("./?lesson=cross&step=2");
+  const box = page.getByRole("region", { name: "lesson step" });
+  const next = (await box.getByRole("link", { name: /^next step/ }).boundingBox())!;
+  const leave = (await box.getByRole("link", { name: "leave the lesson" }).boundingBox())!;
+  // "leave the lesson" does not run into the next link: on another line, or well apart.
+  expect(leave.y >= next.y + next.height || leave.x >= next.x + next.width + 12).toBe(true);
+  // The introduction offers the arrow keys where there are keys, not on a touch phone.
+  await page.goto("./?robot=cross");
+  await expect(page.locator("#intro-box .keys-hint")).toHaveText(", or with the arrow keys");
+  const phone = await browser.newContext({ viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true });
+  const p = await phone.newPage();
+  await p.goto("./?robot=cross");
+  await p.locator("#intro-box").evaluate((d) => ((d as HTMLDetailsElement).open = true));
+  await expect(p.getByText("is how every hinge swings over time")).toBeVisible();
+  await expect(p.locator("#intro-box .keys-hint")).toBeHidden();
+  await phone.close();
+});

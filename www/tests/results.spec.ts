@@ -164,6 +164,9 @@ test("the page opens with the shipped findings, each with a caption made from it
   // its caption says it is not converged.
   await page.locator("#load").setInputFiles(resolve(__dirname, "../../docs/results/old-physics/cross.json"));
   await expect(caption).toContainText("old default physics (1/60 s × 9 × 1), which is not converged");
+  // What its lack of a digest means for a visitor, in their words, not the file format's.
+  await expect(page.locator("#status")).toContainText("an older file: this page cannot tell whether its numbers were edited by hand");
+  await expect(page.locator("#status")).not.toContainText("digest");
   // The run-it-yourself default is the small first look, and the page says how long it takes.
   await expect(page.locator("#exp-name")).toHaveValue("first-look");
   await expect(page.locator("#run-hint")).toContainText("about a minute on two cores");

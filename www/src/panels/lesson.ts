@@ -50,10 +50,6 @@ export function lessonPanel(app: App, embed: boolean) {
   if (n > 1) nav.append(link(`← ${lesson.steps[n - 2].title}`, stepUrl(name, n - 1, embed), `previous step: ${lesson.steps[n - 2].title}`), " ");
   if (n < lesson.steps.length) nav.append(link(`${lesson.steps[n].title} →`, stepUrl(name, n + 1, embed), `next step: ${lesson.steps[n].title}`));
   else nav.append(link("the results page →", "./results.html", "next: the results page"));
-  if (!embed) {
-    const leave = { ...state, failures: new Map(state.failures), lesson: null };
-    nav.append(" ", link("leave the lesson", `${location.pathname}${writeState(leave, false)}`, "leave the lesson"));
-  }
   box.replaceChildren(h, p, nav);
   // A lesson numbers every module in the view, embedded or not: its captions name them.
   app.view.setLabels(true);
@@ -77,5 +73,11 @@ export function lessonPanel(app: App, embed: boolean) {
       panel.style.scrollMarginTop = `${box.offsetHeight + 12}px`;
       panel.scrollIntoView({ block: "start" });
     });
+  }
+  if (!embed) {
+    const leave = { ...state, failures: new Map(state.failures), lesson: null };
+    const out = link("leave the lesson", `${location.pathname}${writeState(leave, false)}`, "leave the lesson");
+    out.className = "leave";
+    nav.append(" ", out);
   }
 }

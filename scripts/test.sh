@@ -4,6 +4,8 @@
 # drive Chromium at /usr/bin/chromium (Debian's; .ci/run installs it), or $CHROMIUM.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Each step says when it starts, in minutes and seconds since this script did (where the time goes).
+phase() { printf '[test.sh %d:%02d] %s\n' $((SECONDS / 60)) $((SECONDS % 60)) "$*" >&2; }
 
 # wasm-bindgen-cli takes minutes to build on a fresh machine: it builds in the background while
 # the npm packages install and the native checks and the first wasm build run, and is waited for
@@ -13,6 +15,7 @@ rustup target add wasm32-unknown-unknown >/dev/null 2>&1 || rustup target add wa
 bash scripts/wasm-tools.sh > target/wasm-tools.log 2>&1 &
 tools=$!
 trap 'pkill -P "$tools" 2>/dev/null || true' EXIT
+phase "npm packages"
 npm ci --no-audit --no-fund
 if [ -z "${CHROMIUM:-}" ] && [ ! -x /usr/bin/chromium ]; then
   # Debian's Chromium: a test tool's own browser download does not work on our machines.
@@ -20,6 +23,7 @@ if [ -z "${CHROMIUM:-}" ] && [ ! -x /usr/bin/chromium ]; then
   apt-get install -y chromium || { apt-get update && apt-get install -y chromium; }
 fi
 
+phase "format"
 cargo fmt --all -- --check
 # Clippy's lints, with warnings as errors, run inside every build of our crate below (native:
 # lib, CLI, unit and integration tests, the targets `cargo clippy --all-targets` lints; and the
@@ -34,22 +38,29 @@ export CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
 # optimisation level and the dependencies, rapier among them, are built at opt-level 3 in both
 # profiles. `node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/release/cosmo`
 # checks a release build by hand; a release build would add a third of this run.)
+phase "wasm build"
 cargo build --target wasm32-unknown-unknown --lib
 # The browser's opening build as shipped (no planning, no snapshots) compiles; the tests below
 # run it over the full build's dependencies (scripts/build-wasm.sh dev).
+phase "wasm opening build check"
 cargo check --target wasm32-unknown-unknown --lib --no-default-features
+phase "waiting for wasm-bindgen-cli"
 wait "$tools" || { cat target/wasm-tools.log; exit 1; }
 source scripts/wasm-tools.sh
 wasm-bindgen --target nodejs --out-dir target/pkg-node target/wasm32-unknown-unknown/debug/cosmo.wasm
+phase "native CLI"
 cargo build --bin cosmo
 node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo
 
+phase "cargo test"
 cargo test
+phase "wasm tests"
 cargo test --target wasm32-unknown-unknown --test wasm
 
 # The node API (node/) over the nodejs build, against the native CLI; its example runs; its npm
 # package, packed, installs into an empty folder and works there (tests/package). They run in
 # node while the browser's build below compiles in cargo (one core each, a minute less).
+phase "node build, then node tests beside the browser build"
 bash scripts/build-wasm.sh dev node
 ( npm run test:node && node node/example.js && bash scripts/pack-node.sh built && npm run test:package ) \
   > target/node-tests.log 2>&1 &
@@ -61,10 +72,14 @@ trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$node_tests" 2>/dev/null 
 bash scripts/build-wasm.sh dev
 wait "$node_tests" || { cat target/node-tests.log; echo "the node API tests failed" >&2; exit 1; }
 cat target/node-tests.log
+phase "typecheck, vite build"
 npm run typecheck
 npm run build
+phase "browser tests"
 npm run test:e2e
 
 # The cluster job script on a real scheduler: a one-node Slurm cluster from Debian's packages,
 # the tiny experiment as a two-task job array, the merged shards against the unsharded run.
+phase "Slurm"
 bash scripts/cluster/slurm-test.sh
+phase "done"

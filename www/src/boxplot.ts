@@ -75,6 +75,55 @@ export function boxPlot(title: string, groups: BoxGroup[], threshold: number, fi
   return svg;
 }
 
+/** The same box plot for a narrow page (a phone): one row per group, coverage across, drawn at
+ * `width` px so its type is the page's own size, not a wide plot shrunk to a third. */
+export function boxPlotRows(title: string, groups: BoxGroup[], threshold: number, fiveNumbers: (v: Float64Array) => Float64Array, width: number): SVGSVGElement {
+  const left = 10;
+  const right = 14;
+  const top = 54;
+  const rowH = 44;
+  const height = top + rowH * groups.length + 64;
+  const svg = el("svg", { xmlns: NS, width, height, viewBox: `0 0 ${width} ${height}`, "font-family": "sans-serif", "font-size": 12 }) as SVGSVGElement;
+  svg.append(el("rect", { x: 0, y: 0, width, height, fill: "#fff" }));
+  svg.append(el("text", { x: left, y: 18, "font-size": 14 }, title));
+  svg.append(el("text", { x: left, y: 36 }, "coverage (% of cells)"));
+  const highest = Math.max(threshold, ...groups.flatMap((g) => [...g.before, ...g.after]));
+  const xMax = Math.min(100, Math.max(10, Math.floor(highest / 10) * 10 + 10));
+  const x = (v: number) => left + (v / xMax) * (width - left - right);
+  const bottom = top + rowH * groups.length;
+  const step = xMax <= 30 ? 5 : xMax <= 60 ? 10 : 20;
+  for (let v = 0; v <= xMax; v += step) {
+    svg.append(el("line", { x1: x(v), x2: x(v), y1: top - 4, y2: bottom, stroke: "#eee" }));
+    svg.append(el("text", { x: x(v), y: bottom + 14, "text-anchor": v === 0 ? "start" : v === xMax ? "end" : "middle" }, String(v)));
+  }
+  const box = (values: number[], cy: number, colour: string) => {
+    if (!values.length) return;
+    const [min, q1, med, q3, max] = fiveNumbers(Float64Array.from(values));
+    const hh = 10;
+    svg.append(el("line", { x1: x(min), x2: x(q1), y1: cy, y2: cy, stroke: colour, "stroke-width": 2 }));
+    svg.append(el("line", { x1: x(q3), x2: x(max), y1: cy, y2: cy, stroke: colour, "stroke-width": 2 }));
+    for (const v of [min, max]) svg.append(el("line", { x1: x(v), x2: x(v), y1: cy - hh / 4, y2: cy + hh / 4, stroke: colour, "stroke-width": 2 }));
+    svg.append(el("rect", { x: x(q1), y: cy - hh / 2, width: Math.max(1, x(q3) - x(q1)), height: hh, fill: "none", stroke: colour, "stroke-width": 2 }));
+    svg.append(el("line", { x1: x(med), x2: x(med), y1: cy - hh / 2, y2: cy + hh / 2, stroke: colour, "stroke-width": 3 }));
+  };
+  groups.forEach((g, i) => {
+    const y0 = top + rowH * i;
+    svg.append(el("text", { x: left, y: y0 + 10 }, g.label));
+    const both = g.after.length > 0;
+    box(g.before, both ? y0 + 22 : y0 + 27, "#1f77b4");
+    box(g.after, y0 + 35, "#d62728");
+  });
+  svg.append(el("line", { x1: x(threshold), x2: x(threshold), y1: top - 4, y2: bottom, stroke: "#2f9e5b", "stroke-width": 2, "stroke-dasharray": "6 4" }));
+  const t = x(threshold);
+  svg.append(el("text", { x: t < width / 2 ? t + 4 : t - 4, y: top - 8, "text-anchor": t < width / 2 ? "start" : "end", fill: "#2f9e5b" }, `threshold ${threshold.toFixed(1)} %`));
+  const ly = bottom + 36;
+  svg.append(el("rect", { x: left, y: ly - 9, width: 12, height: 10, fill: "none", stroke: "#1f77b4", "stroke-width": 2 }));
+  svg.append(el("text", { x: left + 18, y: ly }, "keeping the broken modules (healthy: as is)"));
+  svg.append(el("rect", { x: left, y: ly + 9, width: 12, height: 10, fill: "none", stroke: "#d62728", "stroke-width": 2 }));
+  svg.append(el("text", { x: left + 18, y: ly + 18 }, "after detaching them"));
+  return svg;
+}
+
 /** Download an SVG element as a file. */
 export function downloadSvg(svg: SVGSVGElement, name: string) {
   saveBlob(new Blob([new XMLSerializer().serializeToString(svg)], { type: "image/svg+xml" }), name);

@@ -5,7 +5,7 @@
 // runs finish, kept in IndexedDB as they go and resumed after a reload.
 // The full build: results, experiments (the page opens on them, so it loads it at once).
 import init, { fiveNumbers, resultsCsv, resultsDigested } from "../pkg-full/cosmo.js";
-import { boxPlot, downloadPng, downloadSvg, type BoxGroup } from "./boxplot";
+import { boxPlot, boxPlotRows, downloadPng, downloadSvg, type BoxGroup } from "./boxplot";
 import { saveBlob } from "./download";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
@@ -24,6 +24,16 @@ interface Results {
 }
 
 let svg: SVGSVGElement | null = null;
+/** Draw the shown results' plot for the page's width now (again when the width changes). */
+let drawPlot: (() => void) | null = null;
+/** Below this width the plot is drawn as rows: the wide plot scaled to it would have 4 px type. */
+const NARROW_PX = 600;
+let lastPlotWidth = 0;
+new ResizeObserver(() => {
+  const w = document.getElementById("plot")?.clientWidth ?? 0;
+  if ((w < NARROW_PX) !== (lastPlotWidth < NARROW_PX) || (w < NARROW_PX && w !== lastPlotWidth)) drawPlot?.();
+  lastPlotWidth = w;
+}).observe(document.getElementById("plot")!);
 let csv = "";
 let name = "results";
 const ready = init();
@@ -58,8 +68,15 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
     })),
   ];
   const shard = r.shard ? ` (shard ${r.shard.index}/${r.shard.count})` : "";
-  svg = boxPlot(`${r.experiment.name}: ${r.experiment.runs} runs per case${shard}`, groups, r.threshold_percent, fiveNumbers);
-  $("plot").replaceChildren(svg);
+  const title = `${r.experiment.name}: ${r.experiment.runs} runs per case${shard}`;
+  // The downloads are the wide plot; a narrow page shows it as rows (readable type).
+  svg = boxPlot(title, groups, r.threshold_percent, fiveNumbers);
+  drawPlot = () => {
+    const host = $("plot");
+    const w = host.clientWidth;
+    host.replaceChildren(w > 0 && w < NARROW_PX ? boxPlotRows(title, groups, r.threshold_percent, fiveNumbers, w) : svg!);
+  };
+  drawPlot();
   const table = $("table");
   const row = (cells: string[], tag = "td") => {
     const tr = document.createElement("tr");

@@ -197,7 +197,7 @@ test("a file loaded while the findings are still coming is what stays shown", as
 });
 
 for (const width of [1400, 390]) {
-  test(`the cross's 15 box plots fit the page at ${width} px`, async ({ page }) => {
+  test(`the cross's 15 box plots fit the page at ${width} px, in type that reads`, async ({ page }) => {
     await page.setViewportSize({ width, height: 900 });
     await page.goto("./results.html");
     await page.getByRole("tab", { name: "cross" }).click();
@@ -210,5 +210,11 @@ for (const width of [1400, 390]) {
     // Scaled, not cut: the whole drawing is inside its box (the threshold label at the right end).
     const label = (await svg.locator("text", { hasText: /^threshold/ }).boundingBox())!;
     expect(label.x + label.width).toBeLessThanOrEqual(box.x + box.width + 0.5);
+    // Its type reads at this width (a wide plot shrunk to a phone had 4 px labels), and the page
+    // does not pan sideways: the table scrolls in its own box.
+    const heights = await svg.locator("text").evaluateAll((ts) => ts.map((t) => t.getBoundingClientRect().height));
+    expect(Math.min(...heights)).toBeGreaterThanOrEqual(11);
+    await expect(page.locator("#table tr")).not.toHaveCount(0);
+    expect(await page.evaluate(() => document.scrollingElement!.scrollWidth)).toBeLessThanOrEqual(width);
   });
 }

@@ -31,9 +31,18 @@ async function setUp(page: Page, particles: number, iterations: number, seed: nu
 test("a small learning run draws its plot and equals the native run", async ({ page }, info) => {
   const errors: string[] = [];
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
+  await page.goto("./?robot=cross");
+  // The default budget (the thesis's 20 × 200 trials of 15 s) says what it costs before it runs,
+  // at the test machine's rate in a browser that has measured none.
+  await expect(page.locator("#learn-estimate")).toContainText("Cost: 4000 trials of 15 s, at most about");
+  await expect(page.locator("#learn-estimate")).toContainText("at the rate of our 2-core test machine: a long run");
   await setUp(page, 4, 3, 5);
+  await expect(page.locator("#learn-estimate")).toContainText("Cost: 12 trials of 2 s");
+  await expect(page.locator("#learn-estimate")).not.toContainText("long run");
   await page.locator("#learn-run").click();
   await expect(page.locator("#learn-status")).toContainText("done in", { timeout: 60_000 });
+  // After a run, the estimate is at the rate it measured here.
+  await expect(page.locator("#learn-estimate")).toContainText("at the rate the last run measured in this browser");
   expect(await hook(page, "plottedIterations")).toBe(3);
   await expect(page.locator("#convergence canvas")).toHaveCount(1);
   const browser = (await hook(page, "learned")) as string;

@@ -24,12 +24,23 @@ test("a recovery runs A5 live, detaches in 3D and equals cosmo recover", async (
   await expect.poll(() => hook(page, "robot")).not.toBeNull();
   const set = { "#rec-iterations": 2, "#rec-expansions": 3, "#rec-seconds": 1, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 1, "#rec-threshold": 99, "#rec-seed": 4 };
   for (const [id, v] of Object.entries(set)) await page.fill(id, String(v));
+  // Its cost is said before it starts, from the budget.
+  await expect(page.locator("#rec-estimate")).toContainText("Cost: at most 4 plans and 2 re-learnings, at most about");
   await page.locator("#rec-run").click();
+  // While it runs: a progress bar, the time left, and where it is in the phases.
+  await expect(page.locator("#rec-status")).toContainText("left", { timeout: 60_000 });
+  await expect.poll(() => page.locator("#rec-progress").evaluate((b) => (b as HTMLProgressElement).value)).toBeGreaterThan(0);
+  await expect(page.locator('#rec-phases li[aria-current="step"]')).toHaveCount(1);
   // The timeline shows the step under way while it runs.
   await expect(page.locator("#rec-timeline svg")).toBeVisible();
   await expect(page.locator("#rec-outcome")).toContainText("Outcome: not recovered", { timeout: 120_000 });
   const r = await hook<{ steps: { step: string; modules_before?: number; modules_after?: number; fates?: { fate: string }[] }[]; report: string }>(page, "recovery");
   expect(r.steps.map((s) => s.step)).toEqual(["plan", "relearn", "plan", "detach", "plan", "relearn", "plan"]);
+  // Every phase it went through is done; the bar is full.
+  await expect(page.locator("#rec-phases li")).toHaveText(
+    ["plan the broken robot", "re-learn round 1", "plan after round 1", "detach the broken modules", "plan the detached robot", "re-learn round 1, detached", "plan after round 1, detached"].map((t) => `${t}: done`),
+  );
+  expect(await page.locator("#rec-progress").evaluate((b) => (b as HTMLProgressElement).value)).toBe(1);
   // One bar per plan, the threshold line.
   await expect(page.locator("#rec-timeline svg rect[fill='#3d7bd9']")).toHaveCount(2);
   await expect(page.locator("#rec-timeline svg rect[fill='#1a9850']")).toHaveCount(2);

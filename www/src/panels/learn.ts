@@ -3,6 +3,7 @@
 // robot and is kept in this browser; discarded, nothing changes. Gait files download and upload
 // (the same JSON `cosmo learn` writes).
 import { $, handOver, type App } from "../app";
+import { estimate, recordRate } from "../cost";
 import { learnInPool, type LearnOptions } from "../learn";
 import { ConvergencePlot } from "../plots";
 
@@ -45,6 +46,16 @@ export function learnPanel(app: App) {
     };
   };
 
+  /** Module-seconds a learning run of `o` simulates: every particle, iteration and primitive a trial. */
+  const work = (o: LearnOptions) => o.particles * o.iterations * o.primitives.length * o.seconds * (app.robot?.modules ?? 0);
+  const showEstimate = () => {
+    const o = options();
+    $("learn-estimate").textContent = app.robot && o.primitives.length ? `Cost: ${o.particles * o.iterations * o.primitives.length} trials of ${o.seconds} s, ${estimate(work(o), pool.size).text}.` : "";
+  };
+  for (const id of ["particles", "iterations", "seconds"]) $(id).addEventListener("input", showEstimate);
+  for (const b of document.querySelectorAll<HTMLInputElement>('input[name="prim"]')) b.addEventListener("change", showEstimate);
+  app.listen((m) => m.type === "loaded" && showEstimate());
+
   $("learn-run").addEventListener("click", async () => {
     const robot = app.robot;
     if (!robot || app.learning) return;
@@ -70,6 +81,8 @@ export function learnPanel(app: App) {
       }, run.signal);
       lastLearned = text;
       const secs = (performance.now() - started) / 1000;
+      recordRate(work(o), secs);
+      showEstimate();
       status.textContent = `done in ${secs.toFixed(1)} s${pool.restarts ? ` (${pool.restarts} worker restart${pool.restarts > 1 ? "s" : ""})` : ""}`;
       offer(text, o, robot.gait, $("gait-source").textContent ?? "the gaits driving it");
     } catch (e) {

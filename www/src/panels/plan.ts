@@ -2,6 +2,7 @@
 // and in the top view; a goal (a click on the ground or the top view) lights the path to its
 // nearest vertex, and the robot replays it from the start (the replay bar).
 import { $, handOver, onViewClick, type App } from "../app";
+import { estimate, recordRate } from "../cost";
 import { planInPool, type Planner, type PlanOptions } from "../plan";
 import { PROTOCOL_VERSION, type ReplayData } from "../protocol";
 import { PRIMITIVE_COLOURS, TopView } from "../topview";
@@ -36,6 +37,15 @@ export function planPanel(app: App) {
     const num = (id: string) => Number($<HTMLInputElement>(id).value);
     return { iterations: num("plan-iterations"), expansions: num("plan-expansions"), seconds: num("plan-seconds"), seed: num("plan-seed"), failures: app.failureText() };
   };
+
+  /** Module-seconds a plan of `o` simulates at most: every move of every iteration, each primitive. */
+  const work = (o: PlanOptions) => o.iterations * o.expansions * (app.robot?.primitives.length ?? 0) * o.seconds * (app.robot?.modules ?? 0);
+  const showEstimate = () => {
+    const o = options();
+    $("plan-estimate").textContent = app.robot ? `Cost: at most ${o.iterations * o.expansions} moves of ${o.seconds} s, ${estimate(work(o), pool.size).text}.` : "";
+  };
+  for (const id of ["plan-iterations", "plan-expansions", "plan-seconds"]) $(id).addEventListener("input", showEstimate);
+  app.listen((m) => m.type === "loaded" && showEstimate());
 
   /** Redraw the tree (3D and top view) and the path. */
   const draw = () => {
@@ -98,6 +108,8 @@ export function planPanel(app: App) {
     status.textContent = "starting…";
     const started = performance.now();
     const restartsBefore = pool.restarts;
+    /** Primitives simulated so far (a move ends early at an obstacle or the area's edge). */
+    let simulated = 0;
     try {
       const result = await planInPool(robot.text, robot.name, robot.gait, o, pool, (pl, p) => {
         if (!planner) {
@@ -106,6 +118,7 @@ export function planPanel(app: App) {
         }
         const secs = (performance.now() - started) / 1000;
         lastPlan = { ...p, seconds: secs };
+        simulated = p.propagations;
         bar.value = p.done / p.total;
         const left = p.done > 0 ? (secs / p.done) * (p.total - p.done) : 0;
         status.textContent = `iteration ${p.done}/${p.total} · ${p.vertices} vertices · coverage ${p.coverage.toFixed(2)} % · ${(p.propagations / Math.max(secs, 1e-3)).toFixed(1)} primitives/s · ${left.toFixed(0)} s left`;
@@ -115,6 +128,9 @@ export function planPanel(app: App) {
       planPrims = result.primitives();
       const secs = (performance.now() - started) / 1000;
       const [done, total] = result.iterations();
+      // The rate from what was simulated (moves end early at obstacles or the area's edge).
+      recordRate(simulated * o.seconds * robot.modules, secs);
+      showEstimate();
       lastPlan = { done, total, vertices: result.vertexCount(), coverage: result.coverage(), seconds: secs };
       const restarts = pool.restarts - restartsBefore;
       status.textContent = `${done < total ? "cancelled at" : "done:"} ${done}/${total} iterations in ${secs.toFixed(1)} s · ${result.vertexCount()} vertices · coverage ${result.coverage().toFixed(2)} %${restarts ? ` (${restarts} worker restart${restarts > 1 ? "s" : ""})` : ""}`;

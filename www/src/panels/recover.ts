@@ -6,6 +6,36 @@ import { PROTOCOL_VERSION } from "../protocol";
 import { recoverInPool, type RecoverOptions, type RecoveryStep } from "../recover";
 import { timeline } from "../timeline";
 import { downloadPng, downloadSvg } from "../boxplot";
+import { duration, estimate, recordRate } from "../cost";
+
+/** One phase A5 may go through; `work`: the module-seconds it simulates at most. */
+interface Phase {
+  label: string;
+  /** How a step of the core's report is this phase (healthy plans are counted apart). */
+  match: (s: RecoveryStep) => boolean;
+  healthy?: number;
+  work: number;
+}
+
+/** Every phase a recovery of `o` may run, in order (it stops at the first plan reaching the
+ * threshold, and a round that does not raise coverage ends its phase). */
+function phases(o: RecoverOptions, modules: number, primitives: number): Phase[] {
+  const plan = o.planIterations * o.expansions * primitives * o.seconds * modules;
+  const learn = o.particles * o.learnIterations * primitives * o.seconds * modules;
+  const out: Phase[] = [];
+  const healthyRuns = o.threshold === undefined ? (o.healthyRuns ?? 3) : 0;
+  for (let k = 1; k <= healthyRuns; k++) out.push({ label: `healthy baseline ${k} of ${healthyRuns}`, match: () => false, healthy: k, work: plan });
+  for (const detached of [false, true]) {
+    if (detached) out.push({ label: "detach the broken modules", match: (s) => s.step === "detach", work: 0 });
+    out.push({ label: detached ? "plan the detached robot" : "plan the broken robot", match: (s) => s.step === "plan" && s.detached === detached && s.round === 0, work: plan });
+    for (let r = 1; r <= o.rounds; r++) {
+      const d = detached ? ", detached" : "";
+      out.push({ label: `re-learn round ${r}${d}`, match: (s) => s.step === "relearn" && s.detached === detached && s.round === r, work: learn });
+      out.push({ label: `plan after round ${r}${d}`, match: (s) => s.step === "plan" && s.detached === detached && s.round === r, work: plan });
+    }
+  }
+  return out;
+}
 
 const OUTCOMES: Record<string, string> = {
   healthy_enough: "healthy enough: the broken robot already reaches the threshold",
@@ -31,6 +61,43 @@ export function recoverPanel(app: App) {
     svg = timeline({ steps, threshold, healthy, running });
     $("rec-timeline").replaceChildren(svg);
   };
+
+  /** The phases of the run under way, and each one's state: done, now, to come, or not needed
+   * (passed over: the recovery reached the threshold, or a round raised no coverage). */
+  let plan: Phase[] = [];
+  let states: string[] = [];
+  const drawPhases = (running: boolean) => {
+    const done = plan.map((ph) => (ph.healthy !== undefined ? ph.healthy <= healthy.length : steps.some(ph.match)));
+    const last = done.lastIndexOf(true);
+    const now = plan.findIndex((_, i) => i > last && !done[i]);
+    states = plan.map((_, i) => (done[i] ? "done" : i < last || !running ? "not needed" : i === now ? "now" : "to come"));
+    $("rec-phases").replaceChildren(
+      ...plan.map((ph, i) => {
+        const li = document.createElement("li");
+        li.textContent = `${ph.label}: ${states[i]}`;
+        li.className = `phase ${states[i].replace(/ /g, "-")}`;
+        if (states[i] === "now") li.setAttribute("aria-current", "step");
+        return li;
+      }),
+    );
+  };
+  /** The module-seconds of the phases in state `s`. */
+  const workIn = (...s: string[]) => plan.reduce((a, ph, i) => a + (s.includes(states[i]) ? ph.work : 0), 0);
+  /** The share of the work done, the phase under way counted by `fraction`. */
+  const progress = (fraction: number) => {
+    const total = workIn("done", "now", "to come");
+    return total > 0 ? (workIn("done") + fraction * workIn("now")) / total : 0;
+  };
+  const showEstimate = () => {
+    const robot = app.robot;
+    if (!robot) return;
+    const o = options();
+    const all = phases(o, robot.modules, robot.primitives.length);
+    const work = all.reduce((a, ph) => a + ph.work, 0);
+    $("rec-estimate").textContent = `Cost: at most ${all.filter((p) => p.label.includes("plan") || p.healthy).length} plans and ${all.filter((p) => p.label.startsWith("re-learn")).length} re-learnings, ${estimate(work, pool.size).text}.`;
+  };
+  for (const id of ["rec-iterations", "rec-expansions", "rec-seconds", "rec-learn", "rec-particles", "rec-rounds", "rec-threshold"]) $(id).addEventListener("input", showEstimate);
+  app.listen((m) => m.type === "loaded" && !app.recovering && showEstimate());
 
   const options = (): RecoverOptions => {
     const num = (id: string) => Number($<HTMLInputElement>(id).value);
@@ -69,6 +136,19 @@ export function recoverPanel(app: App) {
     let detachedShown = false;
     let phase = "";
     drawTimeline("starting");
+    plan = phases(o, robot.modules, robot.primitives.length);
+    drawPhases(true);
+    const bar = $<HTMLProgressElement>("rec-progress");
+    bar.value = 0;
+    /** Progress and time left: the share of the most work the phases may take (they stop
+     * early once the threshold is reached, so the time left is at most). */
+    const tell = (what: string, fraction: number) => {
+      const share = progress(fraction);
+      bar.value = share;
+      const secs = (performance.now() - started) / 1000;
+      const left = share > 0.01 ? ` · at most ${duration((secs / share) * (1 - share))} left` : "";
+      status.textContent = `${what} · ${secs.toFixed(0)} s${left}`;
+    };
     try {
       report = await recoverInPool(robot.text, robot.name, robot.gait, o, pool, {
         onRequest: (r) => {
@@ -87,6 +167,8 @@ export function recoverPanel(app: App) {
           const before = steps.some((s) => s.step === "detach");
           steps = now;
           if (r.type === "plan" && r.phase === "healthy") healthy.push(result as number);
+          drawPhases(true);
+          tell(phase, 0);
           const detach = now.find((s) => s.step === "detach");
           if (detach && !before && detach.step === "detach") {
             // Modules that leave their place: broken ones detached or substituted, and healthy
@@ -97,20 +179,27 @@ export function recoverPanel(app: App) {
             lastLeaving = leaving;
           }
         },
-        onPlanProgress: (p) => (status.textContent = `${phase}: iteration ${p.done}/${p.total} · coverage ${p.coverage.toFixed(2)} % · ${((performance.now() - started) / 1000).toFixed(0)} s`),
-        onLearnProgress: (p) => (status.textContent = `${phase}: ${p.primitive} ${p.iteration}/${p.iterations} · ${p.done}/${p.total} iterations · ${((performance.now() - started) / 1000).toFixed(0)} s`),
+        onPlanProgress: (p) => tell(`${phase}: iteration ${p.done}/${p.total} · coverage ${p.coverage.toFixed(2)} %`, p.done / p.total),
+        onLearnProgress: (p) => tell(`${phase}: ${p.primitive} ${p.iteration}/${p.iterations} · ${p.done}/${p.total} iterations`, p.done / p.total),
       }, run.signal);
       const rep = JSON.parse(report) as { outcome: string; threshold_percent: number; healthy_coverage_percent: number[]; best_before_detaching_percent: number; best_after_detaching_percent: number | null };
       threshold = rep.threshold_percent;
       healthy = rep.healthy_coverage_percent;
       drawTimeline(null);
       $("rec-outcome").textContent = `Outcome: ${OUTCOMES[rep.outcome] ?? rep.outcome} · best ${rep.best_before_detaching_percent.toFixed(2)} % keeping the broken modules${rep.best_after_detaching_percent !== null ? `, ${rep.best_after_detaching_percent.toFixed(2)} % after detaching` : ""} · threshold ${rep.threshold_percent.toFixed(2)} %`;
-      status.textContent = `done in ${((performance.now() - started) / 1000).toFixed(1)} s`;
+      const secs = (performance.now() - started) / 1000;
+      status.textContent = `done in ${secs.toFixed(1)} s`;
+      bar.value = 1;
+      drawPhases(false);
+      // The rate from the phases it ran (each at most its budget: a rate on the low side).
+      recordRate(workIn("done"), secs);
+      showEstimate();
       for (const id of buttons) $<HTMLButtonElement>(id).disabled = false;
     } catch (e) {
       const aborted = run.signal.aborted;
       status.textContent = aborted ? "cancelled" : "";
       drawTimeline(null);
+      drawPhases(false);
       if (!aborted) app.showError(e instanceof Error ? e.message : String(e));
     } finally {
       app.recovering = null;

@@ -114,10 +114,18 @@ export class TopView {
     return [r.left + (MARGIN + ((x - ox) / size) * PX) * k, r.top + (MARGIN + PX - ((y - oy) / size) * PX) * k];
   }
 
+  /** The type size the canvas was last drawn with, in its own pixels (tests read it). */
+  fontPx = 12;
+
   draw(d: TopViewData) {
     this.data = d;
     const g = this.canvas.getContext("2d")!;
     g.clearRect(0, 0, this.canvas.width, this.canvas.height);
+    // The canvas is shown scaled to its panel: its type is drawn so that it shows at 11 px or
+    // more there (12 px of the canvas showed at 7–8 px in the panel).
+    const shown = this.canvas.getBoundingClientRect().width;
+    const fontPx = Math.max(12, Math.ceil(11 * (shown > 0 ? this.canvas.width / shown : 1)));
+    this.fontPx = fontPx;
     paint(d, {
       rect: (x, y, w, h, fill) => {
         g.fillStyle = fill;
@@ -139,7 +147,7 @@ export class TopView {
       },
       text: (x, y, s) => {
         g.fillStyle = "#222";
-        g.font = "12px sans-serif";
+        g.font = `${fontPx}px sans-serif`;
         g.fillText(s, x, y);
       },
     }, PX);

@@ -157,3 +157,26 @@ test("a budget too small for a threshold is refused, not a broken robot called h
   await expect(page.locator("#rec-outcome")).not.toContainText("healthy enough");
   await expect(page.locator("#rec-run")).toBeEnabled();
 });
+
+for (const width of [1400, 390]) {
+  test(`at ${width} px legends keep each swatch with its word, file buttons and the threshold's placeholder in one piece`, async ({ page }) => {
+    await page.setViewportSize({ width, height: 900 });
+    await live(page, "./?robot=cross");
+    // A key (swatch and word) is one line: as high as one line of its text.
+    for (const key of await page.locator("#panel .legend .key").all()) {
+      const h = (await key.boundingBox())!.height;
+      expect(h).toBeLessThan(24);
+    }
+    for (const f of await page.locator("#panel .file").all()) expect((await f.boundingBox())!.height).toBeLessThan(30);
+    // The threshold's placeholder fits its field.
+    const fits = await page.locator("#rec-threshold").evaluate((el) => {
+      const input = el as HTMLInputElement;
+      const style = getComputedStyle(input);
+      const g = document.createElement("canvas").getContext("2d")!;
+      g.font = `${style.fontSize} ${style.fontFamily}`;
+      const room = input.clientWidth - parseFloat(style.paddingLeft) - parseFloat(style.paddingRight) - 16; // the spin buttons
+      return g.measureText(input.placeholder).width <= room;
+    });
+    expect(fits).toBe(true);
+  });
+}

@@ -56,6 +56,8 @@ test("a plan draws its tree and coverage, the tree cosmo plan grows", async ({ p
     return n;
   });
   expect(coloured).toBeGreaterThan(50);
+  // Its type shows at the pages' 11 px floor or more, though the canvas is scaled to the panel.
+  expect(await hook<number>(page, "topViewFontPx")).toBeGreaterThanOrEqual(11);
   // The top view exports as SVG (cells and edges) and PNG; the plan as the CLI's JSON.
   expectSvg(await download(page, "#plan-svg", info.outputPath("top.svg"), "cross-plan.svg"), "line", p.vertices - 1);
   expectPng(await download(page, "#plan-png", info.outputPath("top.png"), "cross-plan.png"), 400, 400);

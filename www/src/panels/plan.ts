@@ -258,6 +258,8 @@ export function planPanel(app: App) {
       plan: () => lastPlan && { ...lastPlan, running: app.planning !== null },
       planReport: () => planner?.report(planGoal?.goal[0], planGoal?.goal[1]) ?? null,
       topViewPoint: (x: number, y: number) => topView.toClient(x, y),
+      /** The top view's type as shown, in CSS pixels. */
+      topViewFontPx: () => (topView.fontPx * topView.canvas.getBoundingClientRect().width) / topView.canvas.width,
       planPath: () => planGoal && { vertex: planGoal.vertex, primitives: [...planGoal.primitives], vertices: [...planGoal.vertices] },
       replay: () => replay && { frames: replay.data.times.length, at: replay.at, playing: replay.playing, matches: replay.matches, end: replay.data.end },
       seekReplay: (i: number) => {

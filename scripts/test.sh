@@ -52,10 +52,36 @@ phase "native CLI"
 cargo build --bin cosmo
 node scripts/wasm-vs-native.mjs target/pkg-node/cosmo.js target/debug/cosmo
 
-phase "cargo test"
-cargo test
-phase "wasm tests"
+# The native tests: built by cargo, then run straight from their binaries (as `cargo test`
+# runs them, from the repository's root) in the background, with the cluster test beside
+# them, while cargo goes on to the wasm builds below: cargo's lock would keep the two apart,
+# and each alone leaves a core idle (a test binary's last slow tests, our crate's compiles).
+phase "cargo test: build"
+cargo test --no-run --message-format=json-render-diagnostics > target/test-build.json
+node -e '
+  for (const l of require("fs").readFileSync(process.argv[1], "utf8").split("\n")) {
+    if (!l.startsWith("{")) continue;
+    const m = JSON.parse(l);
+    if (m.reason === "compiler-artifact" && m.profile.test && m.executable) console.log(m.executable);
+  }' target/test-build.json > target/test-bins.txt
+phase "native tests ($(wc -l < target/test-bins.txt) binaries) and the cluster test, in the background"
+(
+  status=0
+  while read -r bin; do
+    echo "     Running $bin"
+    "$bin" || status=1
+  done < target/test-bins.txt
+  exit $status
+) > target/native-tests.log 2>&1 &
+native_tests=$!
+# The cluster job script on a real scheduler: a one-node Slurm cluster from Debian's packages,
+# the tiny experiment as a two-task job array, the merged shards against the unsharded run.
+COSMO_BIN="$PWD/target/debug/cosmo" bash scripts/cluster/slurm-test.sh > target/slurm-test.log 2>&1 &
+slurm_test=$!
+trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$native_tests" 2>/dev/null || true; pkill -P "$slurm_test" 2>/dev/null || true' EXIT
+phase "wasm tests, doc tests"
 cargo test --target wasm32-unknown-unknown --test wasm
+cargo test --doc
 
 # The node API (node/) over the nodejs build, against the native CLI; its example runs; its npm
 # package, packed, installs into an empty folder and works there (tests/package). They run in
@@ -65,21 +91,21 @@ bash scripts/build-wasm.sh dev node
 ( npm run test:node && node node/example.js && bash scripts/pack-node.sh built && npm run test:package ) \
   > target/node-tests.log 2>&1 &
 node_tests=$!
-trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$node_tests" 2>/dev/null || true' EXIT
+trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$native_tests" 2>/dev/null || true; pkill -P "$slurm_test" 2>/dev/null || true; pkill -P "$node_tests" 2>/dev/null || true' EXIT
 
 # The browser app: type-checked, built into dist/ over the test-profile core, and driven in
 # Chromium by Playwright (www/tests).
 bash scripts/build-wasm.sh dev
 wait "$node_tests" || { cat target/node-tests.log; echo "the node API tests failed" >&2; exit 1; }
 cat target/node-tests.log
+phase "waiting for the native tests and the cluster test"
+wait "$native_tests" || { cat target/native-tests.log; echo "the native tests failed" >&2; exit 1; }
+cat target/native-tests.log
+wait "$slurm_test" || { cat target/slurm-test.log; echo "the cluster test failed" >&2; exit 1; }
+cat target/slurm-test.log
 phase "typecheck, vite build"
 npm run typecheck
 npm run build
 phase "browser tests"
 npm run test:e2e
-
-# The cluster job script on a real scheduler: a one-node Slurm cluster from Debian's packages,
-# the tiny experiment as a two-task job array, the merged shards against the unsharded run.
-phase "Slurm"
-bash scripts/cluster/slurm-test.sh
 phase "done"

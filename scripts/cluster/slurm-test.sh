@@ -11,10 +11,10 @@ if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
   apt-get install -y -qq slurm-wlm munge >/dev/null 2>&1 ||
     { apt-get update -qq && apt-get install -y -qq slurm-wlm munge >/dev/null; }
 fi
-# The test profile's binary (the test command has built it): the tiny experiment needs no more,
-# and a release build alone would take longer than the whole check.
-cargo build --quiet --bin cosmo
-cosmo=$root/target/debug/cosmo
+# The test profile's binary (the test command has built it, and says where in $COSMO_BIN): the
+# tiny experiment needs no more, and a release build alone would take longer than the whole check.
+[ -n "${COSMO_BIN:-}" ] || cargo build --quiet --bin cosmo
+cosmo=${COSMO_BIN:-$root/target/debug/cosmo}
 work=$(mktemp -d /tmp/cosmo-slurm.XXXXXX)
 chmod 755 "$work" # munged wants every folder above its socket executable by all
 pids=()

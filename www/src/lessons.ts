@@ -87,7 +87,7 @@ export const LESSONS: Record<string, Lesson> = {
       {
         title: "Plan the broken cross",
         caption:
-          "The same plan, with the centre stuck. Press plan and compare its coverage with the healthy cross's: that drop is what a failure costs the robot.",
+          "The same plan, with the centre stuck. Press plan: its status sets its coverage beside the healthy cross's from the last step (at the same budget), and that drop is what a failure costs the robot.",
         embedCaption:
           "The same plan, with the centre stuck: its coverage drops, and that drop is what a failure costs the robot. To plan it, open this step in CoSMO Lab (the link above).",
         robot: "cross",
@@ -99,7 +99,7 @@ export const LESSONS: Record<string, Lesson> = {
       {
         title: "Let it recover",
         caption:
-          "Recovery tries, in turn: plan as it is; re-learn every gait for the broken body while coverage rises; then detach the broken module (here a healthy one moves into the centre's place) and re-learn again, until coverage reaches a threshold a little under the healthy robot's. Press recover and watch the timeline (a few minutes at this budget).",
+          "Recovery tries, in turn: plan as it is; re-learn every gait for the broken body while coverage rises; then detach the broken module (here a healthy one moves into the centre's place) and re-learn again, until coverage reaches a threshold a little under the healthy robot's. Press recover and watch the timeline and its phases: the panel says what it costs before it starts, and the healthy plan you made in step 5 (in this tab) is not run again.",
         embedCaption:
           "Recovery tries, in turn: plan as it is; re-learn every gait for the broken body while coverage rises; then detach the broken module (here a healthy one moves into the centre's place) and re-learn again, until coverage reaches a threshold a little under the healthy robot's. To run it, open this step in CoSMO Lab (the link above).",
         robot: "cross",

@@ -2,7 +2,7 @@
 // says what it needs next, a plan or a learning run, with their exact options; plans run in the
 // pool through `planInPool`, learning through `learnInPool`. Same options, same steps.
 import type { WorkerPool } from "./pool";
-import { loadFullCore, planInPool, type PlanOptions, type PlanProgress } from "./plan";
+import { knownCoverage, loadFullCore, planInPool, type PlanOptions, type PlanProgress } from "./plan";
 import { learnInPool, type LearnOptions, type LearnProgress } from "./learn";
 
 export interface RecoverOptions {
@@ -30,6 +30,8 @@ export interface RecoverEvents {
   /** A request's result came back (coverage of a plan; gait text of a learning run). */
   onResult?: (r: RecoverRequest, result: number | string, steps: RecoveryStep[], current: CurrentRobot) => void;
   onPlanProgress?: (p: PlanProgress) => void;
+  /** A plan asked for was run before in this tab with the same inputs: its coverage is reused. */
+  onReused?: (coverage: number) => void;
   onLearnProgress?: (p: LearnProgress) => void;
 }
 
@@ -83,7 +85,11 @@ export async function driveRecovery(
     if (req === null) return;
     events.onRequest?.(req);
     let result: number | string;
-    if (req.type === "plan") {
+    const known = req.type === "plan" ? await knownCoverage(req.robot, req.file, req.gaits, req.options) : null;
+    if (known !== null) {
+      events.onReused?.(known);
+      result = known;
+    } else if (req.type === "plan") {
       const planner = await planInPool(req.robot, req.file, req.gaits, req.options, pool, (_, p) => events.onPlanProgress?.(p), signal);
       const [done, total] = planner.iterations();
       const coverage = planner.coverage();

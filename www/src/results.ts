@@ -38,16 +38,18 @@ let csv = "";
 let name = "results";
 const ready = init();
 
-/** Show a results file: its plot, table and caption (`lead` first: where it comes from). */
-async function show(text: string, file: string, lead = `${file}:`, finding: string | null = null) {
+/** Show a results file: its plot, table and caption (`lead` first: where it comes from).
+ * `partial`: a run's results so far, shown while they read as a whole (the healthy runs all in,
+ * each case's runs complete) and passed over, not reported, while they do not. */
+async function show(text: string, file: string, lead = `${file}:`, finding: string | null = null, partial = false) {
   await ready;
-  $("error").textContent = "";
+  if (!partial) $("error").textContent = "";
   let digested = true;
   try {
     csv = resultsCsv(text, file); // the core's check: a file that is not results says where
     digested = resultsDigested(text, file); // a unit edited by hand fails the check above
   } catch (e) {
-    $("error").textContent = e instanceof Error ? e.message : String(e);
+    if (!partial) $("error").textContent = e instanceof Error ? e.message : String(e);
     return;
   }
   const r = JSON.parse(text) as Results;
@@ -215,7 +217,17 @@ async function run(text: string, file: string, o: ExperimentOverrides, robotText
       const secs = (performance.now() - started) / 1000;
       status.textContent = `${p.done}/${p.units} units${p.restored ? ` (${p.restored} resumed from this browser)` : ""} · ${p.label}: ${p.phase} · ${secs.toFixed(0)} s`;
       asked++;
-      if (p.phase === "done" || p.restored === p.done) void show(p.results, file.replace(/\.experiment$/, "") + "-results.json", "Run here:");
+      if (p.phase === "done" || p.restored === p.done) void show(p.results, file.replace(/\.experiment$/, "") + "-results.json", "Run here:", null, true);
+      if (actAt && p.phase === "done" && p.done >= actAt.k) {
+        const a = actAt;
+        actAt = null;
+        if (a.act === "stop") stop();
+        else {
+          // What the run had when the page went (the test reads it after the reload).
+          sessionStorage.setItem("cosmo-results-before-reload", JSON.stringify(progress));
+          location.reload();
+        }
+      }
     }, running.signal);
     lastResults = results;
     progress.finished = true;
@@ -272,11 +284,16 @@ $<HTMLInputElement>("exp-robot").addEventListener("change", async (e) => {
   if (expText) await useExperiment(expText, expFile);
 });
 $("exp-run").addEventListener("click", () => void run(expText, expFile, overrides(), expRobot));
-$("exp-stop").addEventListener("click", () => {
+function stop() {
   running?.abort();
   pool.cancel();
   void forgetActive();
-});
+}
+$("exp-stop").addEventListener("click", stop);
+/** For tests: stop the run, or reload the page, as soon as `k` units are stored (a tiny
+ * experiment can end between two looks of a test on a fast machine); before a reload, the
+ * run's progress goes into sessionStorage ("cosmo-results-before-reload"). */
+let actAt: { k: number; act: "stop" | "reload" } | null = null;
 $("exp-json").addEventListener("click", () => lastResults && saveBlob(new Blob([lastResults], { type: "application/json" }), `${name}.json`));
 
 // For tests: where a run is, its results, the pool (to kill a worker mid-task).
@@ -285,4 +302,5 @@ $("exp-json").addEventListener("click", () => lastResults && saveBlob(new Blob([
   results: () => lastResults,
   poolRestarts: () => pool.restarts,
   crashWorkerAtTask: (n: number, times = 1) => pool.crashAtTask(n, times),
+  actAtUnits: (k: number, act: "stop" | "reload") => (actAt = { k, act }),
 };

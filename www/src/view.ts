@@ -89,6 +89,8 @@ export class View {
     this.controls.enableDamping = true;
     // Orbiting, panning, zooming and the damping after them move the camera: draw again.
     this.controls.addEventListener("change", () => (this.dirty = true));
+    // Once the user turns or moves the camera, a change of the view's size keeps their view.
+    this.controls.addEventListener("start", () => (this.userMoved = true));
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8a8f99, 1.2));
     this.sun = new THREE.DirectionalLight(0xffffff, 2.0);
     this.sun.castShadow = true;
@@ -172,7 +174,9 @@ export class View {
           const el = document.createElement("span");
           el.className = "label";
           const object = new CSS2DObject(el);
-          object.position.set(0, 0, info.moduleSize * 0.75);
+          // Well above the module, so that the label (in a small view as large as the module on
+          // screen) sits over it, not on it.
+          object.position.set(0, 0, info.moduleSize * 1.6);
           half.add(object);
           this.labels.push({ object, text: `${m} ${info.labels[m] ?? ""}`.trim() });
         }
@@ -182,6 +186,8 @@ export class View {
     }
     this.setStates(info.hingeStates);
     this.world.add(this.robot);
+    this.framePending = true;
+    this.userMoved = false;
     this.leaving = null;
     this.lastPoses = null;
     this.setTree(new Float64Array(0), new Float32Array(0));
@@ -253,9 +259,40 @@ export class View {
       n++;
     });
     if (n) this.lastCentre.copy(c.divideScalar(n));
+    if (this.framePending && n) this.frameRobot();
     if (this.leaving) for (const m of this.leaving.modules) if (this.materials[m]) this.materials[m].opacity = 1 - 0.8 * lift;
   }
   private lastPoses: Float32Array | null = null;
+  /** Frame the robot at its next poses (a new robot, or "reset view"). */
+  private framePending = true;
+
+  /** Back to the starting view of the robot, framed to the view, following it. */
+  resetView() {
+    this.follow = true;
+    this.userMoved = false;
+    this.framePending = true;
+    if (this.lastPoses) this.setPoses(this.lastPoses);
+  }
+
+  /** Point the camera at the robot from the starting direction, as far as fits the robot (its
+   * modules' spread and a module around) into the view's narrower angle, with a margin. */
+  private frameRobot() {
+    this.framePending = false;
+    this.world.updateMatrixWorld();
+    const c = this.lastCentre;
+    let r = 0;
+    this.halves.forEach((h) => (r = Math.max(r, h.position.distanceTo(c))));
+    r += 0.75 * this.unit;
+    const vfov = (this.camera.fov * Math.PI) / 180;
+    const hfov = 2 * Math.atan(Math.tan(vfov / 2) * this.camera.aspect);
+    const d = (1.15 * r) / Math.sin(Math.min(vfov, hfov) / 2);
+    const target = c.clone().applyMatrix4(this.world.matrixWorld);
+    const dir = new THREE.Vector3(0.9, 0.8, 1.1).normalize();
+    this.controls.target.copy(target);
+    this.camera.position.copy(target).addScaledVector(dir, d);
+    this.camera.updateProjectionMatrix();
+    this.dirty = true;
+  }
   /** Modules leaving the robot (detached, or moving to substitute): they rise and fade. */
   private leaving: { modules: Set<number>; start: number } | null = null;
   leave(modules: number[]) {
@@ -456,7 +493,13 @@ export class View {
     this.labelRenderer.setSize(w, h);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    // The robot stays framed as the view changes size, until the user moves the camera.
+    if (!this.userMoved && this.lastPoses) {
+      this.framePending = true;
+      this.setPoses(this.lastPoses);
+    }
   }
+  private userMoved = false;
 
   get unitMetres() {
     return this.unit;

@@ -139,3 +139,36 @@ test("starting and cancelling from the keyboard keeps focus on the control that 
     await expect(page.locator(run)).toBeFocused();
   }
 });
+
+test("coverage links to its definition wherever it is shown, and the definition is there", async ({ page }) => {
+  for (const [url, n] of [["./?robot=cross", 2], ["./results.html", 1]] as const) {
+    await page.goto(url);
+    await expect(page.locator('.coverage-def a[href="./method.html#s6.4"]')).toHaveCount(n);
+  }
+  await page.locator('.coverage-def a[href="./method.html#s6.4"]').click();
+  await expect(page.locator("#s6\\.4")).toContainText("Coverage");
+  await expect(page.locator("#s6\\.4")).toBeInViewport();
+});
+
+test("undo last takes back the last failure, then the one before, in the running simulation", async ({ page }) => {
+  await page.goto("./?robot=cross");
+  await expect(page.locator("#module-list button")).toHaveCount(9);
+  const states = () => page.evaluate(() => (window as unknown as { cosmo: { robot(): { hingeStates: string[] } } }).cosmo.robot().hingeStates);
+  const undo = page.getByRole("button", { name: "undo last" });
+  await expect(undo).toBeDisabled();
+  await watchTime(page);
+  await page.locator('#module-list button[data-module="4"]').click();
+  await page.locator('#module-list button[data-module="2"]').click();
+  await page.locator('#module-list button[data-module="2"]').click();
+  await expect.poll(async () => [(await states())[2], (await states())[4]]).toEqual(["free", "fixed"]);
+  await undo.click();
+  await expect.poll(async () => (await states())[2]).toBe("fixed");
+  await undo.click();
+  await expect.poll(async () => (await states())[2]).toBe("healthy");
+  await expect(page).toHaveURL(/fail=4(%3A|:)fix/);
+  await undo.click();
+  await expect.poll(async () => (await states())[4]).toBe("healthy");
+  await expect(page).not.toHaveURL(/fail=/);
+  await expect(undo).toBeDisabled();
+  expect(await timeWentBack(page)).toBeNull();
+});

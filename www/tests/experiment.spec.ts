@@ -44,23 +44,25 @@ test("stop, run again and reload mid-experiment each go on from the stored units
   await expect(page.locator("#exp-runs")).toHaveValue("2");
   await page.fill("#exp-runs", "3");
   await page.fill("#exp-plan", "4");
+  // 3 healthy runs and 2 × 3 recovery runs. Stopped once two are stored (as the stop button
+  // does, from the page as soon as they are: a fast machine ends a tiny experiment between two
+  // looks of a test): the stop says where it stopped, and running again resumes those units.
+  await page.evaluate(() => (window as unknown as { cosmoResults: { actAtUnits(k: number, a: string): void } }).cosmoResults.actAtUnits(2, "stop"));
   await page.locator("#exp-run").click();
-  // 3 healthy runs and 2 × 3 recovery runs. Stop once two are stored: the stop says where it
-  // stopped, and running again resumes those units.
-  await expect.poll(async () => (await hook<{ done: number }>(page, "progress")).done, { timeout: 120_000 }).toBeGreaterThanOrEqual(2);
-  await page.locator("#exp-stop").click();
-  await expect(page.locator("#exp-status")).toContainText("run again to go on from there");
+  await expect(page.locator("#exp-status")).toContainText("run again to go on from there", { timeout: 120_000 });
   const stopped = Number((await page.locator("#exp-status").textContent())!.match(/stopped at (\d+)\/9 units/)![1]);
   expect(stopped).toBeGreaterThanOrEqual(2);
   await expect(page.locator("#exp-run")).toBeEnabled();
+  // Reloaded once two more are stored.
+  await page.evaluate((k) => (window as unknown as { cosmoResults: { actAtUnits(k: number, a: string): void } }).cosmoResults.actAtUnits(k, "reload"), stopped + 2);
   await page.locator("#exp-run").click();
-  await expect(page.locator("#exp-status")).toContainText("resumed from this browser");
-  const again = await hook<{ restored: number }>(page, "progress");
-  expect(again.restored).toBeGreaterThanOrEqual(stopped);
+  const before = () => page.evaluate(() => sessionStorage.getItem("cosmo-results-before-reload")).catch(() => null);
+  await expect.poll(before, { timeout: 120_000 }).not.toBeNull();
+  const again = JSON.parse((await before())!) as { restored: number; done: number };
+  // Running again resumed the stopped run's units, and stored two more before the reload.
+  expect(again.restored).toBe(stopped);
+  expect(again.done).toBeGreaterThanOrEqual(stopped + 2);
   expect(again.restored).toBeLessThan(9);
-  // Reload once a few more are stored.
-  await expect.poll(async () => (await hook<{ done: number }>(page, "progress")).done, { timeout: 120_000 }).toBeGreaterThanOrEqual(again.restored + 2);
-  await page.reload();
   await expect(page.locator("#exp-status")).toContainText("done: 9 units", { timeout: 120_000 });
   const p = await hook<{ restored: number }>(page, "progress");
   expect(p.restored).toBeGreaterThanOrEqual(again.restored + 2);

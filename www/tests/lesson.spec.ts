@@ -167,3 +167,43 @@ test("small wording: the step's links stand apart, and a touch phone is not told
   await expect(p.locator("#intro-box .keys-hint")).toBeHidden();
   await phone.close();
 });
+
+test("a lesson remembers what the student ran: step 6 sets its coverage beside step 5's, step 7 does not plan the healthy cross again", async ({ page }, info) => {
+  test.setTimeout(240_000);
+  const hook = <T>(f: string) => page.evaluate((f) => (window as unknown as Record<string, Record<string, () => unknown>>).cosmo[f](), f) as Promise<T>;
+  const plan = async () => {
+    await expect.poll(() => robot(page)).not.toBeNull();
+    for (const [id, v] of Object.entries({ "#plan-iterations": 2, "#plan-expansions": 2, "#plan-seconds": 1, "#plan-seed": 0 })) await page.fill(id, String(v));
+    await page.locator("#plan-run").click();
+    await expect(page.locator("#plan-status")).toContainText("done: 2/2", { timeout: 90_000 });
+    return hook<{ coverage: number }>("plan");
+  };
+  // Step 5: the healthy cross's plan (at a test's budget).
+  await page.goto("./?lesson=cross&step=5");
+  const healthy = (await plan()).coverage;
+  // Step 6, in the same tab: the broken cross's plan says the healthy one's coverage beside its own.
+  await page.locator('a[aria-label^="next step"]').click();
+  await expect(page).toHaveURL(/step=6/);
+  await plan();
+  await expect(page.locator("#plan-status")).toContainText(`the healthy robot: ${healthy.toFixed(2)} % at this budget`);
+  // Step 7: the recovery's first healthy baseline is step 5's plan and its broken plan step 6's,
+  // not run again; the report is cosmo recover's all the same.
+  await page.locator('a[aria-label^="next step"]').click();
+  await expect(page).toHaveURL(/step=7/);
+  await expect.poll(() => robot(page)).not.toBeNull();
+  for (const [id, v] of Object.entries({ "#rec-iterations": 2, "#rec-expansions": 2, "#rec-seconds": 1, "#rec-learn": 1, "#rec-particles": 2, "#rec-rounds": 0, "#rec-seed": 0, "#rec-margin": 0.1 })) await page.fill(id, String(v));
+  await page.locator("#rec-run").click();
+  await expect(page.locator("#rec-outcome")).toContainText("Outcome:", { timeout: 180_000 });
+  const r = await hook<{ reused: number; report: string }>("recovery");
+  // Two plans not run again: its first healthy baseline (step 5's plan) and its plan of the
+  // broken cross (step 6's).
+  expect(r.reused).toBe(2);
+  const browser = JSON.parse(r.report);
+  expect(browser.healthy_coverage_percent[0]).toBe(healthy);
+  const { execFileSync } = await import("node:child_process");
+  const { resolve } = await import("node:path");
+  const cosmoBin = process.env.COSMO_BIN ?? resolve(__dirname, "../../target/debug/cosmo");
+  const cli = JSON.parse(execFileSync(cosmoBin, ["recover", "cross", "--fail", "0:fix", "--iterations", "2", "--max-expansions", "2", "--seconds", "1", "--learn-iterations", "1", "--particles", "2", "--rounds", "0", "--seed", "0", "--margin", "0.1", "--json"], { encoding: "utf8" }));
+  for (const k of ["healthy_coverage_percent", "threshold_percent", "steps", "outcome"]) expect(browser[k], k).toEqual(cli[k]);
+  void info;
+});

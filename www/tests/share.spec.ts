@@ -102,3 +102,39 @@ test("an embed has primitive buttons, heal, a legend and a link to the full app 
   await page.setViewportSize({ width: 390, height: 844 });
   await expect.poll(async () => (await page.locator("#view").boundingBox())!.height).toBeGreaterThan(0.9 * 844);
 });
+
+const screenPoints = (page: Page, modules: number) =>
+  page.evaluate((n) => {
+    const c = (window as unknown as { cosmo: { screenPoint(m: number): [number, number] | null } }).cosmo;
+    return Array.from({ length: n }, (_, m) => c.screenPoint(m)!);
+  }, modules);
+const extent = (ps: [number, number][]) => Math.max(Math.max(...ps.map((p) => p[0])) - Math.min(...ps.map((p) => p[0])), Math.max(...ps.map((p) => p[1])) - Math.min(...ps.map((p) => p[1])));
+
+test("an embed frames the robot to its view, keeps labels off what they name, and has reset-view and full-screen controls", async ({ page }) => {
+  // A small embed: the overlay is one row, and a broken module's label sits over it, not on it.
+  await page.setViewportSize({ width: 400, height: 300 });
+  await live(page, "./?robot=cross&fail=0:fix&embed=1");
+  const overlay = page.locator("#embed-overlay");
+  expect((await overlay.boundingBox())!.height).toBeLessThanOrEqual(0.2 * 300);
+  await page.locator("#pause").evaluate((b) => (b as HTMLButtonElement).click());
+  const label = (await page.locator(".labels .label", { hasText: "fix-joint" }).boundingBox())!;
+  const [x, y] = (await screenPoints(page, 1))[0];
+  expect(x >= label.x && x <= label.x + label.width && y >= label.y && y <= label.y + label.height, "the label covers its module").toBe(false);
+  // A 960 × 540 embed: the robot fills a good part of the view, not a corner of it.
+  await page.setViewportSize({ width: 960, height: 540 });
+  await expect.poll(async () => extent(await screenPoints(page, 9))).toBeGreaterThan(0.4 * 540);
+  const framed = extent(await screenPoints(page, 9));
+  // Zoomed far out by hand, "reset view" frames it again.
+  await page.mouse.move(480, 300);
+  for (let i = 0; i < 6; i++) await page.mouse.wheel(0, 600);
+  await expect.poll(async () => extent(await screenPoints(page, 9))).toBeLessThan(0.6 * framed);
+  await overlay.getByRole("button", { name: "reset view" }).click();
+  await expect.poll(async () => extent(await screenPoints(page, 9))).toBeGreaterThan(0.9 * framed);
+  // Full screen, and back.
+  const full = overlay.getByRole("button", { name: "full screen" });
+  await full.click();
+  await expect.poll(() => page.evaluate(() => document.fullscreenElement !== null)).toBe(true);
+  await expect(overlay.getByRole("button", { name: "exit full screen" })).toBeVisible();
+  await overlay.getByRole("button", { name: "exit full screen" }).click();
+  await expect.poll(() => page.evaluate(() => document.fullscreenElement === null)).toBe(true);
+});

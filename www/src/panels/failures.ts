@@ -31,16 +31,38 @@ export function failuresPanel(app: App) {
       b.disabled = s === "locked";
     });
   };
-  const cycle = (m: number) => {
-    // A plan is of the robot as it was when it started: said, not silently ignored.
-    if (app.planning) return app.showError(`module ${m} stays as it is while the plan runs (it plans the robot as it started): break or mend it once the plan is done or cancelled`);
-    const now = state.failures.get(m);
-    const next = now === undefined ? "fix" : now === "fix" ? "free" : "healthy";
+  /** Every change of a module's state so far, the last last: what "undo last" goes back on. A
+   * new robot, or heal all, starts over. */
+  const history: { module: number; was: "fix" | "free" | undefined }[] = [];
+  const undo = $<HTMLButtonElement>("undo-failure");
+  const setState = (m: number, next: "fix" | "free" | "healthy") => {
     if (next === "healthy") state.failures.delete(m);
     else state.failures.set(m, next);
     app.send({ v: PROTOCOL_VERSION, type: "failure", module: m, kind: next });
     app.syncUrl();
     update();
+  };
+  undo.addEventListener("click", () => {
+    const last = history.pop();
+    undo.disabled = history.length === 0;
+    if (!last) return;
+    if (app.planning) return app.showError(`module ${last.module} stays as it is while the plan runs (it plans the robot as it started): undo once the plan is done or cancelled`);
+    setState(last.module, last.was ?? "healthy");
+  });
+  app.listen((m) => {
+    if (m.type === "loaded") {
+      history.length = 0;
+      undo.disabled = true;
+    }
+  });
+  const cycle = (m: number) => {
+    // A plan is of the robot as it was when it started: said, not silently ignored.
+    if (app.planning) return app.showError(`module ${m} stays as it is while the plan runs (it plans the robot as it started): break or mend it once the plan is done or cancelled`);
+    const now = state.failures.get(m);
+    const next = now === undefined ? "fix" : now === "fix" ? "free" : "healthy";
+    history.push({ module: m, was: now });
+    undo.disabled = false;
+    setState(m, next);
   };
   const update = () => {
     if (!app.robot) return;
@@ -69,6 +91,8 @@ export function failuresPanel(app: App) {
   $("heal").addEventListener("click", () => {
     for (const m of state.failures.keys()) app.send({ v: PROTOCOL_VERSION, type: "failure", module: m, kind: "healthy" });
     state.failures.clear();
+    history.length = 0;
+    undo.disabled = true;
     app.syncUrl();
     update();
   });

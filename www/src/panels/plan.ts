@@ -3,7 +3,7 @@
 // nearest vertex, and the robot replays it from the start (the replay bar).
 import { $, handOver, onViewClick, type App } from "../app";
 import { estimate, recordRate } from "../cost";
-import { planInPool, type Planner, type PlanOptions } from "../plan";
+import { knownCoverage, planInPool, type Planner, type PlanOptions } from "../plan";
 import { PROTOCOL_VERSION, type ReplayData } from "../protocol";
 import { PRIMITIVE_COLOURS, TopView } from "../topview";
 import { saveBlob } from "../download";
@@ -136,6 +136,12 @@ export function planPanel(app: App) {
       status.textContent = `${done < total ? "cancelled at" : "done:"} ${done}/${total} iterations in ${secs.toFixed(1)} s · ${result.vertexCount()} vertices · coverage ${result.coverage().toFixed(2)} %${restarts ? ` (${restarts} worker restart${restarts > 1 ? "s" : ""})` : ""}`;
       bar.value = done / total;
       draw();
+      // A broken robot's plan beside the healthy robot's at the same budget, if one ran in this
+      // tab (a lesson's step 5 before its step 6).
+      if (o.failures && done === total) {
+        const healthy = await knownCoverage(robot.text, robot.name, robot.gait, { ...o, failures: "" });
+        if (healthy !== null) status.textContent += ` · the healthy robot: ${healthy.toFixed(2)} % at this budget (its plan before, in this tab)`;
+      }
       for (const id of buttons) $<HTMLButtonElement>(id).disabled = false;
     } catch (e) {
       status.textContent = "";

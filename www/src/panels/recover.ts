@@ -55,6 +55,8 @@ export function recoverPanel(app: App) {
   let stem = "robot";
   /** The modules the last detaching sent out of the robot (tests read it). */
   let lastLeaving: number[] = [];
+  /** Plans of the last recovery answered from this tab's earlier plans. */
+  let reused = 0;
   const buttons = ["rec-svg", "rec-png", "rec-json"];
 
   const drawTimeline = (running: string | null) => {
@@ -96,12 +98,13 @@ export function recoverPanel(app: App) {
     const work = all.reduce((a, ph) => a + ph.work, 0);
     $("rec-estimate").textContent = `Cost: at most ${all.filter((p) => p.label.includes("plan") || p.healthy).length} plans and ${all.filter((p) => p.label.startsWith("re-learn")).length} re-learnings, ${estimate(work, pool.size).text}.`;
   };
-  for (const id of ["rec-iterations", "rec-expansions", "rec-seconds", "rec-learn", "rec-particles", "rec-rounds", "rec-threshold"]) $(id).addEventListener("input", showEstimate);
+  for (const id of ["rec-iterations", "rec-expansions", "rec-seconds", "rec-learn", "rec-particles", "rec-rounds", "rec-threshold", "rec-margin"]) $(id).addEventListener("input", showEstimate);
   app.listen((m) => m.type === "loaded" && !app.recovering && showEstimate());
 
   const options = (): RecoverOptions => {
     const num = (id: string) => Number($<HTMLInputElement>(id).value);
     const t = $<HTMLInputElement>("rec-threshold").value.trim();
+    const margin = $<HTMLInputElement>("rec-margin").value.trim();
     return {
       failures: app.failureText(),
       seed: num("rec-seed"),
@@ -112,6 +115,7 @@ export function recoverPanel(app: App) {
       particles: num("rec-particles"),
       rounds: num("rec-rounds"),
       ...(t === "" ? {} : { threshold: Number(t) }),
+      ...(margin === "" ? {} : { marginPercent: Number(margin) }),
     };
   };
 
@@ -125,6 +129,7 @@ export function recoverPanel(app: App) {
     const run = (app.recovering = new AbortController());
     report = null;
     stem = app.stem();
+    reused = 0;
     steps = [];
     healthy = [];
     threshold = o.threshold ?? null;
@@ -179,6 +184,7 @@ export function recoverPanel(app: App) {
             lastLeaving = leaving;
           }
         },
+        onReused: (c) => (reused++, tell(`${phase}: the same plan ran before in this tab (${c.toFixed(2)} %), not run again`, 1)),
         onPlanProgress: (p) => tell(`${phase}: iteration ${p.done}/${p.total} · coverage ${p.coverage.toFixed(2)} %`, p.done / p.total),
         onLearnProgress: (p) => tell(`${phase}: ${p.primitive} ${p.iteration}/${p.iterations} · ${p.done}/${p.total} iterations`, p.done / p.total),
       }, run.signal);
@@ -216,6 +222,6 @@ export function recoverPanel(app: App) {
 
   return {
     leaving: () => [...lastLeaving],
-    recovery: () => ({ running: app.recovering !== null, steps, threshold, healthy: [...healthy], report }),
+    recovery: () => ({ running: app.recovering !== null, steps, threshold, healthy: [...healthy], report, reused }),
   };
 }

@@ -6,7 +6,7 @@ import { $, type App } from "../app";
 /** The iframe snippet for a course page: the embed's address at the size asked for. */
 export function embedSnippet(url: string, width: number, height: number, robot: string): string {
   const esc = (t: string) => t.replace(/&/g, "&amp;").replace(/"/g, "&quot;").replace(/</g, "&lt;");
-  return `<iframe src="${esc(url)}" width="${width}" height="${height}" title="CoSMO Lab: the ${esc(robot)} robot" loading="lazy" allow="clipboard-write" style="border: 0"></iframe>`;
+  return `<iframe src="${esc(url)}" width="${width}" height="${height}" title="CoSMO Lab: the ${esc(robot)} robot" loading="lazy" allow="clipboard-write; fullscreen" allowfullscreen style="border: 0"></iframe>`;
 }
 
 export function sharePanel(app: App, embed: boolean) {
@@ -48,4 +48,18 @@ export function sharePanel(app: App, embed: boolean) {
   // An embed: its controls over the view.
   $("embed-overlay").hidden = !embed;
   $("embed-heal").addEventListener("click", () => $("heal").click());
+  // Back to the robot framed in the view (after turning it away), and the embed full screen.
+  $("embed-reset").addEventListener("click", () => {
+    app.view.resetView();
+    const follow = document.getElementById("follow") as HTMLInputElement | null;
+    if (follow) follow.checked = true;
+  });
+  const full = $<HTMLButtonElement>("embed-full");
+  // A page that embeds without allowing it (no `allow="fullscreen"`) gets no button that fails.
+  full.hidden = !document.fullscreenEnabled;
+  full.addEventListener("click", () => {
+    if (document.fullscreenElement) void document.exitFullscreen();
+    else void document.documentElement.requestFullscreen();
+  });
+  document.addEventListener("fullscreenchange", () => (full.textContent = document.fullscreenElement ? "exit full screen" : "full screen"));
 }

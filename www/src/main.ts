@@ -17,6 +17,8 @@ const embed = params.get("embed") === "1";
 if (embed) document.body.classList.add("embed");
 
 const app = new App();
+// An embed frames its robot to the view (the app keeps its wider view of the floor).
+app.view.autoFrame = embed;
 const { view, state, pool } = app;
 barPanel(app);
 failuresPanel(app);

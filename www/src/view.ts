@@ -259,18 +259,24 @@ export class View {
       n++;
     });
     if (n) this.lastCentre.copy(c.divideScalar(n));
-    if (this.framePending && n) this.frameRobot();
+    if (this.framePending && n && (this.autoFrame || this.frameAsked)) this.frameRobot();
     if (this.leaving) for (const m of this.leaving.modules) if (this.materials[m]) this.materials[m].opacity = 1 - 0.8 * lift;
   }
   private lastPoses: Float32Array | null = null;
   /** Frame the robot at its next poses (a new robot, or "reset view"). */
   private framePending = true;
+  /** Frame every new robot to the view, and again when the view's size changes (an embed: the
+   * robot is what it shows). The app keeps its wider starting view, the floor around the robot
+   * in sight for a plan's goals. */
+  autoFrame = false;
+  private frameAsked = false;
 
   /** Back to the starting view of the robot, framed to the view, following it. */
   resetView() {
     this.follow = true;
     this.userMoved = false;
     this.framePending = true;
+    this.frameAsked = true;
     if (this.lastPoses) this.setPoses(this.lastPoses);
   }
 
@@ -278,6 +284,7 @@ export class View {
    * modules' spread and a module around) into the view's narrower angle, with a margin. */
   private frameRobot() {
     this.framePending = false;
+    this.frameAsked = false;
     this.world.updateMatrixWorld();
     const c = this.lastCentre;
     let r = 0;
@@ -494,7 +501,7 @@ export class View {
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
     // The robot stays framed as the view changes size, until the user moves the camera.
-    if (!this.userMoved && this.lastPoses) {
+    if (this.autoFrame && !this.userMoved && this.lastPoses) {
       this.framePending = true;
       this.setPoses(this.lastPoses);
     }

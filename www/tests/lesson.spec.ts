@@ -6,7 +6,7 @@ import { LESSONS } from "../src/lessons";
 
 const labels = (page: Page) => page.evaluate(() => (window as unknown as { cosmo: { labels(): string[] } }).cosmo.labels());
 const robot = (page: Page) =>
-  page.evaluate(() => (window as unknown as { cosmo: { robot(): { hingeStates: string[] } | null } }).cosmo.robot());
+  page.evaluate(() => (window as unknown as { cosmo?: { robot(): { hingeStates: string[] } | null } }).cosmo?.robot() ?? null);
 
 test("a lesson's steps lead from the walking cross to its recovery, each a link with a caption", async ({ page }) => {
   test.setTimeout(180_000); // six page loads, each building its robot

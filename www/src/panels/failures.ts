@@ -42,11 +42,17 @@ export function failuresPanel(app: App) {
     app.syncUrl();
     update();
   };
+  /** A plan is of the robot as it was when it started: a change asked for meanwhile is said to
+   * wait, not silently ignored. */
+  const heldByPlan = (m: number, then: string) => {
+    if (app.planning) app.showError(`module ${m} stays as it is while the plan runs (it plans the robot as it started): ${then} once the plan is done or cancelled`);
+    return app.planning !== null;
+  };
   undo.addEventListener("click", () => {
-    const last = history.pop();
+    const last = history.at(-1);
+    if (!last || heldByPlan(last.module, "undo")) return; // kept for the undo after the plan
+    history.pop();
     undo.disabled = history.length === 0;
-    if (!last) return;
-    if (app.planning) return app.showError(`module ${last.module} stays as it is while the plan runs (it plans the robot as it started): undo once the plan is done or cancelled`);
     setState(last.module, last.was ?? "healthy");
   });
   app.listen((m) => {
@@ -56,8 +62,7 @@ export function failuresPanel(app: App) {
     }
   });
   const cycle = (m: number) => {
-    // A plan is of the robot as it was when it started: said, not silently ignored.
-    if (app.planning) return app.showError(`module ${m} stays as it is while the plan runs (it plans the robot as it started): break or mend it once the plan is done or cancelled`);
+    if (heldByPlan(m, "break or mend it")) return;
     const now = state.failures.get(m);
     const next = now === undefined ? "fix" : now === "fix" ? "free" : "healthy";
     history.push({ module: m, was: now });

@@ -12,16 +12,25 @@ phase() { printf '[test.sh %d:%02d] %s\n' $((SECONDS / 60)) $((SECONDS % 60)) "$
 # before its first use.
 mkdir -p target
 rustup target add wasm32-unknown-unknown >/dev/null 2>&1 || rustup target add wasm32-unknown-unknown
+# What runs in the background (killed if this script stops early).
+background=()
+trap 'for p in "${background[@]}"; do pkill -P "$p" 2>/dev/null || true; done' EXIT
 bash scripts/wasm-tools.sh > target/wasm-tools.log 2>&1 &
 tools=$!
-trap 'pkill -P "$tools" 2>/dev/null || true' EXIT
-phase "npm packages"
-npm ci --no-audit --no-fund
-if [ -z "${CHROMIUM:-}" ] && [ ! -x /usr/bin/chromium ]; then
-  # Debian's Chromium: a test tool's own browser download does not work on our machines.
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get install -y chromium || { apt-get update && apt-get install -y chromium; }
-fi
+background+=("$tools")
+# The npm packages and Chromium install beside the builds too (nearly a minute of download and
+# unpacking on a fresh machine): nothing before the node tests needs them.
+phase "npm packages and Chromium, in the background"
+(
+  npm ci --no-audit --no-fund
+  if [ -z "${CHROMIUM:-}" ] && [ ! -x /usr/bin/chromium ]; then
+    # Debian's Chromium: a test tool's own browser download does not work on our machines.
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get install -y chromium || { apt-get update && apt-get install -y chromium; }
+  fi
+) > target/npm.log 2>&1 &
+npm_install=$!
+background+=("$npm_install")
 
 phase "format"
 cargo fmt --all -- --check
@@ -74,11 +83,12 @@ phase "native tests ($(wc -l < target/test-bins.txt) binaries) and the cluster t
   exit $status
 ) > target/native-tests.log 2>&1 &
 native_tests=$!
+background+=("$native_tests")
 # The cluster job script on a real scheduler: a one-node Slurm cluster from Debian's packages,
 # the tiny experiment as a two-task job array, the merged shards against the unsharded run.
 COSMO_BIN="$PWD/target/debug/cosmo" bash scripts/cluster/slurm-test.sh > target/slurm-test.log 2>&1 &
 slurm_test=$!
-trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$native_tests" 2>/dev/null || true; pkill -P "$slurm_test" 2>/dev/null || true' EXIT
+background+=("$slurm_test")
 phase "wasm tests, doc tests"
 cargo test --target wasm32-unknown-unknown --test wasm
 cargo test --doc
@@ -86,12 +96,14 @@ cargo test --doc
 # The node API (node/) over the nodejs build, against the native CLI; its example runs; its npm
 # package, packed, installs into an empty folder and works there (tests/package). They run in
 # node while the browser's build below compiles in cargo (one core each, a minute less).
+phase "waiting for the npm packages"
+wait "$npm_install" || { cat target/npm.log; echo "installing the npm packages or Chromium failed" >&2; exit 1; }
 phase "node build, then node tests beside the browser build"
 bash scripts/build-wasm.sh dev node
 ( npm run test:node && node node/example.js && bash scripts/pack-node.sh built && npm run test:package ) \
   > target/node-tests.log 2>&1 &
 node_tests=$!
-trap 'pkill -P "$tools" 2>/dev/null || true; pkill -P "$native_tests" 2>/dev/null || true; pkill -P "$slurm_test" 2>/dev/null || true; pkill -P "$node_tests" 2>/dev/null || true' EXIT
+background+=("$node_tests")
 
 # The browser app: type-checked, built into dist/ over the test-profile core, and driven in
 # Chromium by Playwright (www/tests).

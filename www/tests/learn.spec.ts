@@ -121,7 +121,12 @@ test("a task that crashes two workers stops the run with a message, and the next
 test("cancel stops learning mid-run and offers nothing; the next run is the CLI's, downloads as its gait file, and discards", async ({ page }, info) => {
   await setUp(page, 4, 300, 5);
   await page.locator("#learn-run").click();
-  await expect(page.locator("#learn-status")).toContainText("forward 2/300", { timeout: 60_000 });
+  // At least two iterations in (the status can step over any one of them between two looks).
+  await expect
+    .poll(async () => Number(/forward (\d+)\/300/.exec(await page.locator("#learn-status").innerText())?.[1] ?? 0), {
+      timeout: 60_000,
+    })
+    .toBeGreaterThanOrEqual(2);
   await page.locator("#learn-cancel").click();
   await expect(page.locator("#learn-status")).toHaveText("cancelled");
   await expect(page.locator("#learn-run")).toBeEnabled();

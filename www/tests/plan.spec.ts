@@ -133,7 +133,12 @@ test("a goal lights the path and the robot replays it to the vertex's state", as
 test("cancel stops a plan: its tree is cosmo plan's tree of the iterations it finished, and at most the first moves of the next", async ({ page }, info) => {
   await plan(page, 200, 2, 2, 3);
   await page.locator("#plan-run").click();
-  await expect(page.locator("#plan-status")).toContainText("iteration 3/200", { timeout: 60_000 });
+  // At least three iterations in (the status can step over any one of them between two looks).
+  await expect
+    .poll(async () => Number(/iteration (\d+)\/200/.exec(await page.locator("#plan-status").innerText())?.[1] ?? 0), {
+      timeout: 60_000,
+    })
+    .toBeGreaterThanOrEqual(3);
   // A module clicked while the plan runs stays as it is, and the page says why.
   await page.locator('#module-list button[data-module="4"]').click();
   await expect(page.locator("#error")).toContainText("module 4 stays as it is while the plan runs");

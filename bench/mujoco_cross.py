@@ -11,8 +11,9 @@ u_i(t) = A_i·sin(2π·ω_i·t + φ_i) + B_i at t = (k+1)·dt, clamped to ±π/2
 toward it at most 2π/3 rad/s. It is open loop, so each run's control sequence is precomputed.
 
 Two parts:
-  timing  the robot's default travelling wave (--robot, default cross), 15 s, in both engines, timed
-          in this one run (MuJoCo in C through mujoco.rollout and with a Python loop); the ratio.
+  timing  the robot's default travelling wave (--robot, default cross), 15 s, in both engines, each
+          at its own converged step (CoSMO Lab's default, MuJoCo 1/400 s), timed in alternating
+          rounds (MuJoCo in C through mujoco.rollout); the ratio per round and its median.
   gaits   every shipped gait (robots/gaits/*.json, every primitive) and every robot's default
           travelling wave, 15 s in MuJoCo and in CoSMO Lab (`cosmo simulate --json`): the progress
           in each (units of 0.105 m along the primitive), their ratio, and the share of the shipped
@@ -117,74 +118,69 @@ def module_size(cosmo, robot):
 
 
 def timing(cosmo, args, out):
+    """Both engines on the robot's default wave, each at its own converged step: CoSMO Lab at its
+    default physics (or --dt), MuJoCo at --mujoco-dt (default 1/400 s, where MuJoCo converges on
+    our robots: docs/physics.md), in --rounds alternating rounds of --repeats evaluations each, so
+    the ratio holds while the machine's speed drifts."""
     robot = args.robot or "cross"
-    ours = cosmo.json("bench", robot, "--repeats", str(args.repeats), *cosmo.physics)
-    report = cosmo.json("simulate", robot, "--seconds", "0", *cosmo.physics)
-    model = cosmo.model(robot, args.armature)
+    mj_dt = args.mujoco_dt or args.dt or 1.0 / 400.0
+    model = mujoco.MjModel.from_xml_string(cosmo.text("export", robot, "--mjcf", "--dt", repr(mj_dt)))
+    hinges = [model.actuator_trnid[i, 0] for i in range(model.nu)]
+    model.dof_armature[model.jnt_dofadr[hinges]] = args.armature
     data = mujoco.MjData(model)
+    report = cosmo.json("simulate", robot, "--seconds", "0", "--dt", repr(mj_dt))
     # The control runs on CoSMO Lab's clock: its step, not the model's (written with 12 digits).
     # It matters: the cross's wave goes 0.843 units with dt = 1/60 s, 0.793 with 0.0166666666667.
     dt = report["dt_s"]
     steps = round(args.seconds / dt)
-    module_order = actuated_modules(model)
-    ctrl = setpoints(report["gait"], dt, steps, module_order)
-    out(f"{robot}: {model.nbody - 1} bodies, {model.nu} hinges, {args.seconds:g} s evaluations, median of {args.repeats}")
-    out(f"  CoSMO Lab (rapier, dt = {ours['dt_s']:.5f} s, {ours['solver_iterations']} iterations): "
-        f"median {ours['median_ms_per_evaluation']:.2f} ms per evaluation (fastest {ours['min_ms_per_evaluation']:.2f}), "
-        f"max hinge separation {ours['max_hinge_separation_mm']:.3f} mm, servo tracking error "
-        f"{ours['rms_tracking_error_rad']:.3f} rad rms, progress {ours['progress_units']:+.3f} units")
-    # Timed loop: the control sequence is precomputed (it depends on time only), so this is
-    # MuJoCo's stepping, with the Python loop's overhead of setting ctrl.
-    times = []
-    for _ in range(args.repeats + 1):
-        mujoco.mj_resetData(model, data)
-        t0 = time.perf_counter()
-        for k in range(steps):
-            data.ctrl[:] = ctrl[k]
-            mujoco.mj_step(model, data)
-        times.append(time.perf_counter() - t0)
-    loop_ms, loop_min_ms = statistics.median(times[1:]) * 1e3, min(times[1:]) * 1e3
-    # The same in C: mujoco.rollout steps through the control sequence without Python.
+    ctrl = setpoints(report["gait"], dt, steps, actuated_modules(model))
     from mujoco import rollout
 
-    mujoco.mj_resetData(model, data)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    mujoco.mj_resetData(model, data)
     state0 = np.zeros((1, mujoco.mj_stateSize(model, spec)))
     mujoco.mj_getState(model, data, state0[0], spec)
-    rtimes = []
-    for _ in range(args.repeats + 1):
-        t0 = time.perf_counter()
-        rollout.rollout(model, data, state0, ctrl[None, :, :])
-        rtimes.append(time.perf_counter() - t0)
-    rollout_ms, rollout_min_ms = statistics.median(rtimes[1:]) * 1e3, min(rtimes[1:]) * 1e3
+    rollout.rollout(model, data, state0, ctrl[None, :, :])  # warm-up
+    out(f"{robot}: {model.nbody - 1} bodies, {model.nu} hinges, {args.seconds:g} s evaluations; "
+        f"{args.rounds} alternating rounds of {args.repeats} evaluations per engine")
+    rounds = []
+    ours = None
+    for r in range(args.rounds):
+        ours = cosmo.json("bench", robot, "--repeats", str(args.repeats), *cosmo.physics)
+        rtimes = []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            rollout.rollout(model, data, state0, ctrl[None, :, :])
+            rtimes.append(time.perf_counter() - t0)
+        mj_ms = statistics.median(rtimes) * 1e3
+        rounds.append((ours["median_ms_per_evaluation"], mj_ms))
+        out(f"  round {r + 1}: CoSMO Lab {rounds[-1][0]:.1f} ms, MuJoCo {mj_ms:.1f} ms: {rounds[-1][0] / mj_ms:.2f}x")
     disp, pen, rms, unstable = play(model, data, ctrl, module_size(cosmo, robot))
-    out(f"  MuJoCo {mujoco.__version__} (dt = {dt:.5f} s): median {rollout_ms:.2f} ms per evaluation in C (rollout), "
-        f"{loop_ms:.2f} ms with a Python loop (fastest runs {rollout_min_ms:.2f} / {loop_min_ms:.2f}); max penetration "
+    ratios = sorted(a / b for a, b in rounds)
+    out(f"  CoSMO Lab (rapier, dt = {ours['dt_s']:.5f} s, {ours['solver_iterations']} iterations): "
+        f"median {statistics.median(a for a, _ in rounds):.1f} ms per evaluation, "
+        f"max hinge separation {ours['max_hinge_separation_mm']:.3f} mm, progress {ours['progress_units']:+.3f} units")
+    out(f"  MuJoCo {mujoco.__version__} (dt = {dt:.5f} s, in C through rollout): "
+        f"median {statistics.median(b for _, b in rounds):.1f} ms per evaluation, max penetration "
         f"{pen * 1e3:.2f} mm, servo tracking error {rms:.3f} rad rms, progress {disp[0]:+.3f} units"
         f"{' (UNSTABLE)' if unstable else ''}")
-    # MuJoCo's figure is the faster of its two loops; both medians and fastest runs are compared,
-    # since wall time on a shared machine varies between runs.
-    med, fastest = min(rollout_ms, loop_ms), min(rollout_min_ms, loop_min_ms)
-    ours_med, ours_min = ours["median_ms_per_evaluation"], ours["min_ms_per_evaluation"]
-    out(f"  ratio CoSMO Lab / MuJoCo (dt = {dt:.5f} s): median {ours_med / med:.2f}x ({ours_med:.2f} / {med:.2f} ms), "
-        f"fastest runs {ours_min / fastest:.2f}x ({ours_min:.2f} / {fastest:.2f} ms)")
+    out(f"  ratio CoSMO Lab / MuJoCo, each at its step: median {statistics.median(ratios):.2f}x "
+        f"(rounds {ratios[0]:.2f}-{ratios[-1]:.2f}x)")
     return {
         "robot": robot,
-        "dt_s": dt,
         "cosmo": ours,
         "mujoco": {
             "version": mujoco.__version__,
-            "median_ms_rollout": rollout_ms,
-            "median_ms_python_loop": loop_ms,
-            "min_ms_rollout": rollout_min_ms,
-            "min_ms_python_loop": loop_min_ms,
+            "dt_s": dt,
             "max_penetration_mm": pen * 1e3,
             "rms_tracking_error_rad": rms,
             "progress_units": float(disp[0]),
             "unstable": unstable,
         },
-        "ratio_median": ours_med / med,
-        "ratio_fastest": ours_min / fastest,
+        "rounds_ms": rounds,
+        "ratio_median": statistics.median(ratios),
+        "ratio_min": ratios[0],
+        "ratio_max": ratios[-1],
     }
 
 
@@ -292,7 +288,9 @@ def main():
     ap.add_argument("--robot", help="one robot only (timing: default cross; gaits: default every shipped robot)")
     ap.add_argument("--dt", type=float, help="the step of both engines, s (default: cosmo's, 1/200)")
     ap.add_argument("--seconds", type=float, default=15.0)
-    ap.add_argument("--repeats", type=int, default=10, help="timed evaluations per engine")
+    ap.add_argument("--repeats", type=int, default=3, help="timed evaluations per engine and round")
+    ap.add_argument("--rounds", type=int, default=5, help="alternating timing rounds")
+    ap.add_argument("--mujoco-dt", type=float, help="MuJoCo's step for the timing, s (default --dt, or 1/400: its converged step)")
     ap.add_argument("--armature", type=float, default=0.01, help="hinge armature, kg·m² (the export's is 0.01)")
     ap.add_argument("--timing", action=argparse.BooleanOptionalAction, default=True, help="time both engines")
     ap.add_argument("--gaits", action=argparse.BooleanOptionalAction, default=True,

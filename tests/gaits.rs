@@ -45,8 +45,10 @@ fn shipped_gaits_reproduce_their_fitness() {
     });
 }
 
-/// `name`'s shipped gait file is whole, learned at the default physics with the bar and the
-/// guard, and each gait re-simulates to its recorded fitness bit for bit.
+/// `name`'s shipped gait file is whole, learned with the bar and the guard at the default of
+/// its time (1/200 s × 12 × 4, which its file records and which it plays at: the default since
+/// the speed study is 1/200 s × 11 × 3, docs/physics.md), and each gait re-simulates to its
+/// recorded fitness bit for bit.
 fn check_shipped(name: &str) {
     let robot = builtin(name).unwrap().unwrap();
     let file = shipped(name);
@@ -56,8 +58,8 @@ fn check_shipped(name: &str) {
     let params = recorded_physics(&file, name).unwrap();
     assert_eq!(
         params,
-        SimParams::default(),
-        "{name}: learned at the default physics"
+        SimParams::converged_default_before_speed_study(),
+        "{name}: learned at the default physics of its time"
     );
     let have: Vec<Primitive> = file.primitives.keys().copied().collect();
     assert_eq!(
@@ -92,15 +94,11 @@ fn check_shipped(name: &str) {
 fn learned_cross_gaits_beat_the_default_wave_in_every_direction() {
     let robot = builtin("cross").unwrap().unwrap();
     let file = shipped("cross");
+    // Like with like: the default wave at the physics the gaits were learned and recorded at.
+    let params = recorded_physics(&file, "cross").unwrap();
     for p in Primitive::ALL {
         let learned = file.primitives[&p].fitness.unwrap();
-        let problem = FitnessProblem::new(
-            &robot,
-            &FailureSet::healthy(),
-            &SimParams::default(),
-            p,
-            15.0,
-        );
+        let problem = FitnessProblem::new(&robot, &FailureSet::healthy(), &params, p, 15.0);
         let default = problem
             .evaluate(Gait::travelling_wave(&robot, p).params())
             .value;

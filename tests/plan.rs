@@ -378,9 +378,15 @@ fn plan_physics_flags_are_recorded_and_replayed() {
     flagged_args.extend(["--pgs-iterations", "2", "--out", file.to_str().unwrap()]);
     let flagged = json(&cosmo(&flagged_args));
     assert_eq!(flagged["physics"]["pgs_iterations"], 2);
+    // Without flags the plan runs at the physics the shipped gaits record (the default of
+    // their time), not today's default.
     assert_eq!(
         default["physics"]["pgs_iterations"],
-        cosmo::sim::SimParams::default().pgs_iterations
+        cosmo::sim::SimParams::converged_default_before_speed_study().pgs_iterations
+    );
+    assert_ne!(
+        cosmo::sim::SimParams::converged_default_before_speed_study(),
+        cosmo::sim::SimParams::default()
     );
     assert_ne!(
         flagged["vertices"], default["vertices"],

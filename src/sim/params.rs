@@ -66,18 +66,21 @@ impl Default for DivergenceParams {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SimParams {
-    /// Time step, in seconds. Default 1/200 s: with 12 solver iterations and 4 PGS passes, the
+    /// Time step, in seconds. Default 1/200 s: with 11 solver iterations and 3 PGS passes, the
     /// cheapest setting of the convergence study (docs/physics.md) at which every shipped
     /// robot's default wave and at least 95 % of random gaits are within max(0.3 units, 10 %)
     /// of [`Self::reference`], hinges within 1 mm. At 1/60 s falling modules sink 15–30 mm
     /// into the ground and sideways waves keep an error no number of passes removes.
     pub dt_s: f64,
-    /// Solver iterations (rapier's substeps) per step. Default 12: see [`Self::dt_s`].
+    /// Solver iterations (rapier's substeps) per step. Default 11: see [`Self::dt_s`] (10 left
+    /// the s-shape's forward wave out of the band).
     pub solver_iterations: usize,
-    /// Inner Gauss-Seidel passes per solver iteration. Default 4: see [`Self::dt_s`] (rapier's
-    /// own default, 1, leaves the contact and friction solve unconverged).
+    /// Inner Gauss-Seidel passes per solver iteration. Default 3: see [`Self::dt_s`] (rapier's
+    /// own default, 1, leaves the contact and friction solve unconverged; 2 left the s-shape's
+    /// forward wave out of the band).
     pub pgs_iterations: usize,
-    /// Stabilisation (position-correction) passes per solver iteration. Default 1 (rapier's).
+    /// Stabilisation (position-correction) passes per solver iteration. Default 1 (rapier's;
+    /// 0 left the s-shape's forward wave out of the band).
     pub stabilization_iterations: usize,
     /// Warm-start joint impulses from the previous step. Default false (rapier's): on the
     /// accuracy matrix warm starting changed no worst case (0.815 mm either way) and cost 6 %
@@ -123,8 +126,8 @@ impl Default for SimParams {
     fn default() -> Self {
         SimParams {
             dt_s: 1.0 / 200.0,
-            solver_iterations: 12,
-            pgs_iterations: 4,
+            solver_iterations: 11,
+            pgs_iterations: 3,
             stabilization_iterations: 1,
             length_unit_m: 1.0,
             contact_prediction_m: 0.01,
@@ -162,12 +165,25 @@ impl SimParams {
     /// The reference physics of the convergence study (docs/physics.md): dt = 1/240 s, 20
     /// solver iterations, 4 inner PGS passes, the rest as the default. Halving its step again
     /// changes progress by a median 0.02 units (99 of 100 runs within max(0.3 units, 10 %)); it
-    /// costs about 2.3 evaluations at the default, so it checks results (the learning guard,
+    /// costs about 2.8 evaluations at the default, so it checks results (the learning guard,
     /// the convergence study) rather than producing them.
     pub fn reference() -> SimParams {
         SimParams {
             dt_s: 1.0 / 240.0,
             solver_iterations: 20,
+            pgs_iterations: 4,
+            stabilization_iterations: 1,
+            ..SimParams::default()
+        }
+    }
+
+    /// The default from the convergence study to the speed study (1/200 s, 12 solver
+    /// iterations, 4 PGS passes; docs/physics.md): the shipped gaits and results were made
+    /// there, and their files record it. About 1.2 times the cost of today's default.
+    pub fn converged_default_before_speed_study() -> SimParams {
+        SimParams {
+            dt_s: 1.0 / 200.0,
+            solver_iterations: 12,
             pgs_iterations: 4,
             stabilization_iterations: 1,
             ..SimParams::default()

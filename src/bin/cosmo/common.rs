@@ -16,10 +16,10 @@ pub(crate) struct PhysicsArgs {
     /// Time step, in seconds (default 1/200).
     #[arg(long)]
     dt: Option<f64>,
-    /// Solver iterations per step (default 12).
+    /// Solver iterations per step (default 11).
     #[arg(long)]
     solver_iterations: Option<usize>,
-    /// Inner Gauss-Seidel passes per solver iteration (default 4).
+    /// Inner Gauss-Seidel passes per solver iteration (default 3).
     #[arg(long)]
     pgs_iterations: Option<usize>,
     /// Stabilisation passes per solver iteration (default 1).

@@ -71,7 +71,7 @@ impl Setting {
 
 /// The default ladder (docs/physics.md's table): the default before the study (1/60 s × 9 ×
 /// 1), more PGS passes, more substeps, smaller steps, and the candidates around the default
-/// chosen (1/200 s × 12 × 4).
+/// chosen (1/200 s × 12 × 4, the default until the speed study).
 pub const LADDER: &[Setting] = &[
     Setting::new(60, 9, 1, 1),
     Setting::new(60, 9, 2, 1),
@@ -101,6 +101,25 @@ pub const LADDER: &[Setting] = &[
     Setting::new(200, 12, 4, 1),
     Setting::new(240, 9, 6, 1),
     Setting::new(240, 12, 4, 1),
+    // The speed study (issue 26): fewer substeps with more inner passes, larger steps, fewer
+    // passes and no stabilisation around the old default; 1/200 s × 11 × 3 is the default since.
+    Setting::new(200, 6, 8, 1),
+    Setting::new(100, 12, 8, 1),
+    Setting::new(100, 6, 16, 1),
+    Setting::new(100, 24, 4, 1),
+    Setting::new(150, 8, 8, 1),
+    Setting::new(200, 8, 4, 1),
+    Setting::new(200, 10, 4, 1),
+    Setting::new(200, 12, 4, 0),
+    Setting::new(200, 12, 2, 1),
+    Setting::new(200, 11, 2, 1),
+    Setting::new(200, 9, 3, 1),
+    Setting::new(200, 10, 3, 1),
+    Setting::new(200, 11, 3, 1),
+    Setting::new(200, 12, 3, 1),
+    Setting::new(180, 12, 3, 1),
+    Setting::new(220, 10, 3, 1),
+    Setting::new(240, 10, 3, 1),
 ];
 
 /// The reference: a setting at which halving the step again changes progress by under 2 %.

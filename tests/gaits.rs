@@ -117,18 +117,34 @@ fn learned_cross_gaits_beat_the_default_wave_in_every_direction() {
 /// the reference alone, which is a third of the cost.)
 #[test]
 fn shipped_gaits_hold_at_the_guards_physics() {
-    use std::thread;
     let guard = Guard::default();
     assert_eq!(
         guard.params,
         [SimParams::reference(), SimParams::reference_half_step()]
     );
-    let reference = &guard.params[0];
-    // Twenty 15 s runs at the reference: in parallel, one thread per robot.
+    let off = not_holding_at(&guard.params[0], "the reference");
+    assert!(off.is_empty(), "gaits that do not hold: {off:#?}");
+}
+
+/// Every shipped gait keeps its recorded fitness (at the physics it was learned at,
+/// 1/200 s × 12 × 4) at today's default, 1/200 s × 11 × 3, within the guard's tolerance: the
+/// speed study's claim that the default changed nothing a shipped gait does (docs/physics.md).
+#[test]
+fn shipped_gaits_hold_at_todays_default() {
+    let off = not_holding_at(&SimParams::default(), "the default");
+    assert!(off.is_empty(), "gaits that do not hold: {off:#?}");
+}
+
+/// The shipped gaits whose 15 s progress at `params` is off their recorded fitness by more than
+/// the guard's tolerance (or that diverge or tear a hinge there). Twenty 15 s runs, in parallel,
+/// one thread per robot.
+fn not_holding_at(params: &SimParams, what: &str) -> Vec<String> {
+    use std::thread;
     let handles: Vec<_> = with_gaits()
         .into_iter()
         .map(|name| {
-            let reference = reference.clone();
+            let params = params.clone();
+            let what = what.to_string();
             thread::spawn(move || {
                 let robot = builtin(name).unwrap().unwrap();
                 let file = shipped(name);
@@ -136,11 +152,11 @@ fn shipped_gaits_hold_at_the_guards_physics() {
                 let mut off = Vec::new();
                 for (&p, g) in &file.primitives {
                     let recorded = g.fitness.unwrap();
-                    let problem = FitnessProblem::new(&robot, &failures, &reference, p, 15.0);
+                    let problem = FitnessProblem::new(&robot, &failures, &params, p, 15.0);
                     let f = problem.evaluate(&g.params);
                     if f.diverged || f.inaccurate || !converged(recorded, f.value) {
                         off.push(format!(
-                            "{name} {p}: recorded {recorded:.3}, {:.3} at the reference ({f:?})",
+                            "{name} {p}: recorded {recorded:.3}, {:.3} at {what} ({f:?})",
                             f.value
                         ));
                     }
@@ -149,9 +165,8 @@ fn shipped_gaits_hold_at_the_guards_physics() {
             })
         })
         .collect();
-    let off: Vec<String> = handles
+    handles
         .into_iter()
         .flat_map(|h| h.join().unwrap())
-        .collect();
-    assert!(off.is_empty(), "gaits that do not hold: {off:#?}");
+        .collect()
 }

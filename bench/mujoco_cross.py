@@ -124,9 +124,7 @@ def timing(cosmo, args, out):
     the ratio holds while the machine's speed drifts."""
     robot = args.robot or "cross"
     mj_dt = args.mujoco_dt or args.dt or 1.0 / 400.0
-    model = mujoco.MjModel.from_xml_string(cosmo.text("export", robot, "--mjcf", "--dt", repr(mj_dt)))
-    hinges = [model.actuator_trnid[i, 0] for i in range(model.nu)]
-    model.dof_armature[model.jnt_dofadr[hinges]] = args.armature
+    model = Cosmo(cosmo.binary, mj_dt).model(robot, args.armature)
     data = mujoco.MjData(model)
     report = cosmo.json("simulate", robot, "--seconds", "0", "--dt", repr(mj_dt))
     # The control runs on CoSMO Lab's clock: its step, not the model's (written with 12 digits).

@@ -14,9 +14,7 @@
 
 use crate::cpg::{Gait, GaitFile, Primitive, SineCpg};
 use crate::failure::FailureSet;
-use crate::plan::{
-    self, CoverageGrid, PlanStats, Problem, RrtParams, Space, Status, Termination, Tree,
-};
+use crate::plan::{self, CoverageGrid, Problem, RrtParams, Space, Termination, Tree};
 use crate::robot::Robot;
 use crate::sim::{SimParams, Simulation, Snapshot, POSE_FLOATS};
 use crate::Result;
@@ -27,7 +25,9 @@ use std::sync::Mutex;
 
 mod file;
 mod replay;
+mod report;
 pub use replay::{replay, replay_frames, ReplayFrames, ReplayReport};
+pub use report::{PlanEdge, PlanPath, PlanReport, PlanVertex};
 #[cfg(feature = "snapshots")]
 mod remote;
 pub use file::{PlanFile, PlanFileError, PlanInputs, MAX_PLAN_VERTICES};
@@ -155,6 +155,9 @@ pub struct CosmoSpace<S> {
     pub area: CoverageGrid,
     /// The primitives tried, in order.
     pub primitives: Vec<Primitive>,
+    /// A goal region (centre, radius in units): the RRT may sample its centre (its goal bias)
+    /// and stop once a vertex is inside (a route, method §11). `None`: plan for coverage.
+    pub goal: Option<([f64; 2], f64)>,
     state: std::marker::PhantomData<fn() -> S>,
 }
 
@@ -187,6 +190,15 @@ impl<S: Placed> Space<2> for CosmoSpace<S> {
 
     fn deterministic(&self) -> bool {
         true
+    }
+
+    fn in_goal(&self, p: &[f64; 2]) -> bool {
+        self.goal
+            .is_some_and(|(g, r)| libm::hypot(p[0] - g[0], p[1] - g[1]) <= r)
+    }
+
+    fn goal_point(&self) -> Option<[f64; 2]> {
+        self.goal.map(|(g, _)| g)
     }
 }
 
@@ -296,11 +308,36 @@ impl<'a> CosmoProblem<'a> {
             space: CosmoSpace {
                 area: CoverageGrid::centred(root.position),
                 primitives,
+                goal: None,
                 state: std::marker::PhantomData,
             },
             parallel,
             pool: Mutex::new(vec![sim]),
         };
+        Ok((problem, root))
+    }
+
+    /// The problem from a state of another world of the same robot (a route's walking
+    /// simulation): the root is `from` as this problem models it ([`Simulation::adopt`]: its
+    /// physics, `failures` as the hinges' states), the area centred on where it stands, and a
+    /// goal region to reach.
+    pub fn from_state(
+        robot: &Robot,
+        gaits: &GaitFile,
+        failures: &FailureSet,
+        config: &CosmoPlanConfig,
+        from: &Snapshot,
+        goal: Option<([f64; 2], f64)>,
+        parallel: &'a Parallel<'a>,
+    ) -> Result<(CosmoProblem<'a>, CosmoState)> {
+        let (mut problem, _) = CosmoProblem::new(robot, gaits, failures, config, parallel)?;
+        // The pool holds the one simulation `new` built; no job has run to poison it.
+        let pool = problem.pool.get_mut().unwrap_or_else(|e| e.into_inner());
+        let sim = &mut pool[0];
+        sim.adopt(from, failures);
+        let root = state_of(sim);
+        problem.space.area = CoverageGrid::centred(root.position);
+        problem.space.goal = goal;
         Ok((problem, root))
     }
 
@@ -389,92 +426,6 @@ impl Problem<2> for CosmoProblem<'_> {
             .collect();
         (self.parallel)(cs.len(), &|i| self.run(&from.snapshot, index[i]))
     }
-}
-
-/// A planned tree with everything needed to draw it, and the path to a goal.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlanReport {
-    /// The robot's name.
-    pub robot: String,
-    /// Broken modules ("3:fix,5:free").
-    pub failures: String,
-    /// The primitives tried, in order.
-    pub primitives: Vec<Primitive>,
-    /// The RRT's parameters.
-    pub rrt: RrtParams,
-    /// T_prim, seconds.
-    pub primitive_seconds: f64,
-    /// Step size (s) and solver iterations of the physics.
-    pub dt_s: f64,
-    /// Solver iterations per step.
-    pub solver_iterations: usize,
-    /// The whole physics every primitive ran with (`cosmo replay` replays with it).
-    pub physics: SimParams,
-    /// How the plan ended.
-    pub status: Status,
-    /// What it did.
-    pub stats: PlanStats,
-    /// The planning area and its coverage grid.
-    pub area: CoverageGrid,
-    /// Percentage of the area's cells holding a vertex (method §6.4).
-    pub coverage_percent: f64,
-    /// Row-major visited flags of the grid's cells.
-    pub cells: Vec<bool>,
-    /// The vertices: position, parent and the primitive from it.
-    pub vertices: Vec<PlanVertex>,
-    /// The edges, in the order they were added.
-    pub edges: Vec<PlanEdge>,
-    /// The path to the goal, when one was given.
-    pub path: Option<PlanPath>,
-}
-
-/// A vertex of a plan.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlanVertex {
-    /// Position, units.
-    pub x: f64,
-    /// Position, units.
-    pub y: f64,
-    /// The vertex it was reached from.
-    pub parent: Option<usize>,
-    /// The primitive that reached it.
-    pub primitive: Option<Primitive>,
-    /// The RRT iteration that added it.
-    pub iteration: usize,
-    /// Its pose hash, as 16 hex digits.
-    pub pose_hash: String,
-}
-
-/// An edge of a plan.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlanEdge {
-    /// Parent vertex.
-    pub from: usize,
-    /// Child vertex.
-    pub to: usize,
-    /// The primitive simulated along it.
-    pub primitive: Primitive,
-}
-
-/// The path to a goal: the vertex nearest it and the primitives from the root.
-#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PlanPath {
-    /// The goal point, units.
-    pub goal: [f64; 2],
-    /// The vertex nearest the goal.
-    pub vertex: usize,
-    /// Its position, units.
-    pub end: [f64; 2],
-    /// Its distance to the goal, units.
-    pub distance: f64,
-    /// The primitives from the root to it, in order.
-    pub primitives: Vec<Primitive>,
-    /// The vertices along it, root first.
-    pub vertices: Vec<usize>,
 }
 
 /// A planned tree and its report.

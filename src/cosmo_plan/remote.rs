@@ -95,6 +95,7 @@ impl RemotePlan {
         let space = CosmoSpace {
             area: CoverageGrid::centred(root.position),
             primitives,
+            goal: None,
             state: std::marker::PhantomData,
         };
         let search = Search::new(&space, root, &config.rrt);

@@ -4,7 +4,7 @@
 //! never having stopped. Their bytes are in `wire`.
 
 use super::{Accuracy, Divergence, Hinge, Physics, Simulation};
-use crate::failure::Failure;
+use crate::failure::{Failure, FailureSet};
 
 /// The full state of a simulation at one step. Restoring it and stepping on is bit-identical
 /// to never having stopped.
@@ -66,5 +66,23 @@ impl Simulation {
         self.pending.clone_from(&s.pending);
         self.accuracy.clone_from(&s.accuracy);
         self.diverged.clone_from(&s.diverged);
+    }
+
+    /// Take the bodies' state from a snapshot of another world of the same robot (other
+    /// friction, servo gains or failures, as a route's walking world is to its planner) and keep
+    /// this simulation's model of it: its friction on every collider, its servo gains (the
+    /// servos take them at every step), each hinge as `model` says (a hinge the model thinks
+    /// healthy is mended, one it thinks broken is broken now) and no failure scheduled.
+    pub fn adopt(&mut self, s: &Snapshot, model: &FailureSet) {
+        self.restore(s);
+        self.pending.clear();
+        let friction = self.params.friction as f32;
+        for (_, c) in self.physics.colliders.iter_mut() {
+            c.set_friction(friction);
+        }
+        for m in 0..self.hinges.len() {
+            let kind = model.iter().find(|f| f.module.0 == m).map(|f| f.kind);
+            self.set_hinge(m, kind);
+        }
     }
 }

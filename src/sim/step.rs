@@ -1,4 +1,4 @@
-//! Stepping: the servo (each healthy setpoint moves toward the controller's target within the
+//! Stepping: the servo (each setpoint moves toward the controller's target within the
 //! speed limit, a PD motor tracks it within the torque limit, method §2), the rapier step, and
 //! the measurements after it; failures due at a step happen before it.
 
@@ -61,8 +61,8 @@ impl Simulation {
         self.diverged.as_ref()
     }
 
-    /// Servo: move each healthy setpoint toward the controller's target within the speed limit,
-    /// and keep range limits in the solver only near the ends of the range.
+    /// Servo: move each setpoint toward the controller's target within the speed limit, drive
+    /// each healthy hinge's motor toward it, and keep range limits in the solver only near the ends of the range.
     fn drive_servos<C: Controller + ?Sized>(&mut self, controller: &mut C) {
         let dt = self.params.dt_s;
         let t = (self.step + 1 - self.clock_epoch) as f64 * dt;
@@ -90,12 +90,14 @@ impl Simulation {
                     h.limited = false;
                 }
             }
-            if h.state != HingeState::Healthy {
-                continue;
-            }
+            // A broken hinge's servo still receives its commands (a detector compares them with
+            // what the hinge does, `crate::route`); only a healthy one drives its joint.
             let target = self.targets[m].clamp(HINGE_RANGE.0, HINGE_RANGE.1);
             let delta = (target - self.setpoints[m]).clamp(-max_delta, max_delta);
             self.setpoints[m] += delta;
+            if h.state != HingeState::Healthy {
+                continue;
+            }
             j.data.set_motor(
                 JointAxis::AngX,
                 self.setpoints[m] as f32,

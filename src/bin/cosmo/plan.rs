@@ -250,6 +250,7 @@ fn cosmo_svg(r: &PlanReport) -> Result<String> {
             .as_ref()
             .map(|p| p.vertices.iter().map(|&v| point(v)).collect())
             .unwrap_or_default(),
+        path_label: "path",
         start: point(0),
         goal: r.path.as_ref().map(|p| (p.goal, 1.0)),
     })

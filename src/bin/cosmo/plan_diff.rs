@@ -96,6 +96,7 @@ pub fn run(a: Args) -> Result<()> {
                 .collect(),
             legend: vec!["tree".into()],
             path: path.iter().map(|p| [p[0], p[1]]).collect(),
+            path_label: "path",
             start: [problem.map.start[0], problem.map.start[1]],
             goal: Some((problem.map.goal, s / 2.0)),
         })?;

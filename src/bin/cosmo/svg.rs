@@ -23,6 +23,8 @@ pub struct TopView<'a> {
     pub legend: Vec<String>,
     /// The path, start first.
     pub path: Vec<[f64; 2]>,
+    /// What the legend calls the path.
+    pub path_label: &'a str,
     /// The start.
     pub start: [f64; 2],
     /// The goal point and the half-side of its square, if any.
@@ -104,7 +106,7 @@ pub fn top_view(v: &TopView<'_>) -> Result<String> {
                     BLACK.stroke_width(3),
                 )))
                 .map_err(|e| anyhow!("{e}"))?
-                .label("path")
+                .label(v.path_label)
                 .legend(|(x, y)| {
                     PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(3))
                 });

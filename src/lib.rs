@@ -44,6 +44,7 @@ pub mod options;
 pub mod plan;
 pub mod recovery;
 pub mod robot;
+pub mod route;
 pub mod sim;
 pub mod study;
 #[cfg(target_arch = "wasm32")]

@@ -179,6 +179,26 @@ pub const INPUT_BYTES: usize = 256 << 20;
 pub const BENCH_DIM: Limit = Limit::count("optimiser benchmark dimensions", 1.0, 1000.0);
 /// Seconds of simulated time between two replay frames.
 pub const FRAME_SECONDS: Limit = Limit::real("seconds between replay frames", 0.0, true, 10.0, "s");
+/// Ground friction of a route's walking world (the model's is 1).
+pub const WORLD_FRICTION: Limit = Limit::real("friction of a route's world", 0.3, false, 2.0, "");
+/// Factor on the servo gains of a route's walking world (the model's is 1).
+pub const WORLD_SERVO_GAIN: Limit =
+    Limit::real("servo gain factor of a route's world", 0.5, false, 1.5, "");
+/// Standard deviation of the setpoint noise of a route's walking world.
+pub const WORLD_NOISE: Limit =
+    Limit::real("setpoint noise of a route's world", 0.0, false, 0.2, "rad");
+/// Distances of a route: the goal's radius and the walk's tolerance off its planned path.
+pub const ROUTE_DISTANCE: Limit = Limit::real(
+    "goal radius and off-path tolerance of a route",
+    0.0,
+    true,
+    50.0,
+    "units",
+);
+/// Re-plans of one route.
+pub const REPLANS: Limit = Limit::count("re-plans per route", 0.0, 1000.0);
+/// Primitives one route may walk.
+pub const ROUTE_PRIMITIVES: Limit = Limit::count("primitives walked per route", 1.0, 10_000.0);
 
 /// Every limit above, as docs/limits.md lists them (name in the code, the limit).
 pub const ALL: &[(&str, Limit)] = &[
@@ -197,6 +217,12 @@ pub const ALL: &[(&str, Limit)] = &[
     ("SIMULATE_SECONDS", SIMULATE_SECONDS),
     ("BENCH_DIM", BENCH_DIM),
     ("FRAME_SECONDS", FRAME_SECONDS),
+    ("WORLD_FRICTION", WORLD_FRICTION),
+    ("WORLD_SERVO_GAIN", WORLD_SERVO_GAIN),
+    ("WORLD_NOISE", WORLD_NOISE),
+    ("ROUTE_DISTANCE", ROUTE_DISTANCE),
+    ("REPLANS", REPLANS),
+    ("ROUTE_PRIMITIVES", ROUTE_PRIMITIVES),
 ];
 
 /// The physics' ranges ([`crate::sim::SimParams::validate`]): field, range in words.

@@ -16,6 +16,7 @@ fn repeated_runs_are_bit_identical() {
     }
     assert_eq!(common::run_pso(), common::run_pso());
     assert_eq!(common::run_plans(), common::run_plans());
+    assert_eq!(common::run_routes(), common::run_routes());
 }
 
 #[test]
@@ -24,6 +25,7 @@ fn native_matches_the_reference_bits() {
         simulations: common::CASES.iter().map(common::run).collect(),
         optimizers: vec![common::run_pso()],
         plans: common::run_plans(),
+        routes: common::run_routes(),
     };
     if std::env::var_os("COSMO_BLESS").is_some() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/reference.json");

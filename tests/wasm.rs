@@ -1,5 +1,6 @@
 //! Determinism in WebAssembly: run under `wasm-bindgen-test-runner` in node, the wasm build gives
-//! exactly the native reference bits, simulations, a seeded PSO run and seeded plans alike (tests/data/reference.json, checked natively by
+//! exactly the native reference bits, simulations, a seeded PSO run, seeded plans and a seeded
+//! route in a perturbed world alike (tests/data/reference.json, checked natively by
 //! tests/determinism.rs).
 
 #![cfg(target_arch = "wasm32")]
@@ -17,6 +18,7 @@ fn wasm_matches_the_native_reference_bits() {
     }
     assert_eq!(vec![common::run_pso()], reference.optimizers);
     assert_eq!(common::run_plans(), reference.plans);
+    assert_eq!(common::run_routes(), reference.routes);
 }
 
 #[wasm_bindgen_test]

@@ -215,9 +215,98 @@ pub struct Reference {
     pub simulations: Vec<Outcome>,
     pub optimizers: Vec<OptimizerOutcome>,
     pub plans: Vec<PlanOutcome>,
+    pub routes: Vec<RouteOutcome>,
+}
+
+/// A route's bits: where it walked (every point of its walked path, hashed), its alarms and
+/// how it ended.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RouteOutcome {
+    pub name: String,
+    pub walked_hash: String,
+    pub walked_points: usize,
+    pub end_bits: [String; 2],
+    pub legs: usize,
+    pub plans: usize,
+    pub reached: bool,
+    pub detections: Vec<String>,
+}
+
+/// A small route of the cross with its default waves (re-learning the shipped gaits must not
+/// move the reference) in a perturbed world, a module going limp on the way.
+pub fn run_routes() -> Vec<RouteOutcome> {
+    use cosmo::route::{route, GaitLibrary, RouteConfig, World};
+    let robot = assets::shipped_robot("cross").unwrap().unwrap();
+    let mut gaits = cosmo::cpg::GaitFile {
+        robot: robot.name.clone(),
+        failures: String::new(),
+        learning: None,
+        primitives: Default::default(),
+    };
+    for &p in Primitive::for_robot(&robot) {
+        gaits.primitives.insert(
+            p,
+            cosmo::cpg::PrimitiveGait::unlearned(
+                cosmo::cpg::Gait::travelling_wave(&robot, p)
+                    .params()
+                    .to_vec(),
+            ),
+        );
+    }
+    let mut config = RouteConfig {
+        goal: [1.0, 0.0],
+        radius: 0.5,
+        primitive_seconds: 2.0,
+        world: World::parse("friction=0.9,servo-gain=1.1,noise=0.02").unwrap(),
+        failures: FailureSet::parse("4:free", &robot).unwrap(),
+        fail_at_s: 0.5,
+        max_replans: 3,
+        max_primitives: 6,
+        ..RouteConfig::default()
+    };
+    config.rrt.max_iterations = 2;
+    config.rrt.max_expansions = 2;
+    config.rrt.seed = 5;
+    let r = route(
+        &robot,
+        &gaits,
+        &GaitLibrary::default(),
+        &config,
+        &cosmo::cosmo_plan::sequential,
+        None,
+    )
+    .unwrap();
+    let mut h = cosmo::fnv::Fnv::new();
+    for p in &r.walked {
+        h.write_f64s(p);
+    }
+    vec![RouteOutcome {
+        name: "cross-route-limp".into(),
+        walked_hash: format!("{:016x}", h.value()),
+        walked_points: r.walked.len(),
+        end_bits: [
+            format!("{:016x}", r.end[0].to_bits()),
+            format!("{:016x}", r.end[1].to_bits()),
+        ],
+        legs: r.legs.len(),
+        plans: r.plans.len(),
+        reached: r.reached,
+        detections: r
+            .detections
+            .iter()
+            .map(|d| {
+                format!(
+                    "{}:{} at {:016x}",
+                    d.detection.module,
+                    d.detection.kind.name(),
+                    d.detection.time_s.to_bits()
+                )
+            })
+            .collect(),
+    }]
 }
 
 pub fn reference() -> Reference {
     serde_json::from_str(REFERENCE)
-        .expect("tests/data/reference.json holds simulations, optimizers and plans")
+        .expect("tests/data/reference.json holds simulations, optimizers, plans and routes")
 }

@@ -35,6 +35,12 @@ enum Command {
     Learn(crate::learn::Args),
     /// Plan with the CoSMO RRT (A4): grow a tree of primitive runs, report coverage and paths.
     Plan(crate::plan::Args),
+    /// Plan to a goal and walk there in a world that need not be the model, with failures on
+    /// the way detected from the servos and planned around (method §11).
+    Route(crate::route::Args),
+    /// Measure the failure detector: every single-module failure on walks in seeded perturbed
+    /// worlds, and healthy walks for false alarms (method §11.3).
+    Detect(crate::detect::Args),
     /// Re-run a planned path from the start and check it ends on its vertex, bit for bit.
     Replay(crate::replay::Args),
     /// Plan for the differential-drive robot of E2.9 among a map's polygons.
@@ -87,6 +93,8 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Simulate(a) => crate::simulate::run(a)?,
         Command::Learn(a) => crate::learn::run(a)?,
         Command::Plan(a) => crate::plan::run(a)?,
+        Command::Route(a) => crate::route::run(a)?,
+        Command::Detect(a) => crate::detect::run(a)?,
         Command::Replay(a) => return crate::replay::run(a),
         Command::PlanDiff(a) => crate::plan_diff::run(a)?,
         Command::Failures(a) => crate::failures::run(a)?,

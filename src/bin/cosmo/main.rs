@@ -44,6 +44,8 @@ mod convergence;
 #[cfg(not(target_arch = "wasm32"))]
 mod detach;
 #[cfg(not(target_arch = "wasm32"))]
+mod detect;
+#[cfg(not(target_arch = "wasm32"))]
 mod experiment;
 #[cfg(not(target_arch = "wasm32"))]
 mod export;
@@ -63,6 +65,8 @@ mod plan_diff;
 mod recover;
 #[cfg(not(target_arch = "wasm32"))]
 mod replay;
+#[cfg(not(target_arch = "wasm32"))]
+mod route;
 #[cfg(not(target_arch = "wasm32"))]
 mod scene;
 #[cfg(not(target_arch = "wasm32"))]

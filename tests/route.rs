@@ -1,0 +1,286 @@
+//! Routes (method §11) through the public API and the CLI: a walk in the model itself is the
+//! plan bit for bit; a module that breaks on the way in a perturbed world is detected from the
+//! servos, named, planned around, and the goal still reached; routes are deterministic per seed
+//! and world; bad input is refused with what and where.
+
+#![cfg(not(target_arch = "wasm32"))]
+
+use cosmo::cosmo_plan::sequential;
+use cosmo::failure::{FailureKind, FailureSet};
+use cosmo::route::{route, GaitLibrary, RouteConfig, Why, World};
+use std::process::Command;
+
+fn cross() -> (cosmo::robot::Robot, cosmo::cpg::GaitFile) {
+    let robot = cosmo::robot::builtin("cross").unwrap().unwrap();
+    let gaits = cosmo::assets::shipped_gaits("cross").unwrap().unwrap();
+    (robot, gaits)
+}
+
+/// A small route of the cross: 5 s primitives, a goal 6 units ahead.
+fn small() -> RouteConfig {
+    let mut c = RouteConfig {
+        goal: [6.0, 0.0],
+        radius: 1.5,
+        primitive_seconds: 5.0,
+        ..RouteConfig::default()
+    };
+    c.rrt.max_iterations = 6;
+    c.rrt.max_expansions = 2;
+    c.rrt.seed = 1;
+    c
+}
+
+#[test]
+fn a_route_walked_in_the_model_is_its_plan_bit_for_bit() {
+    let (robot, gaits) = cross();
+    let config = RouteConfig {
+        tolerance: 1e-9,
+        ..small()
+    };
+    let r = route(
+        &robot,
+        &gaits,
+        &GaitLibrary::default(),
+        &config,
+        &sequential,
+        None,
+    )
+    .unwrap();
+    assert!(!r.legs.is_empty(), "{r:?}");
+    // Every leg the walk finished ends exactly on its planned vertex (the last may stop early,
+    // at the goal), so the walk never re-plans for drift.
+    let finished = if r.reached {
+        &r.legs[..r.legs.len() - 1]
+    } else {
+        &r.legs[..]
+    };
+    for leg in finished {
+        assert_eq!(leg.end, leg.planned, "{leg:?}");
+    }
+    assert!(r.plans.iter().all(|p| p.why != Why::Drift), "{:?}", r.plans);
+    assert!(r.detections.is_empty());
+    // The same seed and world: the same route, number for number.
+    let again = route(
+        &robot,
+        &gaits,
+        &GaitLibrary::default(),
+        &config,
+        &sequential,
+        None,
+    )
+    .unwrap();
+    assert_eq!(r, again);
+}
+
+#[test]
+fn a_module_that_breaks_on_the_way_is_named_and_the_goal_still_reached() {
+    let (robot, gaits) = cross();
+    let config = RouteConfig {
+        world: World::parse("friction=0.8,servo-gain=0.9,noise=0.02").unwrap(),
+        failures: FailureSet::parse("2:fix", &robot).unwrap(),
+        fail_at_s: 2.0,
+        ..small()
+    };
+    let r = route(
+        &robot,
+        &gaits,
+        &GaitLibrary::default(),
+        &config,
+        &sequential,
+        None,
+    )
+    .unwrap();
+    // Named from the servos: module 2, stuck, after it broke and within two seconds.
+    assert_eq!(r.detections.len(), 1, "{:?}", r.detections);
+    let d = &r.detections[0];
+    assert!(d.correct, "{d:?}");
+    assert_eq!(
+        (d.detection.module, d.detection.kind),
+        (2, FailureKind::Fix)
+    );
+    let delay = d.delay_s.unwrap();
+    assert!(delay > 0.0 && delay < 2.0, "{delay}");
+    // The planner was told, from the alarm on.
+    let told = r
+        .plans
+        .iter()
+        .position(|p| p.why == Why::Detection)
+        .unwrap();
+    assert!(r.plans[..told].iter().all(|p| p.model_failures.is_empty()));
+    assert!(r.plans[told..].iter().all(|p| p.model_failures == "2:fix"));
+    assert!(r.reached, "{:?}", r.not_reached);
+    assert!(r.distance <= config.radius);
+    // A robot that does not notice walks on under a healthy model.
+    let blind = RouteConfig {
+        detector: None,
+        max_primitives: 3,
+        ..config.clone()
+    };
+    let b = route(
+        &robot,
+        &gaits,
+        &GaitLibrary::default(),
+        &blind,
+        &sequential,
+        None,
+    )
+    .unwrap();
+    assert!(b.detections.is_empty());
+    assert!(b.plans.iter().all(|p| p.model_failures.is_empty()));
+    assert_ne!(b.walked, r.walked);
+}
+
+#[test]
+fn bad_routes_are_refused_with_what_was_wrong() {
+    let (robot, gaits) = cross();
+    let run = |c: RouteConfig| {
+        route(
+            &robot,
+            &gaits,
+            &GaitLibrary::default(),
+            &c,
+            &sequential,
+            None,
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    let e = run(RouteConfig {
+        radius: 0.0,
+        ..small()
+    });
+    assert!(e.contains("radius = 0 is out of range"), "{e}");
+    let e = run(RouteConfig {
+        goal: [f64::NAN, 0.0],
+        ..small()
+    });
+    assert!(e.contains("goal x"), "{e}");
+    // A goal outside the planning area is not reached, and says why.
+    let far = route(
+        &robot,
+        &gaits,
+        &GaitLibrary::default(),
+        &RouteConfig {
+            goal: [80.0, 0.0],
+            ..small()
+        },
+        &sequential,
+        None,
+    )
+    .unwrap();
+    assert!(!far.reached);
+    assert!(far
+        .not_reached
+        .unwrap()
+        .to_string()
+        .contains("outside the 100 × 100 planning area"));
+    // The CLI: a world it cannot read is a clear error and status 2.
+    let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args(["route", "cross", "--goal", "4,0", "--world", "friction=9"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("world friction = 9 is out of range: expected 0.3 to 2"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_cli_walks_a_route_and_draws_it() {
+    let dir = std::env::temp_dir().join(format!("cosmo-route-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let svg = dir.join("route.svg");
+    let out = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args([
+            "route",
+            "cross",
+            "--goal",
+            "6,0",
+            "--radius",
+            "1.5",
+            "--seconds",
+            "5",
+            "--iterations",
+            "6",
+            "--max-expansions",
+            "2",
+            "--seed",
+            "1",
+            "--json",
+            "--svg",
+        ])
+        .arg(&svg)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["robot"], "cross");
+    assert!(!r["plans"].as_array().unwrap().is_empty());
+    assert!(r["walked"].as_array().unwrap().len() > 2);
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawn.contains("walked") && drawn.contains("plan 1 (start)"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// docs/results.md's detector table is the files': each file's summary is its walks summed
+/// up, the table's row is that summary, and a walk of the file played again gives its alarms.
+#[test]
+fn the_published_detection_figures_are_the_files() {
+    use cosmo::route::{run_walk, summarise, DetectionStudy, DetectionSummary, WalkOutcome};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let doc = std::fs::read_to_string(root.join("docs/results.md")).unwrap();
+    for robot in ["cross", "dog"] {
+        for suffix in ["", "-reference"] {
+            let path = root.join(format!("docs/results/route/detection-{robot}{suffix}.json"));
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+            let walks: Vec<WalkOutcome> = serde_json::from_value(v["walks"].clone()).unwrap();
+            let s: DetectionSummary = serde_json::from_value(v["summary"].clone()).unwrap();
+            assert_eq!(summarise(&walks), s, "{}", path.display());
+            if !suffix.is_empty() {
+                continue;
+            }
+            let row = format!(
+                "| {robot} | {} | {} ({:.1} %) | {}/{} | {}/{} | {} | {} | {:.2} s | {:.2} s | {} of {} |",
+                s.failure_walks,
+                s.correct,
+                100.0 * s.correct as f64 / s.failure_walks as f64,
+                s.by_kind[0].0,
+                s.by_kind[0].1,
+                s.by_kind[1].0,
+                s.by_kind[1].1,
+                s.wrong,
+                s.missed,
+                s.median_delay_s,
+                s.worst_delay_s,
+                s.false_alarms,
+                s.healthy_walks
+            );
+            assert!(doc.contains(&row), "docs/results.md needs the row {row}");
+            // The first failure walk, played again.
+            let study: DetectionStudy = serde_json::from_value(v["study"].clone()).unwrap();
+            let r = cosmo::robot::builtin(robot).unwrap().unwrap();
+            let gaits = cosmo::assets::shipped_gaits(robot).unwrap().unwrap();
+            let first = &walks[0];
+            let short = DetectionStudy {
+                seconds: (first.alarms.first().map_or(6.0, |a| a.time_s) + 0.1).min(study.seconds),
+                ..study
+            };
+            let again = run_walk(&r, &gaits, &short, &first.walk).unwrap();
+            let until: Vec<_> = first
+                .alarms
+                .iter()
+                .filter(|a| a.time_s <= short.seconds)
+                .copied()
+                .collect();
+            assert!(!until.is_empty(), "{robot}: {:?}", first.walk);
+            assert_eq!(again.alarms, until, "{robot}: {:?}", first.walk);
+        }
+    }
+}

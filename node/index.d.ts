@@ -122,6 +122,63 @@ export interface RecoverOptions {
 
 /** The plan `cosmo plan` makes for the same options, tree bit for bit. */
 export function plan(robot: Robot | { text: string; file: string }, gaitText: string, options?: PlanOptions, onIteration?: (p: { done: number; total: number; vertices: number; coverage: number }) => void): PlanReport;
+/** Options of a route (method §11); every field but `goal` may be left out. */
+export interface RouteOptions {
+  /** The goal [x, y], units (default [30, 0]). */
+  goal?: [number, number];
+  /** The goal's radius, units (default 3). */
+  radius?: number;
+  /** RRT iterations per plan (default 300); each plan stops once a vertex is within the radius. */
+  iterations?: number;
+  /** Chained expansions per iteration (default 10). */
+  expansions?: number;
+  /** Probability of sampling the goal (default 0.2). */
+  goalBias?: number;
+  /** Seed of the plans (plan k: seed + k) and of the world's noise (default 0). */
+  seed?: number;
+  /** T_prim, seconds (default 15). */
+  seconds?: number;
+  /** The walking world: "friction=0.8,servo-gain=0.9,noise=0.02" (default: the model). */
+  world?: string;
+  /** Modules that break in the walking world only, "3:fix". */
+  failures?: string;
+  /** When they break, seconds of the walk (default 0). */
+  failAt?: number;
+  /** Off-path tolerance before a re-plan, units (default 3). */
+  tolerance?: number;
+  /** Re-plans before giving up (default 10). */
+  maxReplans?: number;
+  /** Primitives walked before giving up (default 40). */
+  maxPrimitives?: number;
+  /** Whether the robot watches its servos for failures (default true). */
+  detector?: boolean;
+  /** The model's physics (default: what the gait file records it was learned with). */
+  physics?: object;
+}
+
+/** What a route did: `cosmo route --json`'s report. */
+export interface RouteReport {
+  robot: string;
+  goal: [number, number];
+  radius: number;
+  world: { friction: number; servo_gain: number; noise_rad: number };
+  failures: string;
+  fail_at_s: number;
+  seed: number;
+  reached: boolean;
+  /** Why not, when not: {reason: "no_progress" | "replans" | "primitives" | "diverged" | "out_of_area" | "cancelled", ...}. */
+  not_reached: { reason: string; [k: string]: unknown } | null;
+  time_s: number;
+  end: [number, number];
+  distance: number;
+  plans: { why: "start" | "drift" | "detection" | "path_ended"; time_s: number; from: [number, number]; model_failures: string; gaits: "healthy" | "library" | "relearned"; iterations: number; vertices: number; reached_goal: boolean; path: [number, number][]; primitives: string[] }[];
+  legs: { primitive: string; plan: number; start_s: number; end_s: number; end: [number, number]; planned: [number, number]; deviation: number }[];
+  walked: [number, number][];
+  detections: { detection: { module: number; kind: "fix" | "free"; time_s: number }; correct: boolean; delay_s: number | null }[];
+}
+
+/** The route `cosmo route --json` walks for the same options, bit for bit. */
+export function route(robot: Robot | { text: string; file: string }, gaitText: string, options?: RouteOptions): RouteReport;
 /** The recovery file `cosmo recover --json` writes for the same options: the report with its inputs (`cosmo recover --rerun` runs it again). */
 export function recover(robot: Robot, gaitText: string, options: RecoverOptions): RecoveryFile;
 

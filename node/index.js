@@ -130,6 +130,15 @@ function recover(robot, gaitText, options) {
   }
 }
 
+/**
+ * A route (method §11): plan to `options.goal`, walk there in `options.world`, with
+ * `options.failures` breaking on the way at `options.failAt` and the detector naming them; the
+ * report `cosmo route --json` writes for the same options, bit for bit. Runs in this thread.
+ */
+function route(robot, gaitText, options = {}) {
+  return JSON.parse(core.route(robot.text, robot.file, gaitText, options));
+}
+
 /** Size of the failure space (E2.2), as a BigInt. */
 function failureSpaceSize(modules, maxBroken, kinds = ["fix", "free"]) {
   // Whole numbers only: WebAssembly would wrap -1 to 4294967295 and read NaN as 0.
@@ -141,4 +150,4 @@ function failureSpaceSize(modules, maxBroken, kinds = ["fix", "free"]) {
   return BigInt(core.failureSpaceSize(modules, maxBroken, kinds.length > 1));
 }
 
-module.exports = { Robot, shippedRobots, loadRobot, parseRobot, shippedGaits, simulate, learn, plan, recover, failureSpaceSize };
+module.exports = { Robot, shippedRobots, loadRobot, parseRobot, shippedGaits, simulate, learn, plan, route, recover, failureSpaceSize };

@@ -110,6 +110,9 @@ pub enum Error {
     /// A number outside its limit ([`crate::limits`]).
     #[error(transparent)]
     Limit(#[from] crate::limits::OutOfRange),
+    /// A route's world (`friction=0.8,servo-gain=0.9,noise=0.02`) that does not read.
+    #[error(transparent)]
+    World(#[from] crate::route::WorldError),
     /// A JSON file (gait file, results, ...) is malformed or out of range (file, JSON path,
     /// problem).
     #[error(transparent)]

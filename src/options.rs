@@ -408,6 +408,101 @@ impl PlanDiffOptions {
     }
 }
 
+/// Options of a route (`cosmo route`, node's `route`, method §11); every field but the goal may
+/// be left out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, rename_all = "camelCase", deny_unknown_fields)]
+pub struct RouteOptions {
+    /// The goal [x, y] (units; default [30, 0]).
+    pub goal: [f64; 2],
+    /// The goal's radius (default 3 units).
+    pub radius: f64,
+    /// RRT iterations per plan (default 300).
+    pub iterations: usize,
+    /// Chained expansions per iteration (default 10).
+    pub expansions: usize,
+    /// Probability of sampling the goal (default 0.2).
+    pub goal_bias: f64,
+    /// Seed of the plans and of the world's noise (default 0).
+    pub seed: u64,
+    /// T_prim, seconds (default 15).
+    pub seconds: f64,
+    /// The walking world, "friction=0.8,servo-gain=0.9,noise=0.02" (default: the model).
+    pub world: String,
+    /// Modules that break in the walking world, "3:fix".
+    pub failures: String,
+    /// When they break, seconds of the walk (default 0).
+    pub fail_at: f64,
+    /// Off-path tolerance before a re-plan (default 3 units).
+    pub tolerance: f64,
+    /// Re-plans before giving up (default 10).
+    pub max_replans: usize,
+    /// Primitives walked before giving up (default 40).
+    pub max_primitives: usize,
+    /// Whether the robot watches its servos for failures (default true).
+    pub detector: bool,
+    /// The model's physics (default: what the gait file was learned with, as plans use).
+    pub physics: Option<SimParams>,
+}
+
+impl Default for RouteOptions {
+    fn default() -> Self {
+        let d = crate::route::RouteConfig::default();
+        RouteOptions {
+            goal: d.goal,
+            radius: d.radius,
+            iterations: d.rrt.max_iterations,
+            expansions: d.rrt.max_expansions,
+            goal_bias: d.rrt.goal_bias,
+            seed: d.rrt.seed,
+            seconds: d.primitive_seconds,
+            world: String::new(),
+            failures: String::new(),
+            fail_at: d.fail_at_s,
+            tolerance: d.tolerance,
+            max_replans: d.max_replans,
+            max_primitives: d.max_primitives,
+            detector: true,
+            physics: None,
+        }
+    }
+}
+
+impl RouteOptions {
+    /// The route these options ask for, of `robot` with `gaits`, every number checked
+    /// ([`crate::route::RouteConfig::validate`]).
+    pub fn config(&self, robot: &Robot, gaits: &GaitFile) -> Result<crate::route::RouteConfig> {
+        let d = crate::route::RouteConfig::default();
+        let config = crate::route::RouteConfig {
+            goal: self.goal,
+            radius: self.radius,
+            rrt: RrtParams {
+                max_iterations: self.iterations,
+                max_expansions: self.expansions,
+                goal_bias: self.goal_bias,
+                seed: self.seed,
+            },
+            primitive_seconds: self.seconds,
+            params: match &self.physics {
+                Some(p) => p.clone(),
+                None => recorded_physics(gaits, "gait file")?,
+            },
+            world: crate::route::World::parse(&self.world)?,
+            failures: FailureSet::parse(&self.failures, robot)?,
+            fail_at_s: self.fail_at,
+            tolerance: self.tolerance,
+            max_replans: self.max_replans,
+            max_primitives: self.max_primitives,
+            detector: self
+                .detector
+                .then(|| d.detector.clone().unwrap_or_default()),
+            trace_s: d.trace_s,
+        };
+        config.validate()?;
+        Ok(config)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -44,6 +44,7 @@ fn a_route_walked_in_the_model_is_its_plan_bit_for_bit() {
         &config,
         &sequential,
         None,
+        None,
     )
     .unwrap();
     assert!(!r.legs.is_empty(), "{r:?}");
@@ -67,6 +68,7 @@ fn a_route_walked_in_the_model_is_its_plan_bit_for_bit() {
         &config,
         &sequential,
         None,
+        None,
     )
     .unwrap();
     assert_eq!(r, again);
@@ -87,6 +89,7 @@ fn a_module_that_breaks_on_the_way_is_named_and_the_goal_still_reached() {
         &GaitLibrary::default(),
         &config,
         &sequential,
+        None,
         None,
     )
     .unwrap();
@@ -123,6 +126,7 @@ fn a_module_that_breaks_on_the_way_is_named_and_the_goal_still_reached() {
         &blind,
         &sequential,
         None,
+        None,
     )
     .unwrap();
     assert!(b.detections.is_empty());
@@ -140,6 +144,7 @@ fn bad_routes_are_refused_with_what_was_wrong() {
             &GaitLibrary::default(),
             &c,
             &sequential,
+            None,
             None,
         )
         .unwrap_err()
@@ -165,6 +170,7 @@ fn bad_routes_are_refused_with_what_was_wrong() {
             ..small()
         },
         &sequential,
+        None,
         None,
     )
     .unwrap();
@@ -283,4 +289,94 @@ fn the_published_detection_figures_are_the_files() {
             assert_eq!(again.alarms, until, "{robot}: {:?}", first.walk);
         }
     }
+}
+
+#[test]
+fn a_named_failure_takes_library_gaits_or_is_relearned_once() {
+    use cosmo::route::GaitSource;
+    let (robot, gaits) = cross();
+    let config = RouteConfig {
+        world: World::parse("friction=0.8,servo-gain=0.9,noise=0.02").unwrap(),
+        failures: FailureSet::parse("2:fix", &robot).unwrap(),
+        fail_at_s: 2.0,
+        max_primitives: 3,
+        ..small()
+    };
+    // Re-learning at a token budget (the point is who is asked, and when).
+    let mut calls = Vec::new();
+    let mut relearn = |robot: &cosmo::robot::Robot,
+                       failures: &FailureSet,
+                       healthy: &cosmo::cpg::GaitFile|
+     -> cosmo::Result<cosmo::cpg::GaitFile> {
+        calls.push(failures.to_string());
+        let mut lc = cosmo::learn::LearnConfig::new(robot);
+        lc.iterations = 1;
+        lc.optimizer = cosmo::learn::OptimizerChoice::Pso(cosmo::optimize::PsoParams {
+            particles: 2,
+            ..Default::default()
+        });
+        lc.seconds = 1.0;
+        lc.guard = None;
+        lc.warm_start = Some(healthy.clone());
+        cosmo::learn::learn(
+            robot,
+            failures,
+            &lc,
+            &mut |p, batch| batch.iter().map(|x| p.evaluate(x)).collect(),
+            &mut |_| {},
+        )
+    };
+    let r = route(
+        &robot,
+        &gaits,
+        &GaitLibrary::default(),
+        &config,
+        &sequential,
+        None,
+        Some(&mut relearn),
+    )
+    .unwrap();
+    let told = r
+        .plans
+        .iter()
+        .position(|p| p.why == Why::Detection)
+        .unwrap();
+    assert!(r.plans[..told]
+        .iter()
+        .all(|p| p.gaits == GaitSource::Healthy));
+    assert!(r.plans[told..]
+        .iter()
+        .all(|p| p.gaits == GaitSource::Relearned));
+    // Once, however many plans follow.
+    assert_eq!(calls, vec!["2:fix".to_string()]);
+    // With library gaits for that failure, they are taken and nothing is re-learned.
+    let library = GaitLibrary {
+        entries: vec![(FailureSet::parse("2:fix", &robot).unwrap(), gaits.clone())],
+    };
+    let mut never =
+        |_: &cosmo::robot::Robot,
+         _: &FailureSet,
+         _: &cosmo::cpg::GaitFile|
+         -> cosmo::Result<cosmo::cpg::GaitFile> { panic!("re-learned with library gaits") };
+    let l = route(
+        &robot,
+        &gaits,
+        &library,
+        &RouteConfig {
+            max_primitives: 1,
+            ..config
+        },
+        &sequential,
+        None,
+        Some(&mut never),
+    )
+    .unwrap();
+    let told = l
+        .plans
+        .iter()
+        .position(|p| p.why == Why::Detection)
+        .unwrap();
+    assert!(l.plans[told..]
+        .iter()
+        .all(|p| p.gaits == GaitSource::Library));
 }

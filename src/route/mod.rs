@@ -21,7 +21,7 @@ pub use detection::{
     detect_on_walk, run_walk, summarise, DetectionStudy, DetectionSummary, DetectionWalk,
     StudyWalk, WalkOutcome,
 };
-pub use report::{Leg, NotReached, RouteDetection, RoutePlan, RouteReport, Why};
+pub use report::{GaitSource, Leg, NotReached, RouteDetection, RoutePlan, RouteReport, Why};
 pub use world::{Noise, Perturbed, World, WorldError, NOISE_HOLD_S};
 
 use crate::cosmo_plan::{path_to_goal, CosmoPlanConfig, CosmoProblem, Parallel};
@@ -228,9 +228,14 @@ impl Walk<'_> {
     }
 }
 
+/// Re-learns gaits on the move (method §11.4): given the robot, the failures its detector named
+/// and its healthy gaits, gaits for its broken self (warm-started from the healthy ones).
+pub type Relearner<'a> = dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<GaitFile> + 'a;
+
 /// Plan and walk a route for `robot` with its healthy `gaits` (and a `library` of gaits for
-/// broken selves), the primitives of each expansion run through `parallel`; `cancel` stops it
-/// between steps of a plan and between legs.
+/// broken selves, and `relearn` for a named failure the library lacks: without it the robot
+/// walks on with its healthy gaits), the primitives of each expansion run through `parallel`;
+/// `cancel` stops it between steps of a plan and between legs.
 pub fn route(
     robot: &Robot,
     gaits: &GaitFile,
@@ -238,8 +243,10 @@ pub fn route(
     config: &RouteConfig,
     parallel: &Parallel<'_>,
     cancel: Option<&AtomicBool>,
+    mut relearn: Option<&mut Relearner<'_>>,
 ) -> Result<RouteReport> {
     config.validate()?;
+    let mut relearned = GaitLibrary::default();
     let world_params = config.world.params(&config.params);
     let mut sim = Simulation::new(robot, &FailureSet::healthy(), &world_params)?;
     sim.schedule_failures(&config.failures, config.fail_at_s)?;
@@ -295,14 +302,22 @@ pub fn route(
         {
             break Some(NotReached::OutOfArea);
         }
-        // Plan from where the robot stands, in the model (with what it has been told).
-        let (plan_gaits, library_gaits) = match walk.model.is_empty() {
-            true => (gaits, false),
-            false => match library.get(&walk.model) {
-                Some(g) => (g, true),
-                None => (gaits, false),
-            },
+        // Plan from where the robot stands, in the model (with what it has been told), with
+        // gaits for the robot it thinks it is.
+        let (plan_gaits, source) = if walk.model.is_empty() {
+            (gaits.clone(), GaitSource::Healthy)
+        } else if let Some(g) = library.get(&walk.model) {
+            (g.clone(), GaitSource::Library)
+        } else if let Some(g) = relearned.get(&walk.model) {
+            (g.clone(), GaitSource::Relearned)
+        } else if let Some(learn) = relearn.as_mut() {
+            let g = learn(robot, &walk.model, gaits)?;
+            relearned.entries.push((walk.model.clone(), g.clone()));
+            (g, GaitSource::Relearned)
+        } else {
+            (gaits.clone(), GaitSource::Healthy)
         };
+        let plan_gaits = &plan_gaits;
         let k = walk.report.plans.len() as u64;
         let plan_config = config.plan_config(k);
         let snapshot = walk.sim.snapshot();
@@ -343,7 +358,7 @@ pub fn route(
             time_s: walk.sim.time_s(),
             from: here,
             model_failures: walk.model.to_string(),
-            library_gaits,
+            gaits: source,
             iterations: tree.stats.iterations,
             vertices: tree.vertices.len(),
             reached_goal: matches!(tree.status, Status::Reached { .. }),

@@ -19,6 +19,18 @@ pub enum Why {
     PathEnded,
 }
 
+/// Where the gaits of a plan came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GaitSource {
+    /// The robot's healthy gaits (it is, or thinks it is, healthy; or it has nothing better).
+    Healthy,
+    /// The library's gaits for the failures it was told of.
+    Library,
+    /// Re-learned on the move for them.
+    Relearned,
+}
+
 /// One plan of a route.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct RoutePlan {
@@ -30,8 +42,8 @@ pub struct RoutePlan {
     pub from: [f64; 2],
     /// The failures the planner was told of ("3:fix").
     pub model_failures: String,
-    /// Whether its gaits came from the library (else: the healthy gaits).
-    pub library_gaits: bool,
+    /// Where its gaits came from.
+    pub gaits: GaitSource,
     /// RRT iterations run and vertices grown.
     pub iterations: usize,
     /// Vertices of its tree.

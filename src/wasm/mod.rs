@@ -505,3 +505,4 @@ mod plan;
 #[cfg(feature = "planning")]
 mod recover;
 mod replay;
+mod route;

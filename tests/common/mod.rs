@@ -274,6 +274,7 @@ pub fn run_routes() -> Vec<RouteOutcome> {
         &config,
         &cosmo::cosmo_plan::sequential,
         None,
+        None,
     )
     .unwrap();
     let mut h = cosmo::fnv::Fnv::new();

@@ -11,7 +11,7 @@ use anyhow::Result;
 use cosmo::cosmo_plan::CosmoState;
 use cosmo::cpg::GaitFile;
 use cosmo::failure::FailureSet;
-use cosmo::route::{route, GaitLibrary, RouteConfig, RouteReport, World};
+use cosmo::route::{route, GaitLibrary, GaitSource, RouteConfig, RouteReport};
 
 /// Options of `cosmo route`.
 #[derive(clap::Args)]
@@ -62,6 +62,13 @@ pub struct Args {
     /// When they break (s from the start of the walk).
     #[arg(long, default_value_t = 0.0)]
     fail_at: f64,
+    /// Once the detector names a failure the library has no gaits for, re-learn them on the move
+    /// (PSO warm-started from the healthy gaits, with the guard) with this many particles...
+    #[arg(long)]
+    relearn_particles: Option<usize>,
+    /// ... for this many iterations per primitive (default 20 when --relearn-particles is given).
+    #[arg(long)]
+    relearn_iterations: Option<usize>,
     /// A robot that never notices a failure: no detector.
     #[arg(long)]
     no_detector: bool,
@@ -94,33 +101,83 @@ pub fn run(a: Args) -> Result<()> {
         let failures = FailureSet::parse(&g.failures, robot)?;
         library.entries.push((failures, g));
     }
-    let defaults = RouteConfig::default();
-    let config = RouteConfig {
+    // The flags as the core's options (the same checks and messages as node's).
+    let config = cosmo::options::RouteOptions {
         goal: parse_point(&a.goal, "--goal")?,
         radius: a.radius,
-        rrt: cosmo::plan::RrtParams {
-            max_iterations: a.iterations,
-            max_expansions: a.max_expansions,
-            goal_bias: a.goal_bias,
-            seed: a.seed,
-        },
-        primitive_seconds: a.seconds,
-        params: gait_physics(&gaits, &a.physics)?,
-        world: World::parse(&a.world)?,
-        failures: FailureSet::parse(&a.fail, robot)?,
-        fail_at_s: a.fail_at,
+        iterations: a.iterations,
+        expansions: a.max_expansions,
+        goal_bias: a.goal_bias,
+        seed: a.seed,
+        seconds: a.seconds,
+        world: a.world.clone(),
+        failures: a.fail.clone(),
+        fail_at: a.fail_at,
         tolerance: a.tolerance,
         max_replans: a.max_replans,
         max_primitives: a.max_primitives,
-        detector: (!a.no_detector).then(|| defaults.detector.clone().unwrap_or_default()),
-        trace_s: defaults.trace_s,
-    };
-    config.validate()?;
+        detector: !a.no_detector,
+        physics: Some(gait_physics(&gaits, &a.physics)?),
+    }
+    .config(robot, &gaits)?;
     let pool = thread_pool(a.threads)?;
     let parallel = |n: usize, job: &(dyn Fn(usize) -> Option<CosmoState> + Sync)| {
         pool.install(|| (0..n).into_par_iter().map(job).collect())
     };
-    let report = route(robot, &gaits, &library, &config, &parallel, None)?;
+    // Re-learning on the move, if asked for: the route's physics, its seed, evaluations in
+    // parallel; what it costs is printed.
+    let relearning = match (a.relearn_particles, a.relearn_iterations) {
+        (None, None) => None,
+        (p, i) => {
+            let mut lc = cosmo::learn::LearnConfig::new(robot);
+            lc.optimizer = cosmo::learn::OptimizerChoice::Pso(cosmo::optimize::PsoParams {
+                particles: cosmo::limits::PARTICLES
+                    .check_count("--relearn-particles", p.unwrap_or(12))?,
+                ..Default::default()
+            });
+            lc.iterations = cosmo::limits::LEARN_ITERATIONS
+                .check_count("--relearn-iterations", i.unwrap_or(20))?;
+            lc.seed = a.seed;
+            lc.seconds = a.seconds;
+            lc.params = config.params.clone();
+            Some(lc)
+        }
+    };
+    let mut relearn = |robot: &cosmo::robot::Robot,
+                       failures: &FailureSet,
+                       healthy: &GaitFile|
+     -> cosmo::Result<GaitFile> {
+        let Some(lc) = &relearning else {
+            return Ok(healthy.clone());
+        };
+        let lc = cosmo::learn::LearnConfig {
+            warm_start: Some(healthy.clone()),
+            ..lc.clone()
+        };
+        let started = std::time::Instant::now();
+        let mut evaluations = 0;
+        let g = cosmo::learn::learn(
+            robot,
+            failures,
+            &lc,
+            &mut |problem, batch| crate::common::evaluate_on(&pool, problem, batch),
+            &mut |p| evaluations = p.evaluations,
+        )?;
+        eprintln!(
+            "route: re-learned gaits for {failures} on the move: {evaluations} evaluations in {:.1} s",
+            started.elapsed().as_secs_f64()
+        );
+        Ok(g)
+    };
+    let report = route(
+        robot,
+        &gaits,
+        &library,
+        &config,
+        &parallel,
+        None,
+        relearning.is_some().then_some(&mut relearn as _),
+    )?;
     let json = serde_json::to_string_pretty(&report)? + "\n";
     if let Some(path) = &a.out {
         write_file(path, &json)?;
@@ -181,10 +238,10 @@ fn print_report(r: &RouteReport) {
                 format!(
                     " told {}{}",
                     p.model_failures,
-                    if p.library_gaits {
-                        ", library gaits"
-                    } else {
-                        ", healthy gaits"
+                    match p.gaits {
+                        GaitSource::Healthy => ", healthy gaits",
+                        GaitSource::Library => ", library gaits",
+                        GaitSource::Relearned => ", re-learned gaits",
                     }
                 )
             },

@@ -380,3 +380,60 @@ fn a_named_failure_takes_library_gaits_or_is_relearned_once() {
         .iter()
         .all(|p| p.gaits == GaitSource::Library));
 }
+
+#[test]
+fn the_route_study_runs_a_shard_keeps_it_and_resumes() {
+    let dir = std::env::temp_dir().join(format!("cosmo-route-study-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("study.json");
+    let run = |shard: &str| {
+        Command::new(env!("CARGO_BIN_EXE_cosmo"))
+            .args([
+                "route-study",
+                "cross",
+                "--goals",
+                "5,0",
+                "--iterations",
+                "1",
+                "--max-expansions",
+                "1",
+                "--seconds",
+                "1",
+                "--shard",
+                shard,
+                "--out",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let first = run("0/15");
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    // 1 healthy + 9 modules × 2 kinds × 2 modes = 37 routes; shard 0 of 15 holds 0, 15, 30.
+    let indices: Vec<u64> = v["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["case"]["index"].as_u64().unwrap())
+        .collect();
+    assert_eq!(indices, vec![0, 15, 30]);
+    assert_eq!(v["routes"], 3);
+    assert_eq!(v["summary"][0]["mode"], "healthy");
+    // Run again: everything is there, nothing is redone, the file stays as it was.
+    let again = run("0/15");
+    assert!(again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("3 of 3 routes done"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    // Another shard's settings into the same file: refused, the file kept.
+    let other = run("1/15");
+    assert_eq!(other.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&other.stderr).contains("results of another route study"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -14,6 +14,7 @@
 mod detect;
 mod detection;
 mod report;
+mod study;
 mod world;
 
 pub use detect::{Detection, Detector, DetectorParams, ServoReading, Servos};
@@ -22,6 +23,7 @@ pub use detection::{
     StudyWalk, WalkOutcome,
 };
 pub use report::{GaitSource, Leg, NotReached, RouteDetection, RoutePlan, RouteReport, Why};
+pub use study::{summarise_routes, ModeSummary, RouteCase, RouteCaseResult, RouteMode, RouteStudy};
 pub use world::{Noise, Perturbed, World, WorldError, NOISE_HOLD_S};
 
 use crate::cosmo_plan::{path_to_goal, CosmoPlanConfig, CosmoProblem, Parallel};

@@ -41,6 +41,10 @@ enum Command {
     /// Measure the failure detector: every single-module failure on walks in seeded perturbed
     /// worlds, and healthy walks for false alarms (method §11.3).
     Detect(crate::detect::Args),
+    /// The route study: every single failure on routes in perturbed worlds, recovering on the
+    /// move against carrying on, healthy routes as the baseline; sharded and resumable
+    /// (method §11.5).
+    RouteStudy(crate::route_study::Args),
     /// Re-run a planned path from the start and check it ends on its vertex, bit for bit.
     Replay(crate::replay::Args),
     /// Plan for the differential-drive robot of E2.9 among a map's polygons.
@@ -95,6 +99,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Plan(a) => crate::plan::run(a)?,
         Command::Route(a) => crate::route::run(a)?,
         Command::Detect(a) => crate::detect::run(a)?,
+        Command::RouteStudy(a) => crate::route_study::run(a)?,
         Command::Replay(a) => return crate::replay::run(a),
         Command::PlanDiff(a) => crate::plan_diff::run(a)?,
         Command::Failures(a) => crate::failures::run(a)?,

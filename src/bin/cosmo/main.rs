@@ -68,6 +68,8 @@ mod replay;
 #[cfg(not(target_arch = "wasm32"))]
 mod route;
 #[cfg(not(target_arch = "wasm32"))]
+mod route_study;
+#[cfg(not(target_arch = "wasm32"))]
 mod scene;
 #[cfg(not(target_arch = "wasm32"))]
 mod simulate;

@@ -31,6 +31,18 @@ pub enum GaitSource {
     Relearned,
 }
 
+impl Why {
+    /// In words: "start", "drift", "detection", "path ended".
+    pub fn name(self) -> &'static str {
+        match self {
+            Why::Start => "start",
+            Why::Drift => "drift",
+            Why::Detection => "detection",
+            Why::PathEnded => "path ended",
+        }
+    }
+}
+
 /// One plan of a route.
 #[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
 pub struct RoutePlan {

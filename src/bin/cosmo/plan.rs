@@ -253,5 +253,6 @@ fn cosmo_svg(r: &PlanReport) -> Result<String> {
         path_label: "path",
         start: point(0),
         goal: r.path.as_ref().map(|p| (p.goal, 1.0)),
+        goal_disc: false,
     })
 }

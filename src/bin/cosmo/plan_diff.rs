@@ -99,6 +99,7 @@ pub fn run(a: Args) -> Result<()> {
             path_label: "path",
             start: [problem.map.start[0], problem.map.start[1]],
             goal: Some((problem.map.goal, s / 2.0)),
+            goal_disc: false,
         })?;
         write_file(out, svg)?;
     }

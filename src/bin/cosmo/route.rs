@@ -226,10 +226,10 @@ fn print_report(r: &RouteReport) {
     }
     for (i, p) in r.plans.iter().enumerate() {
         outln!(
-            "  plan {} at {:.1} s ({:?}) from ({:.2}, {:.2}){}: {} iterations, {} vertices, {}: {}",
+            "  plan {} at {:.1} s ({}) from ({:.2}, {:.2}){}: {} iterations, {} vertices, {}: {}",
             i + 1,
             p.time_s,
-            p.why,
+            p.why.name(),
             p.from[0],
             p.from[1],
             if p.model_failures.is_empty() {
@@ -302,7 +302,7 @@ fn route_svg(r: &RouteReport) -> Result<String> {
         .plans
         .iter()
         .enumerate()
-        .map(|(i, p)| format!("plan {} ({:?})", i + 1, p.why).to_lowercase())
+        .map(|(i, p)| format!("plan {} ({})", i + 1, p.why.name()))
         .collect();
     top_view(&TopView {
         title: format!(
@@ -331,5 +331,6 @@ fn route_svg(r: &RouteReport) -> Result<String> {
         path_label: "walked",
         start: r.walked.first().copied().unwrap_or([0.0, 0.0]),
         goal: Some((r.goal, r.radius)),
+        goal_disc: true,
     })
 }

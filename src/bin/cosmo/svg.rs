@@ -29,6 +29,8 @@ pub struct TopView<'a> {
     pub start: [f64; 2],
     /// The goal point and the half-side of its square, if any.
     pub goal: Option<([f64; 2], f64)>,
+    /// Whether the goal is a disc of that radius instead (a route's).
+    pub goal_disc: bool,
 }
 
 const COLOURS: [RGBColor; 8] = [
@@ -119,12 +121,25 @@ pub fn top_view(v: &TopView<'_>) -> Result<String> {
             )))
             .map_err(|e| anyhow!("{e}"))?;
         if let Some((g, h)) = v.goal {
-            chart
-                .draw_series(std::iter::once(Rectangle::new(
-                    [(g[0] - h, g[1] - h), (g[0] + h, g[1] + h)],
-                    RGBColor(0, 150, 0).stroke_width(3),
-                )))
-                .map_err(|e| anyhow!("{e}"))?;
+            let green = RGBColor(0, 150, 0).stroke_width(3);
+            if v.goal_disc {
+                let rim: Vec<(f64, f64)> = (0..=64)
+                    .map(|k| {
+                        let a = k as f64 * std::f64::consts::TAU / 64.0;
+                        (g[0] + h * a.cos(), g[1] + h * a.sin())
+                    })
+                    .collect();
+                chart
+                    .draw_series(std::iter::once(PathElement::new(rim, green)))
+                    .map_err(|e| anyhow!("{e}"))?;
+            } else {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(g[0] - h, g[1] - h), (g[0] + h, g[1] + h)],
+                        green,
+                    )))
+                    .map_err(|e| anyhow!("{e}"))?;
+            }
         }
         if !v.legend.is_empty() {
             chart

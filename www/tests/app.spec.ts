@@ -105,25 +105,26 @@ test("clicking a module fails it: its colour, pattern, words and the URL change"
 });
 
 test("a failure at a chosen second happens then, and the link restores it", async ({ page }) => {
-  await page.goto("./?robot=cross&fail=4:free&at=6&primitive=left&seed=7");
-  await expect(page.locator("#fail-at")).toHaveValue("6");
+  await page.goto("./?robot=cross&fail=4:free&at=10&primitive=left&seed=7");
+  await expect(page.locator("#fail-at")).toHaveValue("10");
   await expect(page.locator("#seed")).toHaveValue("7");
   await expect(page.locator('#bar [data-primitive="left"]')).toHaveClass(/active/);
-  // The failure is 6 s in. Paused at the first frame seen, the state before it is read while
-  // the simulation stands still, instead of racing a loaded machine's polls against simulated
-  // time; then it runs on past the failure.
+  // The failure is 10 s in (room for a loaded machine between the first frame and the pause:
+  // a run with both cores busy reached 6.06 s). Paused at the first frame seen, the state
+  // before it is read while the simulation stands still, instead of racing a loaded machine's
+  // polls against simulated time; then it runs on past the failure.
   await simulatedPast(page, 0.1);
   await page.locator("#pause").click();
   await expect(page.locator("#pause")).toHaveText("run");
   const before = await cosmo(page);
-  expect(before.frame!.time).toBeLessThan(6);
+  expect(before.frame!.time).toBeLessThan(10);
   expect(before.robot?.hingeStates[4]).toBe("healthy");
   await page.locator("#pause").click();
   await expect(page.locator("#pause")).toHaveText("pause");
-  await simulatedPast(page, 6.2);
+  await simulatedPast(page, 10.2);
   await expect.poll(async () => (await cosmo(page)).robot?.hingeStates[4]).toBe("free");
   await expect(page).toHaveURL(/fail=4%3Afree/);
-  await expect(page).toHaveURL(/at=6/);
+  await expect(page).toHaveURL(/at=10/);
 });
 
 test("a malformed robot file shows its error at its line, and the robot stays", async ({ page }) => {

@@ -1,7 +1,8 @@
 //! Routes (method §11) through the public API and the CLI: a walk in the model itself is the
 //! plan bit for bit; a module that breaks on the way in a perturbed world is detected from the
-//! servos, named, planned around, and the goal still reached; routes are deterministic per seed
-//! and world; bad input is refused with what and where.
+//! servos, named, planned around, and the goal still reached; bad input is refused with what
+//! and where. (That a route is the same number for number per seed and world, natively and in
+//! WebAssembly, is tests/determinism.rs's and tests/wasm.rs's.)
 
 #![cfg(not(target_arch = "wasm32"))]
 
@@ -60,18 +61,6 @@ fn a_route_walked_in_the_model_is_its_plan_bit_for_bit() {
     }
     assert!(r.plans.iter().all(|p| p.why != Why::Drift), "{:?}", r.plans);
     assert!(r.detections.is_empty());
-    // The same seed and world: the same route, number for number.
-    let again = route(
-        &robot,
-        &gaits,
-        &GaitLibrary::default(),
-        &config,
-        &sequential,
-        None,
-        None,
-    )
-    .unwrap();
-    assert_eq!(r, again);
 }
 
 #[test]

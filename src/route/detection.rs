@@ -139,8 +139,19 @@ pub fn detect_on_walk(robot: &Robot, gait: &Gait, walk: &DetectionWalk) -> Resul
     Ok(alarms)
 }
 
+/// The modules of `robot` whose hinge can move (not locked by a loop of docks).
+pub(super) fn movable_modules(robot: &Robot, params: &SimParams) -> Result<Vec<usize>> {
+    let sim = Simulation::new(robot, &FailureSet::healthy(), params)?;
+    Ok(sim
+        .hinge_states()
+        .enumerate()
+        .filter(|(_, s)| *s != HingeState::Locked)
+        .map(|(m, _)| m)
+        .collect())
+}
+
 /// Draw uniform in [lo, hi].
-fn uniform(rng: &mut ChaCha8Rng, r: [f64; 2]) -> f64 {
+pub(super) fn uniform(rng: &mut ChaCha8Rng, r: [f64; 2]) -> f64 {
     r[0] + rng.random::<f64>() * (r[1] - r[0])
 }
 
@@ -148,13 +159,7 @@ impl DetectionStudy {
     /// Every walk of the study for `robot`: its failures (modules whose hinge can move, fix then
     /// free, `walks_per_failure` each), then its healthy walks.
     pub fn walks(&self, robot: &Robot) -> Result<Vec<StudyWalk>> {
-        let sim = Simulation::new(robot, &FailureSet::healthy(), &self.params)?;
-        let movable: Vec<usize> = sim
-            .hinge_states()
-            .enumerate()
-            .filter(|(_, s)| *s != HingeState::Locked)
-            .map(|(m, _)| m)
-            .collect();
+        let movable = movable_modules(robot, &self.params)?;
         let primitives = Primitive::for_robot(robot);
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         let mut walks = Vec::new();

@@ -6,10 +6,11 @@
 //! ([`RouteStudy::cases`]), each fully specified and independent, so a caller runs them in any
 //! order, in shards, and resumes; [`summarise_routes`] sums up their outcomes.
 
+use super::detection::uniform;
 use super::{NotReached, RouteConfig, RouteDetection, RouteReport, World};
 use crate::failure::{Failure, FailureKind, FailureSet};
 use crate::robot::{ModuleId, Robot};
-use crate::sim::{HingeState, SimParams, Simulation};
+use crate::sim::SimParams;
 use crate::Result;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -130,22 +131,12 @@ impl RouteCaseResult {
     }
 }
 
-fn uniform(rng: &mut ChaCha8Rng, r: [f64; 2]) -> f64 {
-    r[0] + rng.random::<f64>() * (r[1] - r[0])
-}
-
 impl RouteStudy {
     /// Every case for `robot`: per goal the healthy route, then per single failure (modules
     /// whose hinge can move, fix then free) one route recovering and one carrying on, in the
     /// same world with the failure at the same time.
     pub fn cases(&self, robot: &Robot) -> Result<Vec<RouteCase>> {
-        let sim = Simulation::new(robot, &FailureSet::healthy(), &self.params)?;
-        let movable: Vec<usize> = sim
-            .hinge_states()
-            .enumerate()
-            .filter(|(_, s)| *s != HingeState::Locked)
-            .map(|(m, _)| m)
-            .collect();
+        let movable = super::detection::movable_modules(robot, &self.params)?;
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         let mut cases = Vec::new();
         let world = |rng: &mut ChaCha8Rng| -> Result<World> {

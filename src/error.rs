@@ -31,6 +31,14 @@ pub enum RequestError {
         /// What it must be.
         expected: &'static str,
     },
+    /// A call a driven state machine cannot take now.
+    #[error("{call}: {why}")]
+    OutOfOrder {
+        /// The call ("planned", "break_now").
+        call: &'static str,
+        /// Why not now.
+        why: &'static str,
+    },
 }
 
 /// What is wrong in an experiment file.

@@ -6,9 +6,15 @@
 
 #![cfg(not(target_arch = "wasm32"))]
 
-use cosmo::cosmo_plan::sequential;
-use cosmo::failure::{FailureKind, FailureSet};
-use cosmo::route::{route, GaitLibrary, RouteConfig, Why, World};
+use cosmo::cosmo_plan::{sequential, PlanPath, Propagator, RemotePlan};
+use cosmo::cpg::GaitFile;
+use cosmo::failure::{Failure, FailureKind, FailureSet};
+use cosmo::plan::Ask;
+use cosmo::robot::{ModuleId, Robot};
+use cosmo::route::{
+    route, GaitLibrary, Next, NotReached, PlanOutcome, RouteConfig, RouteDriver, RouteReport,
+    Walked, Why, World,
+};
 use std::process::Command;
 
 fn cross() -> (cosmo::robot::Robot, cosmo::cpg::GaitFile) {
@@ -102,6 +108,14 @@ fn a_module_that_breaks_on_the_way_is_named_and_the_goal_still_reached() {
     assert!(r.plans[told..].iter().all(|p| p.model_failures == "2:fix"));
     assert!(r.reached, "{:?}", r.not_reached);
     assert!(r.distance <= config.radius);
+    // A plan whose tree reaches the goal region stops there (method §11.1).
+    assert!(
+        r.plans
+            .iter()
+            .any(|p| p.reached_goal && p.iterations < config.rrt.max_iterations),
+        "{:?}",
+        r.plans
+    );
     // A robot that does not notice walks on under a healthy model.
     let blind = RouteConfig {
         detector: None,
@@ -121,6 +135,143 @@ fn a_module_that_breaks_on_the_way_is_named_and_the_goal_still_reached() {
     assert!(b.detections.is_empty());
     assert!(b.plans.iter().all(|p| p.model_failures.is_empty()));
     assert_ne!(b.walked, r.walked);
+    // The same route driven as a page drives it: plans grown by propagators from snapshot
+    // bytes, the walk a few steps at a time, and the module broken "now" by a click at 2 s
+    // rather than scheduled: the same report, bit for bit.
+    let clicked = RouteConfig {
+        failures: FailureSet::healthy(),
+        fail_at_s: 0.0,
+        ..config.clone()
+    };
+    let broken = Failure {
+        module: ModuleId(2),
+        kind: FailureKind::Fix,
+    };
+    let stepwise = drive_remotely(&robot, &gaits, &clicked, Some((400, broken)), 37);
+    assert_eq!(stepwise, r);
+}
+
+#[test]
+fn a_driven_route_refuses_calls_out_of_order_and_a_second_break() {
+    let robot = cosmo::robot::builtin("cross").unwrap().unwrap();
+    let gaits = cosmo::assets::shipped_gaits("cross").unwrap().unwrap();
+    let config = RouteConfig::default();
+    let mut d = RouteDriver::new(&robot, &gaits, &GaitLibrary::default(), &config).unwrap();
+    let nothing = PlanOutcome {
+        cancelled: false,
+        reached_goal: false,
+        path: PlanPath {
+            goal: config.goal,
+            vertex: 0,
+            end: [0.0, 0.0],
+            distance: 30.0,
+            primitives: Vec::new(),
+            vertices: vec![0],
+        },
+        points: vec![[0.0, 0.0]],
+        iterations: 0,
+        vertices: 1,
+    };
+    let e = d.planned(nothing.clone()).unwrap_err().to_string();
+    assert!(
+        e.contains("planned: the route has asked for no plan"),
+        "{e}"
+    );
+    assert_eq!(d.ask().unwrap(), Next::Plan);
+    assert_eq!(d.plan_request().unwrap().why, Why::Start);
+    // Nothing to walk while a plan is asked for.
+    assert_eq!(d.walk(10).unwrap(), Walked::default());
+    let fix = |m| Failure {
+        module: ModuleId(m),
+        kind: FailureKind::Fix,
+    };
+    assert!(d.break_now(fix(99)).is_err());
+    assert_eq!(d.report().failures, "");
+    d.break_now(fix(3)).unwrap();
+    let e = d.break_now(fix(4)).unwrap_err().to_string();
+    assert!(e.contains("broken already"), "{e}");
+    assert_eq!(
+        (d.report().failures.as_str(), d.report().fail_at_s),
+        ("3:fix", 0.0)
+    );
+    // The planner is not told.
+    assert!(d.model().is_empty());
+    // A plan that gets no closer ends the route, and says so.
+    d.planned(nothing).unwrap();
+    assert_eq!(d.ask().unwrap(), Next::Done);
+    let r = d.report();
+    assert!(!r.reached);
+    assert!(
+        matches!(r.not_reached, Some(NotReached::NoProgress { .. })),
+        "{:?}",
+        r.not_reached
+    );
+}
+
+/// A route driven step by step ([`RouteDriver`]): each plan grown as the browser grows it
+/// ([`RemotePlan`], every primitive by a fresh [`Propagator`] from the snapshot's bytes), the
+/// walk `chunk` steps at a time, and `brk`'s module broken when the walk has taken its steps.
+fn drive_remotely(
+    robot: &Robot,
+    gaits: &GaitFile,
+    config: &RouteConfig,
+    brk: Option<(u64, Failure)>,
+    chunk: u64,
+) -> RouteReport {
+    let mut d = RouteDriver::new(robot, gaits, &GaitLibrary::default(), config).unwrap();
+    loop {
+        match d.ask().unwrap() {
+            Next::Done => break,
+            Next::Relearn(_) => unreachable!("not asked to re-learn"),
+            Next::Plan => {
+                let r = d.plan_request().unwrap();
+                let mut plan = RemotePlan::from_state(
+                    robot,
+                    &r.gaits,
+                    &r.model,
+                    &r.config,
+                    &r.snapshot,
+                    r.goal,
+                )
+                .unwrap();
+                let spec = plan.spec().clone();
+                loop {
+                    match plan.ask() {
+                        Ask::Done => break,
+                        Ask::Iterated => {}
+                        Ask::Propagate(q) => {
+                            let from = plan.snapshot(q.vertex).unwrap().to_vec();
+                            let results = q
+                                .controls
+                                .map(|c| {
+                                    Propagator::new(&spec).unwrap().propagate(&from, c).unwrap()
+                                })
+                                .collect();
+                            plan.tell(results);
+                        }
+                    }
+                }
+                let outcome = PlanOutcome::of(plan.tree(), config.goal).unwrap();
+                d.planned(outcome).unwrap();
+            }
+            Next::Walk => {
+                let mut n = chunk;
+                if let Some((at, f)) = brk {
+                    let steps = d.sim().steps();
+                    if steps == at && d.config().failures.is_empty() {
+                        d.break_now(f).unwrap();
+                    } else if steps < at {
+                        n = n.min(at - steps);
+                    }
+                }
+                d.walk(n).unwrap();
+            }
+        }
+    }
+    // Asking again at the end: done, nothing to walk.
+    assert_eq!(d.ask().unwrap(), Next::Done);
+    assert_eq!(d.walk(10).unwrap(), Walked::default());
+    d.into_report()
 }
 
 #[test]

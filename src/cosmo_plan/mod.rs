@@ -404,6 +404,13 @@ impl Space<2> for CosmoProblem<'_> {
     fn deterministic(&self) -> bool {
         self.space.deterministic()
     }
+    // A route's goal region (method §11.1): its bias and where the plan stops.
+    fn in_goal(&self, p: &[f64; 2]) -> bool {
+        self.space.in_goal(p)
+    }
+    fn goal_point(&self) -> Option<[f64; 2]> {
+        self.space.goal_point()
+    }
 }
 
 impl Problem<2> for CosmoProblem<'_> {

@@ -76,6 +76,8 @@ pub struct RemotePlan {
     space: CosmoSpace<WireState>,
     search: Search<WireState, Primitive, 2>,
     cancelled: bool,
+    /// A route's plan ends once a vertex is in the goal region.
+    stop_at_goal: bool,
 }
 
 impl RemotePlan {
@@ -86,16 +88,44 @@ impl RemotePlan {
         failures: &FailureSet,
         config: &CosmoPlanConfig,
     ) -> Result<RemotePlan> {
+        RemotePlan::build(robot, gaits, failures, config, None, None)
+    }
+
+    /// A plan from another world's state `from` (a route's walking robot, adopted by the model
+    /// as [`CosmoProblem::from_state`] does), stopping once a vertex is within the goal's
+    /// radius: the same tree as [`CosmoProblem::from_state`] grows with `stop_at_goal`.
+    pub fn from_state(
+        robot: &Robot,
+        gaits: &GaitFile,
+        failures: &FailureSet,
+        config: &CosmoPlanConfig,
+        from: &Snapshot,
+        goal: ([f64; 2], f64),
+    ) -> Result<RemotePlan> {
+        RemotePlan::build(robot, gaits, failures, config, Some(from), Some(goal))
+    }
+
+    fn build(
+        robot: &Robot,
+        gaits: &GaitFile,
+        failures: &FailureSet,
+        config: &CosmoPlanConfig,
+        from: Option<&Snapshot>,
+        goal: Option<([f64; 2], f64)>,
+    ) -> Result<RemotePlan> {
         let Setup {
             primitives,
             gaits,
-            sim,
+            mut sim,
         } = setup(robot, gaits, failures, config)?;
+        if let Some(from) = from {
+            sim.adopt(from, failures);
+        }
         let root = state_of(&sim).to_wire();
         let space = CosmoSpace {
             area: CoverageGrid::centred(root.position),
             primitives,
-            goal: None,
+            goal,
             state: std::marker::PhantomData,
         };
         let search = Search::new(&space, root, &config.rrt);
@@ -113,6 +143,7 @@ impl RemotePlan {
             space,
             search,
             cancelled: false,
+            stop_at_goal: goal.is_some(),
         })
     }
 
@@ -123,7 +154,8 @@ impl RemotePlan {
 
     /// The next request ([`Search::ask`]).
     pub fn ask(&mut self) -> Ask<2> {
-        self.search.ask(&self.space, false, self.cancelled)
+        self.search
+            .ask(&self.space, self.stop_at_goal, self.cancelled)
     }
 
     /// The snapshot bytes of a vertex.

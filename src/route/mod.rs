@@ -13,6 +13,7 @@
 
 mod detect;
 mod detection;
+mod driver;
 mod report;
 mod study;
 mod world;
@@ -22,17 +23,18 @@ pub use detection::{
     detect_on_walk, run_walk, summarise, DetectionStudy, DetectionSummary, DetectionWalk,
     StudyWalk, WalkOutcome,
 };
+pub use driver::{Next, PlanOutcome, PlanRequest, RouteDriver, Walked};
 pub use report::{GaitSource, Leg, NotReached, RouteDetection, RoutePlan, RouteReport, Why};
 pub use study::{summarise_routes, ModeSummary, RouteCase, RouteCaseResult, RouteMode, RouteStudy};
 pub use world::{Noise, Perturbed, World, WorldError, NOISE_HOLD_S};
 
-use crate::cosmo_plan::{path_to_goal, CosmoPlanConfig, CosmoProblem, Parallel};
-use crate::cpg::{Gait, GaitFile, SineCpg};
+use crate::cosmo_plan::{CosmoPlanConfig, CosmoProblem, Parallel};
+use crate::cpg::GaitFile;
 use crate::failure::{Failure, FailureKind, FailureSet};
 use crate::limits::{REPLANS, ROUTE_DISTANCE, ROUTE_PRIMITIVES};
-use crate::plan::{self, RrtParams, Status, Termination};
+use crate::plan::{self, RrtParams, Termination};
 use crate::robot::{ModuleId, Robot};
-use crate::sim::{SimParams, Simulation};
+use crate::sim::SimParams;
 use crate::Result;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -138,98 +140,6 @@ impl GaitLibrary {
     }
 }
 
-/// The state of a walk between its plans.
-struct Walk<'a> {
-    robot: &'a Robot,
-    config: &'a RouteConfig,
-    sim: Simulation,
-    noise: Noise,
-    servos: Servos,
-    detector: Option<Detector>,
-    trace_steps: u64,
-    report: RouteReport,
-    /// The failures the planner has been told of.
-    model: FailureSet,
-}
-
-/// How a leg ended.
-enum LegEnd {
-    Done,
-    AtGoal,
-    Alarm,
-    Diverged(String),
-}
-
-impl Walk<'_> {
-    fn distance(&self) -> f64 {
-        let p = self.sim.position();
-        let g = self.config.goal;
-        libm::hypot(p[0] - g[0], p[1] - g[1])
-    }
-
-    fn trace(&mut self) {
-        self.report.walked.push(self.sim.position());
-    }
-
-    /// Walk `gait` for T_prim (less at the goal or an alarm).
-    fn leg(&mut self, gait: &Gait) -> LegEnd {
-        self.sim.restart_clock();
-        let mut cpg = SineCpg::new(gait.clone());
-        let steps = libm::round(self.config.primitive_seconds / self.config.params.dt_s) as u64;
-        for _ in 0..steps {
-            let mut c = Perturbed {
-                inner: &mut cpg,
-                noise: &mut self.noise,
-            };
-            if let Err(d) = self.sim.step(&mut c) {
-                return LegEnd::Diverged(d.to_string());
-            }
-            if self.sim.steps().is_multiple_of(self.trace_steps) {
-                self.trace();
-            }
-            if let Some(detector) = &mut self.detector {
-                let readings = self.servos.read(&self.sim);
-                let alarms = detector.observe(self.sim.time_s(), readings);
-                if !alarms.is_empty() {
-                    for a in alarms {
-                        self.alarm(a);
-                    }
-                    return LegEnd::Alarm;
-                }
-            }
-            if self.distance() <= self.config.radius {
-                return LegEnd::AtGoal;
-            }
-        }
-        LegEnd::Done
-    }
-
-    fn alarm(&mut self, a: Detection) {
-        let broke = self
-            .config
-            .failures
-            .iter()
-            .find(|f| f.module.0 == a.module)
-            .map(|f| f.kind);
-        let correct = broke == Some(a.kind) && a.time_s >= self.config.fail_at_s;
-        self.report.detections.push(RouteDetection {
-            detection: a,
-            correct,
-            delay_s: correct.then_some(a.time_s - self.config.fail_at_s),
-        });
-        let mut told: Vec<Failure> = self.model.iter().copied().collect();
-        told.push(Failure {
-            module: ModuleId(a.module),
-            kind: a.kind,
-        });
-        // A module named twice (it cannot be: an alarm is raised once per module) keeps its
-        // first kind; `FailureSet::new` refuses duplicates.
-        if let Ok(set) = FailureSet::new(told, self.robot) {
-            self.model = set;
-        }
-    }
-}
-
 /// Re-learns gaits on the move (method §11.4): given the robot, the failures its detector named
 /// and its healthy gaits, gaits for its broken self (warm-started from the healthy ones).
 pub type Relearner<'a> = dyn FnMut(&Robot, &FailureSet, &GaitFile) -> Result<GaitFile> + 'a;
@@ -247,184 +157,57 @@ pub fn route(
     cancel: Option<&AtomicBool>,
     mut relearn: Option<&mut Relearner<'_>>,
 ) -> Result<RouteReport> {
-    config.validate()?;
-    let mut relearned = GaitLibrary::default();
-    let world_params = config.world.params(&config.params);
-    let mut sim = Simulation::new(robot, &FailureSet::healthy(), &world_params)?;
-    sim.schedule_failures(&config.failures, config.fail_at_s)?;
-    let noise = config
-        .world
-        .noise(robot.len(), config.params.dt_s, config.rrt.seed);
-    let servos = Servos::new(&sim);
-    let detector = config.detector.clone().map(|p| Detector::new(&sim, p));
-    let mut walk = Walk {
-        robot,
-        config,
-        trace_steps: (libm::round(config.trace_s / config.params.dt_s) as u64).max(1),
-        noise,
-        servos,
-        detector,
-        report: RouteReport {
-            robot: robot.name.clone(),
-            goal: config.goal,
-            radius: config.radius,
-            world: config.world,
-            failures: config.failures.to_string(),
-            fail_at_s: config.fail_at_s,
-            seed: config.rrt.seed,
-            reached: false,
-            not_reached: None,
-            time_s: 0.0,
-            end: sim.position(),
-            distance: 0.0,
-            plans: Vec::new(),
-            legs: Vec::new(),
-            walked: Vec::new(),
-            detections: Vec::new(),
-        },
-        sim,
-        model: FailureSet::healthy(),
-    };
-    walk.trace();
+    let mut driver = RouteDriver::new(robot, gaits, library, config)?.relearning(relearn.is_some());
     let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
-    let mut why = Why::Start;
-    let outcome: Option<NotReached> = 'route: loop {
-        if walk.distance() <= config.radius {
-            break None;
-        }
-        if walk.report.plans.len() > config.max_replans {
-            break Some(NotReached::Replans {
-                max: config.max_replans,
-            });
-        }
-        let here = walk.sim.position();
-        if crate::plan::CoverageGrid::centred(here)
-            .cell_of(config.goal)
-            .is_none()
-        {
-            break Some(NotReached::OutOfArea);
-        }
-        // Plan from where the robot stands, in the model (with what it has been told), with
-        // gaits for the robot it thinks it is.
-        let (plan_gaits, source) = if walk.model.is_empty() {
-            (gaits.clone(), GaitSource::Healthy)
-        } else if let Some(g) = library.get(&walk.model) {
-            (g.clone(), GaitSource::Library)
-        } else if let Some(g) = relearned.get(&walk.model) {
-            (g.clone(), GaitSource::Relearned)
-        } else if let Some(learn) = relearn.as_mut() {
-            let g = learn(robot, &walk.model, gaits)?;
-            relearned.entries.push((walk.model.clone(), g.clone()));
-            (g, GaitSource::Relearned)
-        } else {
-            (gaits.clone(), GaitSource::Healthy)
-        };
-        let plan_gaits = &plan_gaits;
-        let k = walk.report.plans.len() as u64;
-        let plan_config = config.plan_config(k);
-        let snapshot = walk.sim.snapshot();
-        let (problem, root) = CosmoProblem::from_state(
-            robot,
-            plan_gaits,
-            &walk.model,
-            &plan_config,
-            &snapshot,
-            Some((config.goal, config.radius)),
-            parallel,
-        )?;
-        let tree = plan::plan(
-            &problem,
-            root,
-            &plan_config.rrt,
-            Termination {
-                stop_at_goal: true,
-                cancel,
-            },
-            &mut |_| {},
-        );
-        if tree.status == Status::Cancelled {
-            break Some(NotReached::Cancelled);
-        }
-        let path = match tree.status {
-            Status::Reached { vertex } => path_to_goal(&tree, tree.vertices[vertex].point)?,
-            _ => path_to_goal(&tree, config.goal)?,
-        };
-        let planned: Vec<[f64; 2]> = path
-            .vertices
-            .iter()
-            .map(|&v| tree.vertices[v].point)
-            .collect();
-        let plan_index = walk.report.plans.len();
-        walk.report.plans.push(RoutePlan {
-            why,
-            time_s: walk.sim.time_s(),
-            from: here,
-            model_failures: walk.model.to_string(),
-            gaits: source,
-            iterations: tree.stats.iterations,
-            vertices: tree.vertices.len(),
-            reached_goal: matches!(tree.status, Status::Reached { .. }),
-            path: planned.clone(),
-            primitives: path.primitives.clone(),
-        });
-        let here_distance = walk.distance();
-        if path.primitives.is_empty() || path.distance >= here_distance {
-            break Some(NotReached::NoProgress {
-                distance: here_distance,
-            });
-        }
-        // Walk it, primitive by primitive.
-        why = Why::PathEnded;
-        for (i, &primitive) in path.primitives.iter().enumerate() {
-            if cancelled() {
-                break 'route Some(NotReached::Cancelled);
+    loop {
+        match driver.ask()? {
+            Next::Done => break,
+            Next::Relearn(model) => {
+                let learn = relearn.as_mut().ok_or(crate::RequestError::OutOfOrder {
+                    call: "route",
+                    why: "the route asked to re-learn without a re-learner",
+                })?;
+                let g = learn(robot, &model, gaits)?;
+                driver.relearned(model, g);
             }
-            if walk.report.legs.len() >= config.max_primitives {
-                break 'route Some(NotReached::Primitives {
-                    max: config.max_primitives,
-                });
+            Next::Plan => {
+                let Some(r) = driver.plan_request() else {
+                    return Err(crate::RequestError::OutOfOrder {
+                        call: "route",
+                        why: "the route asked for a plan it does not describe",
+                    }
+                    .into());
+                };
+                let (problem, root) = CosmoProblem::from_state(
+                    robot,
+                    &r.gaits,
+                    &r.model,
+                    &r.config,
+                    &r.snapshot,
+                    Some(r.goal),
+                    parallel,
+                )?;
+                let tree = plan::plan(
+                    &problem,
+                    root,
+                    &r.config.rrt,
+                    Termination {
+                        stop_at_goal: true,
+                        cancel,
+                    },
+                    &mut |_| {},
+                );
+                let outcome = PlanOutcome::of(&tree, config.goal)?;
+                driver.planned(outcome)?;
             }
-            let gait = plan_gaits.gait(primitive, robot.len())?;
-            let start_s = walk.sim.time_s();
-            let end = walk.leg(&gait);
-            let at = walk.sim.position();
-            let target = planned[i + 1];
-            let deviation = libm::hypot(at[0] - target[0], at[1] - target[1]);
-            walk.trace();
-            walk.report.legs.push(Leg {
-                primitive,
-                plan: plan_index,
-                start_s,
-                end_s: walk.sim.time_s(),
-                end: at,
-                planned: target,
-                deviation,
-            });
-            match end {
-                LegEnd::AtGoal => break 'route None,
-                LegEnd::Diverged(what) => break 'route Some(NotReached::Diverged { what }),
-                LegEnd::Alarm => {
-                    why = Why::Detection;
-                    continue 'route;
-                }
-                LegEnd::Done if deviation > config.tolerance => {
-                    why = Why::Drift;
-                    continue 'route;
-                }
-                LegEnd::Done => {}
+            // Between primitives (a call walks one to its end).
+            Next::Walk if cancelled() => driver.cancel(),
+            Next::Walk => {
+                driver.walk(u64::MAX)?;
             }
         }
-    };
-    let mut report = walk.report;
-    report.end = walk.sim.position();
-    report.distance = libm::hypot(
-        report.end[0] - config.goal[0],
-        report.end[1] - config.goal[1],
-    );
-    report.time_s = walk.sim.time_s();
-    report.reached = outcome.is_none();
-    report.not_reached = outcome;
-    Ok(report)
+    }
+    Ok(driver.into_report())
 }
 
 /// Every single-module failure of `robot` of `kind` (modules whose hinge can move).
@@ -445,7 +228,7 @@ pub fn single_failures(robot: &Robot, kind: FailureKind) -> Result<Vec<FailureSe
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::cpg::Primitive;
+    use crate::cpg::{Gait, Primitive};
 
     fn cross() -> (Robot, GaitFile) {
         let robot = crate::robot::builtin("cross").unwrap().unwrap();

@@ -501,6 +501,8 @@ impl Evaluator {
 #[cfg(feature = "planning")]
 mod demos;
 #[cfg(feature = "planning")]
+mod goto;
+#[cfg(feature = "planning")]
 mod plan;
 #[cfg(feature = "planning")]
 mod recover;

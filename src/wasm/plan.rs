@@ -71,6 +71,24 @@ impl Planner {
         })
     }
 
+    /// A planner over a plan built elsewhere (a route's: [`super::goto::RouteSession`]).
+    pub(super) fn from_remote(
+        plan: p::RemotePlan,
+        inputs: p::PlanInputs,
+    ) -> Result<Planner, JsError> {
+        let spec_json = serde_json::to_string(plan.spec()).map_err(js_err)?;
+        Ok(Planner {
+            plan,
+            spec_json,
+            inputs,
+        })
+    }
+
+    /// The plan.
+    pub(super) fn remote(&self) -> &p::RemotePlan {
+        &self.plan
+    }
+
     /// What the workers need ([`PlanWorker`]'s constructor), as JSON text.
     pub fn problem(&self) -> String {
         self.spec_json.clone()

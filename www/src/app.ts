@@ -43,6 +43,9 @@ export class App {
   learning: AbortController | null = null;
   planning: AbortController | null = null;
   recovering: AbortController | null = null;
+  /** A route of the Go to panel, armed (waiting for its goal) or walking: module clicks break
+   * its robot, ground clicks set its goal. */
+  routing: AbortController | null = null;
   /** A robot file being loaded: it becomes the state's robot only once the worker built it. */
   private pending: { text: string; file: string } | null = null;
   /** The failures before that load, restored if it fails. */

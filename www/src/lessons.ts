@@ -16,6 +16,8 @@ export interface LessonStep {
   panel?: string;
   /** Field values the step sets (element id → value). */
   fields?: Record<string, number>;
+  /** A goal the robot walks to when the step opens (the Go to panel). */
+  goto?: [number, number];
 }
 
 export interface Lesson {
@@ -107,6 +109,19 @@ export const LESSONS: Record<string, Lesson> = {
         primitive: "forward",
         panel: "recover",
         fields: { "rec-iterations": 40, "rec-expansions": 3, "rec-seconds": 4, "rec-learn": 2, "rec-particles": 4, "rec-rounds": 1, "rec-seed": 0 },
+      },
+      {
+        title: "Break it on the way",
+        caption:
+          "Now the cross walks to a goal, the pink ring 10 units ahead: it plans a path (the tree grows, the path lights up), walks it on a floor a little unlike its model, and plans again where it drifts. While it walks, click a module to break it: the robot is not told. It watches only what each servo reports (where it was sent, where it is, how hard it pushes), names the broken module within a second or two, and plans again for its broken self. The hinge plot marks the break and the alarm; press go to… and click the ground for another goal.",
+        embedCaption:
+          "Now the cross walks to a goal, the pink ring 10 units ahead, and plans again where it drifts. While it walks, click a module to break it: the robot is not told, notices from its servos alone within a second or two, says so here, and plans again for its broken self.",
+        robot: "cross",
+        failures: [],
+        primitive: "forward",
+        panel: "goto",
+        fields: { "goto-iterations": 30, "goto-expansions": 3, "goto-seconds": 5, "goto-radius": 2, "goto-seed": 0 },
+        goto: [10, 0],
       },
       {
         title: "What the experiments found",

@@ -11,6 +11,7 @@ import { robotFilePanel } from "./panels/robot-file";
 import { introPanel } from "./panels/intro";
 import { sharePanel } from "./panels/share";
 import { lessonPanel } from "./panels/lesson";
+import { gotoPanel } from "./panels/goto";
 
 const params = new URLSearchParams(location.search);
 const embed = params.get("embed") === "1";
@@ -26,6 +27,7 @@ const learn = learnPanel(app);
 const plan = planPanel(app);
 const recover = recoverPanel(app);
 const hinges = hingesPanel(app);
+const goto = gotoPanel(app, hinges.route);
 robotFilePanel(app);
 introPanel(state.lesson !== null);
 sharePanel(app, embed);
@@ -70,9 +72,9 @@ function frame() {
     if (!fixedQuality && !view.software && received >= 20) view.adapt(fps);
   }
   // The hinge plot redraws at most ten times a second: enough to read.
-  if (now - lastPlotDraw > 100 && plotted !== app.framesReceived) {
+  if (now - lastPlotDraw > 100 && plotted !== app.framesReceived + hinges.fed()) {
     lastPlotDraw = now;
-    plotted = app.framesReceived;
+    plotted = app.framesReceived + hinges.fed();
     hinges.draw();
   }
   const f = app.lastFrame;
@@ -107,5 +109,7 @@ requestAnimationFrame(frame);
   groundPoint: (x: number, y: number) => view.groundScreenPoint(x, y),
   drawnCentre: () => view.centreUnits(),
   leaving: recover.leaving,
+  ...goto.probe,
+  hingeMarks: hinges.marks,
   recovery: recover.recovery,
 };

@@ -109,6 +109,23 @@ export async function planInPool(
 ): Promise<Planner> {
   const { Planner } = await loadFullCore();
   const planner = new Planner(robotText, file, gaitText, options);
+  try {
+    await growInPool(planner, pool, onIteration, signal);
+    const [done, total] = planner.iterations();
+    if (done === total) rememberCoverage(planKey(planner, options), planner.coverage());
+    return planner;
+  } catch (e) {
+    planner.free();
+    throw e;
+  }
+}
+
+/**
+ * Grow `planner`'s tree to its end (budget spent, goal region reached for a route's plan, or
+ * `signal` aborted), every expansion's primitives in the pool; `onIteration` is told after every
+ * finished iteration.
+ */
+export async function growInPool(planner: Planner, pool: WorkerPool, onIteration: (planner: Planner, p: PlanProgress) => void, signal?: AbortSignal): Promise<void> {
   const problem = planner.problem();
   let propagations = 0;
   const abort = () => planner.cancel();
@@ -131,12 +148,6 @@ export async function planInPool(
       propagations += states.length;
       planner.tell(states);
     }
-    const [done, total] = planner.iterations();
-    if (done === total) rememberCoverage(planKey(planner, options), planner.coverage());
-    return planner;
-  } catch (e) {
-    planner.free();
-    throw e;
   } finally {
     signal?.removeEventListener("abort", abort);
   }

@@ -87,12 +87,36 @@ export class HingePlot {
   private actual: number[] = [];
   private commanded: number[] = [];
   private last = -1;
+  /** Events marked on the plot (a failure, the detector's alarm): a vertical line and its text. */
+  marks: { t: number; text: string }[] = [];
 
   constructor(host: HTMLElement, private readonly windowS = 8) {
     this.plot = new uPlot(
       {
         width: host.clientWidth || 300,
         height: 140,
+        hooks: {
+          draw: [
+            (u) => {
+              const ctx = u.ctx;
+              const { top, height } = u.bbox;
+              ctx.save();
+              ctx.strokeStyle = ctx.fillStyle = "#d91a8c";
+              ctx.lineWidth = 2 * devicePixelRatio;
+              ctx.font = `${11 * devicePixelRatio}px sans-serif`;
+              this.marks.forEach((m, i) => {
+                const x = u.valToPos(m.t, "x", true);
+                if (!(x >= u.bbox.left && x <= u.bbox.left + u.bbox.width)) return;
+                ctx.beginPath();
+                ctx.moveTo(x, top);
+                ctx.lineTo(x, top + height);
+                ctx.stroke();
+                ctx.fillText(m.text, x + 3 * devicePixelRatio, top + (12 + 12 * (i % 2)) * devicePixelRatio);
+              });
+              ctx.restore();
+            },
+          ],
+        },
         scales: { x: { time: false }, y: { range: [-1.7, 1.7] } },
         axes: [{ label: "s" }, { label: "rad" }],
         series: [
@@ -107,6 +131,20 @@ export class HingePlot {
   }
 
   clear() {
+    this.marks = [];
+    this.t = [];
+    this.actual = [];
+    this.commanded = [];
+    this.last = -1;
+  }
+
+  /** Mark an event at time `t` (s). */
+  mark(t: number, text: string) {
+    this.marks.push({ t, text });
+  }
+
+  /** Forget the samples, keep the marks (another module's trace from now on). */
+  restartTrace() {
     this.t = [];
     this.actual = [];
     this.commanded = [];

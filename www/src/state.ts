@@ -19,6 +19,9 @@ export interface AppState {
   /** A lesson being followed (lessons.ts) and its step, 1-based; null: none. */
   lesson: string | null;
   step: number;
+  /** A goal the robot walks to once it is built (the Go to panel; `goto=X,Y` in the URL, or a
+   * lesson step's); null: none. */
+  goto: [number, number] | null;
 }
 
 const PRIMITIVES: Primitive[] = ["forward", "backward", "left", "right"];
@@ -63,6 +66,8 @@ export function readState(search: string): AppState {
   const robot = q.get("robot") ?? stepShown?.robot ?? "cross";
   if (!q.has("fail")) for (const [m, k] of stepShown?.failures ?? []) failures.set(m, k);
   const primitive = (q.get("primitive") ?? stepShown?.primitive) as Primitive;
+  const goto = (q.get("goto") ?? "").split(",").map(Number);
+  const gotoOk = goto.length === 2 && goto.every((v) => Number.isFinite(v) && Math.abs(v) <= 50);
   return {
     robot: /^[a-z0-9-]{1,40}$/.test(robot) ? robot : "cross",
     robotText: code ? decodeRobotText(code) : null,
@@ -73,6 +78,7 @@ export function readState(search: string): AppState {
     seed: Number.isSafeInteger(seed) && seed >= 0 ? seed : 0,
     lesson,
     step,
+    goto: gotoOk ? [goto[0], goto[1]] : (stepShown?.goto ?? null),
   };
 }
 
@@ -90,6 +96,7 @@ export function writeState(s: AppState, embed?: boolean): string {
   if (s.failAtS) q.set("at", String(s.failAtS));
   q.set("primitive", s.primitive);
   if (s.seed) q.set("seed", String(s.seed));
+  if (s.goto) q.set("goto", `${s.goto[0]},${s.goto[1]}`);
   if (s.lesson) {
     q.set("lesson", s.lesson);
     q.set("step", String(s.step));

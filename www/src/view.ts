@@ -329,6 +329,15 @@ export class View {
     for (let i = 0; i < n; i++) c.set([1, 0.1, 0.55], 3 * i);
     this.path = this.replaceLines(this.path, edges ?? new Float64Array(0), c, 0.004);
   }
+  /** The path a route has walked (points in units), drawn over the tree and path. */
+  private trail: THREE.LineSegments | null = null;
+  setTrail(points: [number, number][] | null) {
+    const p = points ?? [];
+    const edges = new Float64Array(4 * Math.max(0, p.length - 1));
+    for (let k = 1; k < p.length; k++) edges.set([p[k - 1][0], p[k - 1][1], p[k][0], p[k][1]], 4 * (k - 1));
+    const c = new Float32Array(3 * Math.max(0, p.length - 1)).fill(0.12);
+    this.trail = this.replaceLines(this.trail, edges, c, 0.006);
+  }
   /** A marker at the goal (units), or none. */
   setGoal(p: [number, number] | null) {
     this.dirty = true;

@@ -14,7 +14,7 @@ test("a lesson's steps lead from the walking cross to its recovery, each a link 
   // The introduction offers the lesson.
   await page.locator("#intro-box").getByRole("link", { name: "the cross, from healthy to recovered" }).click();
   const box = page.getByRole("region", { name: "lesson step" });
-  await expect(box).toContainText("step 1 of 8: Watch the cross walk");
+  await expect(box).toContainText("step 1 of 9: Watch the cross walk");
   await expect(box).toContainText("Nine CoSMO modules");
   // A lesson's captions guide: the introduction stays closed.
   await expect(page.locator("#intro-box")).not.toHaveAttribute("open", "");
@@ -35,7 +35,7 @@ test("a lesson's steps lead from the walking cross to its recovery, each a link 
   await page.goto("./?lesson=cross&step=7&robot=cross&fail=0:fix");
   await expect(page.locator("#rec-learn")).toHaveValue("2");
   await expect(page.locator("#recover")).toHaveClass(/lesson-focus/);
-  await expect(box.getByRole("link", { name: "next step: What the experiments found" })).toHaveAttribute("href", /lesson=cross&step=8/);
+  await expect(box.getByRole("link", { name: "next step: Break it on the way" })).toHaveAttribute("href", /lesson=cross&step=8/);
   // Leaving keeps what is shown, without the lesson.
   await box.getByRole("link", { name: "leave the lesson" }).click();
   await expect(page).not.toHaveURL(/lesson=/);
@@ -109,7 +109,7 @@ test("a step that points at a panel keeps its own title and instruction in view,
   test.setTimeout(120_000); // five page loads
   const box = page.getByRole("region", { name: "lesson step" });
   const stepInView = async (n: number) => {
-    await expect(box).toContainText(`step ${n} of 8`);
+    await expect(box).toContainText(`step ${n} of 9`);
     await expect(box.locator("h2")).toBeInViewport({ ratio: 1 });
     await expect(box.locator(".lesson-caption")).toBeInViewport({ ratio: 1 });
   };
@@ -136,12 +136,12 @@ test("a step that points at a panel keeps its own title and instruction in view,
 
 test("an embedded step shows its caption in the overlay and its links stay embeds; the last leads to the results", async ({ page }) => {
   await page.setViewportSize({ width: 800, height: 500 });
-  await page.goto("./?lesson=cross&step=8&robot=cross&fail=0:fix&embed=1");
+  await page.goto("./?lesson=cross&step=9&robot=cross&fail=0:fix&embed=1");
   await expect(page.locator("#embed-lesson").getByRole("link", { name: "next: the results page" })).toHaveAttribute("href", "./results.html");
   await page.goto("./?lesson=cross&step=3&robot=cross&fail=0:fix&embed=1");
   const box = page.locator("#embed-lesson");
   await expect(box).toBeVisible();
-  await expect(box).toContainText("step 3 of 8: Break its centre");
+  await expect(box).toContainText("step 3 of 9: Break its centre");
   await expect(box.getByRole("link", { name: "next step: A limp arm" })).toHaveAttribute("href", /embed=1/);
   await expect(box.getByRole("link", { name: "previous step: Other primitives" })).toHaveAttribute("href", /step=2.*embed=1|embed=1.*step=2/);
   // The view keeps most of the frame.

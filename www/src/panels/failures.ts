@@ -89,7 +89,8 @@ export function failuresPanel(app: App) {
         `${BigInt(m.twoKinds).toLocaleString("en")} with fix and free.`;
   });
   onViewClick(app, (m) => {
-    if (m !== null) cycle(m); // the ground is the plan's
+    // The ground is the plan's; while a route walks (Go to), a module clicked breaks its robot.
+    if (m !== null && !app.routing) cycle(m);
   });
   const labels = $<HTMLInputElement>("show-labels");
   labels.addEventListener("change", () => app.view.setLabels(labels.checked));

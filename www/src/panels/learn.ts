@@ -58,7 +58,7 @@ export function learnPanel(app: App) {
 
   $("learn-run").addEventListener("click", async () => {
     const robot = app.robot;
-    if (!robot || app.learning) return;
+    if (!robot || app.learning || app.routing) return;
     if (!app.fieldsValid("learn")) return;
     const o = options();
     if (o.primitives.length === 0) return app.showError("choose at least one primitive to learn");

@@ -21,6 +21,7 @@ export function stepUrl(lesson: string, n: number, embed: boolean): string {
     seed: 0,
     lesson,
     step: n,
+    goto: null,
   };
   return `${location.pathname}${writeState(s, embed)}`;
 }

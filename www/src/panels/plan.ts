@@ -95,7 +95,7 @@ export function planPanel(app: App) {
 
   $("plan-run").addEventListener("click", async () => {
     const robot = app.robot;
-    if (!robot || app.planning || app.learning) return;
+    if (!robot || app.planning || app.learning || app.routing) return;
     if (!app.fieldsValid("plan")) return;
     if (!robot.gait) return app.showError("this robot has no gaits to plan with: learn them first (Learn gaits)");
     const o = options();
@@ -177,7 +177,7 @@ export function planPanel(app: App) {
     });
   };
   onViewClick(app, (m, ground) => {
-    if (m === null && ground && planner && !app.planning) setGoal(ground);
+    if (m === null && ground && planner && !app.planning && !app.routing) setGoal(ground);
   });
 
   const startReplay = (data: ReplayData) => {

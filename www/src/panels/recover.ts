@@ -121,7 +121,7 @@ export function recoverPanel(app: App) {
 
   $("rec-run").addEventListener("click", async () => {
     const robot = app.robot;
-    if (!robot || app.recovering || app.planning || app.learning) return;
+    if (!robot || app.recovering || app.planning || app.learning || app.routing) return;
     if (!app.fieldsValid("recover")) return;
     if (!robot.gait) return app.showError("this robot has no gaits to recover with: learn them first (Learn gaits)");
     const o = options();

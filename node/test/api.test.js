@@ -48,9 +48,9 @@ test("a plan is the native one, tree bit for bit, and a recovery its report", ()
 
 test("a route is the native one, walk and alarms bit for bit", () => {
   const cross = cosmo.loadRobot("cross");
-  const options = { goal: [2, 0], radius: 1, seconds: 2, iterations: 2, expansions: 2, seed: 2, world: "friction=0.9,noise=0.02", failures: "4:free", failAt: 0.5, maxPrimitives: 4 };
+  const options = { goal: [2, 0], radius: 1, seconds: 3, iterations: 2, expansions: 2, seed: 3, world: "friction=0.9,noise=0.02", failures: "4:free", failAt: 0.5, maxPrimitives: 4 };
   const report = cosmo.route(cross, cosmo.shippedGaits("cross"), options);
-  const native = JSON.parse(cli("route", "cross", "--goal", "2,0", "--radius", "1", "--seconds", "2", "--iterations", "2", "--max-expansions", "2", "--seed", "2", "--world", "friction=0.9,noise=0.02", "--fail", "4:free", "--fail-at", "0.5", "--max-primitives", "4", "--json"));
+  const native = JSON.parse(cli("route", "cross", "--goal", "2,0", "--radius", "1", "--seconds", "3", "--iterations", "2", "--max-expansions", "2", "--seed", "3", "--world", "friction=0.9,noise=0.02", "--fail", "4:free", "--fail-at", "0.5", "--max-primitives", "4", "--json"));
   assert.deepEqual(report, native);
   assert.equal(report.detections[0].detection.module, 4);
   assert.equal(report.detections[0].detection.kind, "free");

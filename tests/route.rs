@@ -374,6 +374,103 @@ fn the_cli_walks_a_route_and_draws_it() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `--library FOLDER` takes the folder's gait files recorded for the robot (a dog's file there
+/// is left out), and the route walks on with them once its detector names their failure; two
+/// files for one failure, or a healthy file, are refused with the files named.
+#[test]
+fn a_library_folder_gives_the_route_its_broken_gaits() {
+    let dir = std::env::temp_dir().join(format!("cosmo-library-{}", std::process::id()));
+    let lib = dir.join("library");
+    std::fs::create_dir_all(&lib).unwrap();
+    let with_failures = |robot: &str, failures: &str| {
+        let mut g: serde_json::Value = serde_json::from_str(
+            cosmo::assets::SHIPPED_GAITS
+                .iter()
+                .find(|(name, _)| *name == robot)
+                .unwrap()
+                .1,
+        )
+        .unwrap();
+        g["failures"] = failures.into();
+        g.to_string()
+    };
+    std::fs::write(
+        lib.join("cross-2-fix.json"),
+        with_failures("cross", "2:fix"),
+    )
+    .unwrap();
+    std::fs::write(lib.join("dog-2-fix.json"), with_failures("dog", "2:fix")).unwrap();
+    std::fs::write(lib.join("README.md"), "not a gait file").unwrap();
+    let route_with = |library: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_cosmo"))
+            .args([
+                "route",
+                "cross",
+                "--goal",
+                "6,0",
+                "--radius",
+                "1.5",
+                "--seconds",
+                "5",
+                "--iterations",
+                "6",
+                "--max-expansions",
+                "2",
+                "--seed",
+                "1",
+                "--world",
+                "friction=0.8,servo-gain=0.9,noise=0.02",
+                "--fail",
+                "2:fix",
+                "--fail-at",
+                "2",
+                "--max-primitives",
+                "1",
+                "--json",
+                "--library",
+            ])
+            .arg(library)
+            .output()
+            .unwrap()
+    };
+    let out = route_with(&lib);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let plans = r["plans"].as_array().unwrap();
+    let told = plans.iter().position(|p| p["why"] == "detection").unwrap();
+    assert!(plans[..told].iter().all(|p| p["gaits"] == "healthy"));
+    assert!(plans[told..].iter().all(|p| p["gaits"] == "library"));
+    // A second file for 2:fix: both named, nothing walked.
+    std::fs::write(
+        lib.join("cross-2-fix-again.json"),
+        with_failures("cross", "2:fix"),
+    )
+    .unwrap();
+    let twice = route_with(&lib);
+    assert_eq!(twice.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&twice.stderr);
+    assert!(
+        e.contains("cross-2-fix.json")
+            && e.contains("cross-2-fix-again.json")
+            && e.contains("two library gait files for 2:fix"),
+        "{e}"
+    );
+    assert!(twice.stdout.is_empty());
+    // A healthy file is no library entry.
+    let healthy = dir.join("healthy.json");
+    std::fs::write(&healthy, with_failures("cross", "")).unwrap();
+    let e = String::from_utf8_lossy(&route_with(&healthy).stderr).into_owned();
+    assert!(
+        e.contains("healthy.json: a library gait file records its failures"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// docs/results.md's detector table is the files': each file's summary is its walks summed
 /// up, the table's row is that summary, and a walk of the file played again gives its alarms.
 #[test]

@@ -6,7 +6,9 @@ use anyhow::{bail, Context, Result};
 use cosmo::assets;
 use cosmo::cosmo_plan::CosmoState;
 use cosmo::cpg::GaitFile;
+use cosmo::failure::FailureSet;
 use cosmo::robot::Robot;
+use cosmo::route::GaitLibrary;
 use cosmo::sim::SimParams;
 
 /// The physics flags every simulating command takes; each one given overrides the base physics
@@ -303,6 +305,56 @@ pub fn load_gaits(path: Option<&str>, robot: &Robot) -> Result<GaitFile> {
             ),
         },
     }
+}
+
+/// The library of gaits for broken selves (method §11.4) from `--library` paths: each a gait
+/// file recording its failures, or a folder whose `.json` gait files recorded for `robot` are
+/// taken (in name order; those for other robots are left out). Two files for the same
+/// failures are an error naming both.
+pub fn load_library(paths: &[String], robot: &Robot) -> Result<GaitLibrary> {
+    let mut files = Vec::new();
+    for path in paths {
+        if std::path::Path::new(path).is_dir() {
+            let mut inside = Vec::new();
+            for entry in std::fs::read_dir(path)
+                .with_context(|| format!("{path}: cannot list the library folder"))?
+            {
+                let p = entry
+                    .with_context(|| format!("{path}: cannot list the library folder"))?
+                    .path();
+                if p.extension().is_some_and(|e| e == "json") {
+                    inside.push(p.to_string_lossy().into_owned());
+                }
+            }
+            inside.sort();
+            for p in inside {
+                let g = GaitFile::from_json(&read_input(&p, "gait file")?, &p)?;
+                if g.robot == robot.name {
+                    files.push(p);
+                }
+            }
+        } else {
+            files.push(path.clone());
+        }
+    }
+    let mut library = GaitLibrary::default();
+    let mut from: Vec<String> = Vec::new();
+    for path in files {
+        let g = GaitFile::read_for(&read_input(&path, "gait file")?, &path, robot)?;
+        let failures = FailureSet::parse(&g.failures, robot)?;
+        if failures.is_empty() {
+            bail!("{path}: a library gait file records its failures (e.g. \"3:fix\"); this one is healthy");
+        }
+        if let Some(k) = library.entries.iter().position(|(f, _)| *f == failures) {
+            bail!(
+                "{path} and {}: two library gait files for {failures}",
+                from[k]
+            );
+        }
+        library.entries.push((failures, g));
+        from.push(path);
+    }
+    Ok(library)
 }
 
 /// The physics a gait file was learned with, with the physics flags given over it.

@@ -3,7 +3,7 @@
 //! the top view of the planned and walked paths.
 
 use crate::common::{
-    gait_physics, load_gaits, load_robot, parse_point, read_input, thread_pool, write_file,
+    gait_physics, load_gaits, load_library, load_robot, parse_point, thread_pool, write_file,
     PhysicsArgs,
 };
 use crate::svg::{top_view, TopView};
@@ -11,7 +11,7 @@ use anyhow::Result;
 use cosmo::cosmo_plan::CosmoState;
 use cosmo::cpg::GaitFile;
 use cosmo::failure::FailureSet;
-use cosmo::route::{route, GaitLibrary, GaitSource, RouteConfig, RouteReport};
+use cosmo::route::{route, GaitSource, RouteConfig, RouteReport};
 
 /// Options of `cosmo route`.
 #[derive(clap::Args)]
@@ -25,7 +25,8 @@ pub struct Args {
     #[arg(long)]
     gait: Option<String>,
     /// Gaits learned for a broken self (a gait file recording its failures, e.g. 3:fix), used
-    /// once the detector names that failure; repeat for more.
+    /// once the detector names that failure, or a folder of them (robots/gaits/library);
+    /// repeat for more.
     #[arg(long)]
     library: Vec<String>,
     /// Seed of the plans' samples (plan k: seed + k) and of the world's noise.
@@ -95,12 +96,7 @@ pub fn run(a: Args) -> Result<()> {
     use rayon::prelude::*;
     let robot = &load_robot(&a.robot)?;
     let gaits = load_gaits(a.gait.as_deref(), robot)?;
-    let mut library = GaitLibrary::default();
-    for path in &a.library {
-        let g = GaitFile::read_for(&read_input(path, "gait file")?, path, robot)?;
-        let failures = FailureSet::parse(&g.failures, robot)?;
-        library.entries.push((failures, g));
-    }
+    let library = load_library(&a.library, robot)?;
     // The flags as the core's options (the same checks and messages as node's).
     let config = cosmo::options::RouteOptions {
         goal: parse_point(&a.goal, "--goal")?,

@@ -4,16 +4,14 @@
 //! and resumed from it.
 
 use crate::common::{
-    gait_physics, load_gaits, load_robot, parse_point, read_input, thread_pool, write_file,
+    gait_physics, load_gaits, load_library, load_robot, parse_point, thread_pool, write_file,
     PhysicsArgs,
 };
 use anyhow::{bail, Result};
 use cosmo::cosmo_plan::CosmoState;
 use cosmo::cpg::GaitFile;
 use cosmo::failure::FailureSet;
-use cosmo::route::{
-    route, summarise_routes, GaitLibrary, ModeSummary, RouteCaseResult, RouteMode, RouteStudy,
-};
+use cosmo::route::{route, summarise_routes, ModeSummary, RouteCaseResult, RouteMode, RouteStudy};
 use cosmo::study::Shard;
 use serde::{Deserialize, Serialize};
 
@@ -25,7 +23,8 @@ pub struct Args {
     /// Its healthy gaits (default: the shipped gaits of a shipped robot).
     #[arg(long)]
     gait: Option<String>,
-    /// Gaits learned for a broken self (a gait file recording its failures); repeat for more.
+    /// Gaits learned for a broken self (a gait file recording its failures), or a folder of
+    /// them (robots/gaits/library); repeat for more.
     #[arg(long)]
     library: Vec<String>,
     /// The goals, X,Y;X,Y (units).
@@ -85,13 +84,7 @@ pub fn run(a: Args) -> Result<()> {
     use rayon::prelude::*;
     let robot = &load_robot(&a.robot)?;
     let gaits = load_gaits(a.gait.as_deref(), robot)?;
-    let mut library = GaitLibrary::default();
-    for path in &a.library {
-        let g = GaitFile::read_for(&read_input(path, "gait file")?, path, robot)?;
-        library
-            .entries
-            .push((FailureSet::parse(&g.failures, robot)?, g));
-    }
+    let library = load_library(&a.library, robot)?;
     let goals = a
         .goals
         .split(';')

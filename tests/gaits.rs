@@ -170,3 +170,94 @@ fn not_holding_at(params: &SimParams, what: &str) -> Vec<String> {
         .flat_map(|h| h.join().unwrap())
         .collect()
 }
+
+/// The offline library (robots/gaits/library, method §11.4): for the cross, one gait file per
+/// failure the route study breaks, each named ROBOT-MODULE-KIND.json after the failure it
+/// records, learned with the bar and the guard at its healthy gaits' physics (which a route's
+/// model plays it at), with every primitive; and one primitive of each (file k: primitive
+/// k mod 4) re-simulates to its recorded fitness bit for bit.
+#[test]
+fn the_library_has_every_single_failure_of_the_route_study() {
+    use cosmo::route::{RouteMode, RouteStudy};
+    let dir = format!("{}/robots/gaits/library", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json"))
+        .collect();
+    names.sort();
+    let robot = builtin("cross").unwrap().unwrap();
+    let healthy = shipped("cross");
+    let study = RouteStudy {
+        params: recorded_physics(&healthy, "cross").unwrap(),
+        ..RouteStudy::default()
+    };
+    let mut wanted: Vec<String> = study
+        .cases(&robot)
+        .unwrap()
+        .into_iter()
+        .filter(|c| c.mode == RouteMode::Recover)
+        .map(|c| format!("cross-{}.json", c.failure.replace(':', "-")))
+        .collect();
+    wanted.sort();
+    wanted.dedup();
+    let cross: Vec<&String> = names.iter().filter(|n| n.starts_with("cross-")).collect();
+    assert_eq!(cross, wanted.iter().collect::<Vec<_>>());
+    let files: Vec<(String, GaitFile)> = names
+        .iter()
+        .map(|n| {
+            let path = format!("{dir}/{n}");
+            let text = std::fs::read_to_string(&path).unwrap();
+            (n.clone(), GaitFile::from_json(&text, &path).unwrap())
+        })
+        .collect();
+    let check = |k: usize, (name, file): &(String, GaitFile)| {
+        let robot = builtin(&file.robot).unwrap().unwrap();
+        let failures = FailureSet::parse(&file.failures, &robot).unwrap();
+        assert_eq!(
+            format!(
+                "{}-{}.json",
+                file.robot,
+                failures.to_string().replace(':', "-")
+            ),
+            *name
+        );
+        let learning = file.learning.as_ref().unwrap();
+        let params = recorded_physics(file, name).unwrap();
+        assert_eq!(
+            params,
+            recorded_physics(&shipped(&file.robot), name).unwrap(),
+            "{name}: learned at its healthy gaits' physics"
+        );
+        assert!(learning.guard.is_some(), "{name}: learned with the guard");
+        let bar = learning.max_hinge_separation_m.unwrap();
+        let have: Vec<Primitive> = file.primitives.keys().copied().collect();
+        assert_eq!(
+            have,
+            Primitive::for_robot(&robot),
+            "{name}: every primitive"
+        );
+        let p = have[k % have.len()];
+        let g = &file.primitives[&p];
+        let f = FitnessProblem::new(&robot, &failures, &params, p, learning.seconds)
+            .with_max_hinge_separation(bar)
+            .evaluate(&g.params);
+        assert_eq!(
+            f.value.to_bits(),
+            g.fitness.unwrap().to_bits(),
+            "{name} {p}: re-simulated {f:?}, recorded {:?}",
+            g.fitness
+        );
+    };
+    // Two threads, files alternating.
+    std::thread::scope(|scope| {
+        for half in 0..2 {
+            let (files, check) = (&files, &check);
+            scope.spawn(move || {
+                for (k, f) in files.iter().enumerate().filter(|(k, _)| k % 2 == half) {
+                    check(k, f);
+                }
+            });
+        }
+    });
+}

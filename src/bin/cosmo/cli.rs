@@ -45,6 +45,9 @@ enum Command {
     /// move against carrying on, healthy routes as the baseline; sharded and resumable
     /// (method §11.5).
     RouteStudy(crate::route_study::Args),
+    /// The route study's shards put together: checked, its table per goal and mode, and a plot
+    /// of the times to the goal per failure.
+    RouteSummary(crate::route_summary::Args),
     /// Re-run a planned path from the start and check it ends on its vertex, bit for bit.
     Replay(crate::replay::Args),
     /// Plan for the differential-drive robot of E2.9 among a map's polygons.
@@ -100,6 +103,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Route(a) => crate::route::run(a)?,
         Command::Detect(a) => crate::detect::run(a)?,
         Command::RouteStudy(a) => crate::route_study::run(a)?,
+        Command::RouteSummary(a) => crate::route_summary::run(a)?,
         Command::Replay(a) => return crate::replay::run(a),
         Command::PlanDiff(a) => crate::plan_diff::run(a)?,
         Command::Failures(a) => crate::failures::run(a)?,

@@ -70,6 +70,8 @@ mod route;
 #[cfg(not(target_arch = "wasm32"))]
 mod route_study;
 #[cfg(not(target_arch = "wasm32"))]
+mod route_summary;
+#[cfg(not(target_arch = "wasm32"))]
 mod scene;
 #[cfg(not(target_arch = "wasm32"))]
 mod simulate;

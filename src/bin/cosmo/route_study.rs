@@ -66,18 +66,18 @@ pub struct Args {
 /// A route study's results file (one shard's).
 #[derive(Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
-struct Results {
-    robot: String,
-    study: RouteStudy,
+pub(crate) struct Results {
+    pub(crate) robot: String,
+    pub(crate) study: RouteStudy,
     /// The re-learning budget on the move (particles, iterations), if any.
-    relearn: Option<(usize, usize)>,
+    pub(crate) relearn: Option<(usize, usize)>,
     /// The library's failure sets.
-    library: Vec<String>,
-    shard: Shard,
+    pub(crate) library: Vec<String>,
+    pub(crate) shard: Shard,
     /// Routes of this shard.
-    routes: usize,
-    results: Vec<RouteCaseResult>,
-    summary: Vec<ModeSummary>,
+    pub(crate) routes: usize,
+    pub(crate) results: Vec<RouteCaseResult>,
+    pub(crate) summary: Vec<ModeSummary>,
 }
 
 pub fn run(a: Args) -> Result<()> {

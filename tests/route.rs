@@ -674,3 +674,65 @@ fn the_route_study_runs_a_shard_keeps_it_and_resumes() {
     assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The route study in docs/results.md is its shards' (docs/results/route/study-cross-*-of-2.json):
+/// each shard's summary is its routes summed up, `cosmo route-summary` puts them together into
+/// the table's rows and into the file results.html shows, and refuses shards that are not a
+/// whole study.
+#[test]
+fn the_published_route_study_is_its_shards() {
+    use cosmo::route::{summarise_routes, ModeSummary, RouteCaseResult};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shard = |i: usize| {
+        root.join(format!("docs/results/route/study-cross-{i}-of-2.json"))
+            .to_string_lossy()
+            .into_owned()
+    };
+    for i in 0..2 {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(shard(i)).unwrap()).unwrap();
+        let results: Vec<RouteCaseResult> = serde_json::from_value(v["results"].clone()).unwrap();
+        let summary: Vec<ModeSummary> = serde_json::from_value(v["summary"].clone()).unwrap();
+        assert_eq!(summarise_routes(&results), summary, "{}", shard(i));
+    }
+    let dir = std::env::temp_dir().join(format!("cosmo-route-summary-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let merged = dir.join("study-cross.json");
+    let summary = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_cosmo"))
+            .arg("route-summary")
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let out = summary(&[&shard(0), &shard(1), "--out", merged.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let table = String::from_utf8(out.stdout).unwrap();
+    let doc = std::fs::read_to_string(root.join("docs/results.md")).unwrap();
+    let rows: Vec<&str> = table.lines().filter(|l| l.starts_with("| ")).collect();
+    assert_eq!(rows.len(), 3, "a header and a row per goal: {table}");
+    for row in rows {
+        assert!(doc.contains(row), "docs/results.md needs the row {row}");
+    }
+    assert_eq!(
+        std::fs::read_to_string(&merged).unwrap(),
+        std::fs::read_to_string(root.join("docs/results/route/study-cross.json")).unwrap(),
+        "docs/results/route/study-cross.json is cosmo route-summary --out of the shards"
+    );
+    // Not a whole study: a shard twice, a shard missing.
+    let twice = summary(&[&shard(0), &shard(0)]);
+    assert!(!twice.status.success());
+    let e = String::from_utf8_lossy(&twice.stderr);
+    assert!(
+        e.contains("study-cross-0-of-2.json: shard 0 given twice"),
+        "{e}"
+    );
+    let one = summary(&[&shard(1)]);
+    let e = String::from_utf8_lossy(&one.stderr);
+    assert!(e.contains("1 of the study's 2 shards given"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -10,7 +10,8 @@ import { saveBlob } from "./download";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
 import { loadFullCore } from "./plan";
-import { caption, FINDINGS, type ResultsSummary } from "./findings";
+import { caption, FINDINGS, type Finding, type ResultsSummary } from "./findings";
+import { ROUTE_FINDINGS, routeCaption, routeCsv, routePlot, routeRows, type RouteStudyFile } from "./route-findings";
 
 const $ = <T extends HTMLElement>(id: string) => document.getElementById(id) as T;
 interface Run { run: number; seed: number; initial_percent: number; before_detaching_percent: number; after_detaching_percent: number | null; outcome: string; modules_after_detaching: number | null }
@@ -44,6 +45,7 @@ const ready = init();
 async function show(text: string, file: string, lead = `${file}:`, finding: string | null = null, partial = false) {
   await ready;
   if (!partial) $("error").textContent = "";
+  if (isRouteStudy(text)) return showRoute(text, file, lead, finding);
   let digested = true;
   try {
     csv = resultsCsv(text, file); // the core's check: a file that is not results says where
@@ -54,13 +56,7 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
   }
   const r = JSON.parse(text) as Results;
   name = file.replace(/\.json$/, "");
-  const lines = [lead, ...caption(r as unknown as ResultsSummary)];
-  $("caption").replaceChildren(...lines.map((t) => Object.assign(document.createElement("p"), { textContent: t })));
-  for (const tab of document.querySelectorAll<HTMLButtonElement>("#finding-tabs [role=tab]")) {
-    const on = tab.dataset.finding === finding;
-    tab.setAttribute("aria-selected", String(on));
-    tab.classList.toggle("active", on);
-  }
+  showCaption([lead, ...caption(r as unknown as ResultsSummary)], finding);
   const groups: BoxGroup[] = [
     { label: "healthy", before: r.healthy.map((h) => h.coverage_percent), after: [] },
     ...r.cases.map((c) => ({
@@ -79,17 +75,7 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
     host.replaceChildren(w > 0 && w < NARROW_PX ? boxPlotRows(title, groups, r.threshold_percent, fiveNumbers, w) : svg!);
   };
   drawPlot();
-  const table = $("table");
-  const row = (cells: string[], tag = "td") => {
-    const tr = document.createElement("tr");
-    for (const c of cells) {
-      const td = document.createElement(tag);
-      td.textContent = c; // text from the file, never HTML
-      tr.append(td);
-    }
-    return tr;
-  };
-  table.replaceChildren(
+  $("table").replaceChildren(
     row(["case", "failures", "run", "initial %", "keeping %", "after detaching %", "modules after", "outcome"], "th"),
     ...r.cases.flatMap((c) =>
       c.runs.map((x) =>
@@ -101,22 +87,79 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
   $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${r.threshold_percent.toFixed(1)} %${digested ? "" : " (an older file: this page cannot tell whether its numbers were edited by hand)"}`;
 }
 
+/** A table row of text cells (text from a file, never HTML). */
+function row(cells: string[], tag = "td") {
+  const tr = document.createElement("tr");
+  for (const c of cells) {
+    const td = document.createElement(tag);
+    td.textContent = c;
+    tr.append(td);
+  }
+  return tr;
+}
+
+/** The caption's lines, and which tab is selected (none for a loaded file). */
+function showCaption(lines: string[], finding: string | null) {
+  $("caption").replaceChildren(...lines.map((t) => Object.assign(document.createElement("p"), { textContent: t })));
+  for (const tab of document.querySelectorAll<HTMLButtonElement>("#finding-tabs [role=tab]")) {
+    const on = tab.dataset.finding === finding;
+    tab.setAttribute("aria-selected", String(on));
+    tab.classList.toggle("active", on);
+  }
+}
+
+/** Whether a file is a route study's (`cosmo route-summary --out`) rather than an experiment's. */
+function isRouteStudy(text: string): boolean {
+  try {
+    const v = JSON.parse(text) as Record<string, unknown>;
+    return v !== null && typeof v === "object" && "goals" in v && "results" in v && "study" in v && !("experiment" in v);
+  } catch {
+    return false;
+  }
+}
+
+/** Show a route study: its caption, the times to the goal per failure and mode, its routes. */
+function showRoute(text: string, file: string, lead: string, finding: string | null) {
+  let m: RouteStudyFile;
+  let rows: string[][];
+  try {
+    m = JSON.parse(text) as RouteStudyFile;
+    rows = routeRows(m);
+    showCaption([lead, ...routeCaption(m)], finding);
+  } catch (e) {
+    $("error").textContent = `${file}: not a whole route study (${e instanceof Error ? e.message : String(e)}); make it with cosmo route-summary --out`;
+    return;
+  }
+  name = file.replace(/\.json$/, "");
+  csv = routeCsv(m);
+  svg = routePlot(m);
+  drawPlot = () => {
+    const w = $("plot").clientWidth;
+    $("plot").replaceChildren(w > 0 && w < NARROW_PX ? routePlot(m, w) : svg!);
+  };
+  drawPlot();
+  $("table").replaceChildren(row(rows[0], "th"), ...rows.slice(1).map((r) => row(r)));
+  for (const id of ["svg", "png", "csv"]) ($(id) as HTMLButtonElement).disabled = false;
+  $("status").textContent = `${m.robot}: ${m.results.length} routes to ${m.goals.length} goals`;
+}
+
 // The shipped findings, one tab each; the first shows on load, before anything is run.
 /** Counts what was asked to show: a finding still loading when a file is loaded stays unshown. */
 let asked = 0;
+const ALL_FINDINGS: (Finding & { file?: string })[] = [...FINDINGS, ...ROUTE_FINDINGS];
 async function showFinding(i: number) {
-  const f = FINDINGS[i];
+  const f = ALL_FINDINGS[i];
   const me = ++asked;
   try {
     const res = await fetch(f.url);
     if (!res.ok) throw new Error(`${res.status} ${res.statusText}`);
     const text = await res.text();
-    if (me === asked) await show(text, `${f.name}.json`, f.lead, f.name);
+    if (me === asked) await show(text, f.file ?? `${f.name}.json`, f.lead, f.name);
   } catch (e) {
     $("error").textContent = `the shipped ${f.name} findings did not load (${e instanceof Error ? e.message : String(e)})`;
   }
 }
-const tabs = FINDINGS.map((f, i) => {
+const tabs = ALL_FINDINGS.map((f, i) => {
   const b = document.createElement("button");
   b.setAttribute("role", "tab");
   b.dataset.finding = f.name;

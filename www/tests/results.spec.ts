@@ -132,9 +132,9 @@ test("the page opens with the shipped findings, each with a caption made from it
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
   const tabs = page.getByRole("tablist", { name: "shipped findings" }).getByRole("tab");
-  await expect(tabs).toHaveText(["cross", "dog", "s-shape"]);
+  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross on the move"]);
   // Nothing loaded or run: the cross's findings are there, plot, table and caption.
-  await expect(page.getByRole("tab", { name: "cross" })).toHaveAttribute("aria-selected", "true");
+  await expect(page.getByRole("tab", { name: "cross", exact: true })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
   // The numbers come from the files (counted above), so re-running an experiment changes the
   // expectations with the files, and a caption that drifts from its file fails.
@@ -193,14 +193,14 @@ test("a file loaded while the findings are still coming is what stays shown", as
   await arrived;
   await expect(page.locator("#caption")).toContainText("tiny.json");
   await expect(page.locator("#status")).toContainText("snake: 2 cases");
-  await expect(page.getByRole("tab", { name: "cross" })).toHaveAttribute("aria-selected", "false");
+  await expect(page.getByRole("tab", { name: "cross", exact: true })).toHaveAttribute("aria-selected", "false");
 });
 
 for (const width of [1400, 390]) {
   test(`the cross's 15 box plots fit the page at ${width} px, in type that reads`, async ({ page }) => {
     await page.setViewportSize({ width, height: 900 });
     await page.goto("./results.html");
-    await page.getByRole("tab", { name: "cross" }).click();
+    await page.getByRole("tab", { name: "cross", exact: true }).click();
     const svg = page.locator("#plot svg");
     await expect(svg).toContainText("three-inner-free");
     const box = (await svg.boundingBox())!;
@@ -218,3 +218,46 @@ for (const width of [1400, 390]) {
     expect(await page.evaluate(() => document.scrollingElement!.scrollWidth)).toBeLessThanOrEqual(width);
   });
 }
+
+// The route study's tab (method §11.5): its caption, plot and table are its file's
+// (docs/results/route/study-cross.json, `cosmo route-summary --out` of the shards).
+test("the route study's tab shows every route of its file, per goal and mode", async ({ page }) => {
+  type Mode = "healthy" | "recover" | "carry_on";
+  const m = JSON.parse(readFileSync(resolve(__dirname, "../../docs/results/route/study-cross.json"), "utf8")) as {
+    results: { case: { mode: Mode; failure: string }; reached: boolean }[];
+    goals: { goal: [number, number]; modes: { mode: Mode; routes: number; reached: number }[] }[];
+  };
+  const errors: string[] = [];
+  page.on("console", (x) => x.type() === "error" && errors.push(x.text()));
+  await page.goto("./results.html");
+  await page.getByRole("tab", { name: "cross on the move" }).click();
+  await expect(page.getByRole("tab", { name: "cross on the move" })).toHaveAttribute("aria-selected", "true");
+  const caption = page.locator("#caption");
+  await expect(caption).toContainText(`${m.results.length} routes of the cross: for each of 18 single failures`);
+  for (const g of m.goals) {
+    const of = (mode: Mode) => g.modes.find((x) => x.mode === mode)!;
+    await expect(caption).toContainText(`To (${g.goal[0]}, ${g.goal[1]}): healthy ${of("healthy").reached} of 1`);
+    await expect(caption).toContainText(`recovering on the move ${of("recover").reached} of ${of("recover").routes}`);
+    await expect(caption).toContainText(`carrying on ${of("carry_on").reached} of ${of("carry_on").routes}`);
+  }
+  // A mark per broken route: a dot where it got there, a cross where it did not.
+  const broken = m.results.filter((r) => r.case.mode !== "healthy");
+  const svg = page.locator("#plot svg");
+  await expect(svg.locator("circle.reached")).toHaveCount(broken.filter((r) => r.reached).length);
+  await expect(svg.locator("path.not-reached")).toHaveCount(broken.filter((r) => !r.reached).length);
+  await expect(svg).toContainText("8:free");
+  await expect(page.locator("#table tr")).toHaveCount(1 + m.results.length);
+  await expect(page.locator("#status")).toHaveText(`cross: ${m.results.length} routes to ${m.goals.length} goals`);
+  // The other tabs still show their experiments after it.
+  await page.getByRole("tab", { name: "dog" }).click();
+  await expect(page.locator("#status")).toContainText("dog:");
+  // At a phone's width the plot fits and its type reads.
+  await page.setViewportSize({ width: 390, height: 900 });
+  await page.getByRole("tab", { name: "cross on the move" }).click();
+  await expect(svg).toContainText("8:free");
+  const box = (await svg.boundingBox())!;
+  expect(box.x + box.width).toBeLessThanOrEqual(390);
+  const heights = await svg.locator("text").evaluateAll((ts) => ts.map((t) => t.getBoundingClientRect().height));
+  expect(Math.min(...heights)).toBeGreaterThanOrEqual(11);
+  expect(errors).toEqual([]);
+});

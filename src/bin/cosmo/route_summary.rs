@@ -240,6 +240,7 @@ fn plot(robot: &str, goals: &[[f64; 2]], results: &[RouteCaseResult]) -> Result<
                 .x_label_formatter(&label)
                 .disable_x_mesh()
                 .y_desc("walk time to the goal (s)")
+                .y_label_formatter(&|v| format!("{v:.0}"))
                 .light_line_style(RGBColor(238, 238, 238))
                 .draw()
                 .map_err(e)?;
@@ -304,7 +305,8 @@ fn plot(robot: &str, goals: &[[f64; 2]], results: &[RouteCaseResult]) -> Result<
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(RGBColor(200, 200, 200))
-                .position(SeriesLabelPosition::UpperLeft)
+                // Below the times: a walk of 30 units takes a minute or more.
+                .position(SeriesLabelPosition::LowerRight)
                 .draw()
                 .map_err(e)?;
         }

@@ -122,8 +122,22 @@ test("an embed frames the robot to its view, keeps labels off what they name, an
   expect(x >= label.x && x <= label.x + label.width && y >= label.y && y <= label.y + label.height, "the label covers its module").toBe(false);
   // A 960 × 540 embed: the robot fills a good part of the view, not a corner of it.
   await page.setViewportSize({ width: 960, height: 540 });
-  await expect.poll(async () => extent(await screenPoints(page, 9))).toBeGreaterThan(0.4 * 540);
-  const framed = extent(await screenPoints(page, 9));
+  // Measured once the view has taken its new size: the page's layout changes at once, the
+  // camera's aspect and framing when the view's resize observer runs and the next frame is
+  // drawn, so a measurement in between (a loaded machine's wider gap) sees the old camera
+  // stretched to the new box. A value that holds over four frames (at least one drawn) is the
+  // settled one.
+  const settled = async () => {
+    const before = extent(await screenPoints(page, 9));
+    await page.evaluate(async () => {
+      for (let i = 0; i < 4; i++) await new Promise((r) => requestAnimationFrame(r));
+    });
+    const after = extent(await screenPoints(page, 9));
+    return Math.abs(after - before) < 0.5 ? after : 0;
+  };
+  await expect.poll(settled).toBeGreaterThan(0.4 * 540);
+  const framed = await settled();
+  expect(framed).toBeGreaterThan(0.4 * 540);
   // Zoomed far out by hand, "reset view" frames it again.
   await page.mouse.move(480, 300);
   for (let i = 0; i < 6; i++) await page.mouse.wheel(0, 600);

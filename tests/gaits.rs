@@ -171,8 +171,8 @@ fn not_holding_at(params: &SimParams, what: &str) -> Vec<String> {
         .collect()
 }
 
-/// The offline library (robots/gaits/library, method §11.4): for the cross, one gait file per
-/// failure the route study breaks, each named ROBOT-MODULE-KIND.json after the failure it
+/// The offline library (robots/gaits/library, method §11.4): for the cross and the dog, one gait
+/// file per failure the route study breaks, each named ROBOT-MODULE-KIND.json after the failure it
 /// records, learned with the bar and the guard at its healthy gaits' physics (which a route's
 /// model plays it at), with every primitive; and one primitive of each (file k: primitive
 /// k mod 4) re-simulates to its recorded fitness bit for bit.
@@ -186,23 +186,27 @@ fn the_library_has_every_single_failure_of_the_route_study() {
         .filter(|n| n.ends_with(".json"))
         .collect();
     names.sort();
-    let robot = builtin("cross").unwrap().unwrap();
-    let healthy = shipped("cross");
-    let study = RouteStudy {
-        params: recorded_physics(&healthy, "cross").unwrap(),
-        ..RouteStudy::default()
-    };
-    let mut wanted: Vec<String> = study
-        .cases(&robot)
-        .unwrap()
-        .into_iter()
-        .filter(|c| c.mode == RouteMode::Recover)
-        .map(|c| format!("cross-{}.json", c.failure.replace(':', "-")))
-        .collect();
-    wanted.sort();
-    wanted.dedup();
-    let cross: Vec<&String> = names.iter().filter(|n| n.starts_with("cross-")).collect();
-    assert_eq!(cross, wanted.iter().collect::<Vec<_>>());
+    for name in ["cross", "dog"] {
+        let robot = builtin(name).unwrap().unwrap();
+        let study = RouteStudy {
+            params: recorded_physics(&shipped(name), name).unwrap(),
+            ..RouteStudy::default()
+        };
+        let mut wanted: Vec<String> = study
+            .cases(&robot)
+            .unwrap()
+            .into_iter()
+            .filter(|c| c.mode == RouteMode::Recover)
+            .map(|c| format!("{name}-{}.json", c.failure.replace(':', "-")))
+            .collect();
+        wanted.sort();
+        wanted.dedup();
+        let have: Vec<&String> = names
+            .iter()
+            .filter(|n| n.starts_with(&format!("{name}-")))
+            .collect();
+        assert_eq!(have, wanted.iter().collect::<Vec<_>>(), "{name}");
+    }
     let files: Vec<(String, GaitFile)> = names
         .iter()
         .map(|n| {

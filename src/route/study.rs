@@ -53,6 +53,15 @@ pub struct RouteStudy {
     pub seconds: f64,
     /// The model's physics.
     pub params: SimParams,
+    /// Primitives a route may walk before it gives up (a route's default, 40: 200 s of 5 s
+    /// primitives, enough for the cross's 30 units but not the dog's). Files from before it was
+    /// a setting read as 40.
+    #[serde(default = "default_max_primitives")]
+    pub max_primitives: usize,
+}
+
+fn default_max_primitives() -> usize {
+    RouteConfig::default().max_primitives
 }
 
 impl Default for RouteStudy {
@@ -69,6 +78,7 @@ impl Default for RouteStudy {
             expansions: r.rrt.max_expansions,
             seconds: r.primitive_seconds,
             params: SimParams::default(),
+            max_primitives: r.max_primitives,
         }
     }
 }
@@ -201,6 +211,7 @@ impl RouteStudy {
             world: case.world,
             failures: FailureSet::parse(&case.failure, robot)?,
             fail_at_s: case.fail_at_s,
+            max_primitives: self.max_primitives,
             detector: match case.mode {
                 RouteMode::CarryOn => None,
                 _ => d.detector.clone(),
@@ -256,6 +267,27 @@ pub fn summarise_routes(results: &[RouteCaseResult]) -> Vec<ModeSummary> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_study_sets_its_routes_walking_budget_and_older_files_read_as_the_default() {
+        let robot = crate::robot::builtin("cross").unwrap().unwrap();
+        let study = RouteStudy {
+            max_primitives: 120,
+            ..RouteStudy::default()
+        };
+        let case = &study.cases(&robot).unwrap()[0];
+        assert_eq!(study.config(&robot, case).unwrap().max_primitives, 120);
+        let mut v = serde_json::to_value(&study).unwrap();
+        v.as_object_mut().unwrap().remove("max_primitives");
+        let old: RouteStudy = serde_json::from_value(v).unwrap();
+        assert_eq!(old.max_primitives, 40);
+        assert_eq!(old.max_primitives, RouteConfig::default().max_primitives);
+        let bad = RouteStudy {
+            max_primitives: 0,
+            ..RouteStudy::default()
+        };
+        assert!(bad.config(&robot, case).is_err());
+    }
 
     #[test]
     fn the_study_pairs_each_failure_recovering_and_carrying_on_in_one_world() {

@@ -42,6 +42,9 @@ pub struct Args {
     /// Simulated seconds per primitive (T_prim).
     #[arg(long, default_value_t = RouteStudy::default().seconds)]
     seconds: f64,
+    /// Primitives a route may walk before it gives up.
+    #[arg(long, default_value_t = RouteStudy::default().max_primitives)]
+    max_primitives: usize,
     /// Re-learn a named failure's gaits on the move where the library has none, with this
     /// many particles (default: no re-learning; the recovering robot then plans with its
     /// healthy gaits for the broken model).
@@ -101,6 +104,7 @@ pub fn run(a: Args) -> Result<()> {
         expansions: a.max_expansions,
         seconds: a.seconds,
         params: gait_physics(&gaits, &a.physics)?,
+        max_primitives: a.max_primitives,
         ..RouteStudy::default()
     };
     let relearn = match (a.relearn_particles, a.relearn_iterations) {

@@ -265,3 +265,49 @@ fn the_library_has_every_single_failure_of_the_route_study() {
         }
     });
 }
+
+/// The gaits learned at the thesis's budget (docs/results/learning, issue 27): each file's
+/// primitives re-simulate to their recorded fitness bit for bit, at the physics they record.
+#[test]
+fn the_thesis_budget_gaits_reproduce_their_fitness() {
+    let dir = format!("{}/docs/results/learning", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json"))
+        .collect();
+    names.sort();
+    assert!(names.iter().any(|n| n == "cross-forward.json"), "{names:?}");
+    std::thread::scope(|scope| {
+        for name in &names {
+            let dir = &dir;
+            scope.spawn(move || {
+                let path = format!("{dir}/{name}");
+                let file =
+                    GaitFile::from_json(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+                let robot = builtin(&file.robot).unwrap().unwrap();
+                let learning = file.learning.as_ref().unwrap();
+                assert_eq!(learning.iterations, 200, "{name}");
+                let params = recorded_physics(&file, name).unwrap();
+                let bar = learning.max_hinge_separation_m.unwrap();
+                for (p, g) in &file.primitives {
+                    let f = FitnessProblem::new(
+                        &robot,
+                        &FailureSet::healthy(),
+                        &params,
+                        *p,
+                        learning.seconds,
+                    )
+                    .with_max_hinge_separation(bar)
+                    .evaluate(&g.params);
+                    assert_eq!(
+                        f.value.to_bits(),
+                        g.fitness.unwrap().to_bits(),
+                        "{name} {p}: re-simulated {f:?}, recorded {:?}",
+                        g.fitness
+                    );
+                }
+            });
+        }
+    });
+}

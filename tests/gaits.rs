@@ -180,12 +180,7 @@ fn not_holding_at(params: &SimParams, what: &str) -> Vec<String> {
 fn the_library_has_every_single_failure_of_the_route_study() {
     use cosmo::route::{RouteMode, RouteStudy};
     let dir = format!("{}/robots/gaits/library", env!("CARGO_MANIFEST_DIR"));
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".json"))
-        .collect();
-    names.sort();
+    let names = json_files(&dir);
     for name in ["cross", "dog"] {
         let robot = builtin(name).unwrap().unwrap();
         let study = RouteStudy {
@@ -271,12 +266,7 @@ fn the_library_has_every_single_failure_of_the_route_study() {
 #[test]
 fn the_thesis_budget_gaits_reproduce_their_fitness() {
     let dir = format!("{}/docs/results/learning", env!("CARGO_MANIFEST_DIR"));
-    let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".json"))
-        .collect();
-    names.sort();
+    let names = json_files(&dir);
     assert!(names.iter().any(|n| n == "cross-forward.json"), "{names:?}");
     std::thread::scope(|scope| {
         for name in &names {
@@ -310,4 +300,15 @@ fn the_thesis_budget_gaits_reproduce_their_fitness() {
             });
         }
     });
+}
+
+/// The .json files of a folder, by name in order.
+fn json_files(dir: &str) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json"))
+        .collect();
+    names.sort();
+    names
 }

@@ -5,7 +5,7 @@
 // style attributes, which the app's Content-Security-Policy (style-src 'self') refuses.
 
 import { saveBlob } from "./download";
-const NS = "http://www.w3.org/2000/svg";
+export const NS = "http://www.w3.org/2000/svg";
 
 export interface BoxGroup {
   label: string;
@@ -15,7 +15,8 @@ export interface BoxGroup {
   after: number[];
 }
 
-function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
+/** An SVG element with these attributes (no inline styles: the page's CSP forbids them). */
+export function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
   const e = document.createElementNS(NS, name);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
   if (text !== undefined) e.textContent = text;

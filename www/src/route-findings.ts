@@ -4,6 +4,7 @@
 
 import crossUrl from "../../docs/results/route/study-cross.json?url";
 import type { Finding } from "./findings";
+import { el, NS } from "./boxplot";
 
 /** The shipped route studies, each a tab after the failure experiments'. */
 export const ROUTE_FINDINGS: (Finding & { file: string })[] = [
@@ -62,13 +63,6 @@ export function routeCaption(m: RouteStudyFile): string[] {
   return lines;
 }
 
-const NS = "http://www.w3.org/2000/svg";
-function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
-  const e = document.createElementNS(NS, name);
-  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
-  if (text !== undefined) e.textContent = text;
-  return e;
-}
 
 /** Per goal a panel (as `cosmo route-summary --svg`): each failure's recovering (blue) and
  * carrying-on (red) walk time to the goal, × at the top where it did not get there, the healthy

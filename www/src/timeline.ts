@@ -3,14 +3,8 @@
 // SVG built element by element (attributes only: the page's CSP forbids inline styles), so
 // it exports as it is (SVG) or rasterised (PNG).
 import type { RecoveryStep } from "./recover";
+import { el, NS } from "./boxplot";
 
-const NS = "http://www.w3.org/2000/svg";
-function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
-  const e = document.createElementNS(NS, name);
-  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
-  if (text !== undefined) e.textContent = text;
-  return e;
-}
 
 export interface TimelineData {
   steps: RecoveryStep[];

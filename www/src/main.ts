@@ -96,6 +96,7 @@ requestAnimationFrame(frame);
   quality: () => view.quality,
   firstFrameAt: () => app.firstFrameAt,
   screenPoint: (m: number) => view.screenPoint(m),
+  moduleAt: (x: number, y: number) => view.pick(x, y),
   learned: learn.learned,
   plottedIterations: learn.plottedIterations,
   convergenceTicks: learn.convergenceTicks,

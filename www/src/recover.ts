@@ -25,8 +25,9 @@ export type RecoverRequest =
   | { type: "learn"; robot: string; file: string; round: number; detached: boolean; options: LearnOptions };
 
 export interface RecoverEvents {
-  /** A request starts. */
-  onRequest?: (r: RecoverRequest) => void;
+  /** A request starts, with the steps so far: they can hold steps no request was made for
+   * since the last result (a plan the core's memo answered, the detachment after it). */
+  onRequest?: (r: RecoverRequest, steps: RecoveryStep[]) => void;
   /** A request's result came back (coverage of a plan; gait text of a learning run). */
   onResult?: (r: RecoverRequest, result: number | string, steps: RecoveryStep[], current: CurrentRobot) => void;
   onPlanProgress?: (p: PlanProgress) => void;
@@ -83,7 +84,7 @@ export async function driveRecovery(
     if (signal?.aborted) throw new DOMException("recovery cancelled", "AbortError");
     const req = rec.ask() as RecoverRequest | null;
     if (req === null) return;
-    events.onRequest?.(req);
+    events.onRequest?.(req, rec.steps() as RecoveryStep[]);
     let result: number | string;
     const known = req.type === "plan" ? await knownCoverage(req.robot, req.file, req.gaits, req.options) : null;
     if (known !== null) {

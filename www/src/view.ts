@@ -406,16 +406,31 @@ export class View {
     return hit ? (hit.object.userData.module as number) : null;
   }
 
-  /** Where module `m`'s top face shows on the canvas (client coordinates), or null. */
+  /** Where module `m` shows on the canvas (client coordinates), or null: the top of half A's
+   * floor box, off the hinge barrel, or where another module hides that (a gait's pose can lift
+   * one module over another), the first top face or centre of its four boxes that picks it. */
   screenPoint(m: number): [number, number] | null {
-    const half = this.halves[2 * m];
-    if (!half) return null;
+    const a = this.halves[2 * m];
+    if (!a) return null;
     this.scene.updateMatrixWorld();
-    // The top of half A's floor box, off the hinge barrel.
-    const p = new THREE.Vector3(-0.25 * this.unit, 0, 0.0).applyMatrix4(half.matrixWorld);
-    p.project(this.camera);
     const r = this.renderer.domElement.getBoundingClientRect();
-    return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+    const onCanvas = (p: THREE.Vector3): [number, number] => {
+      p.project(this.camera);
+      return [r.left + ((p.x + 1) / 2) * r.width, r.top + ((1 - p.y) / 2) * r.height];
+    };
+    const first = onCanvas(new THREE.Vector3(-0.25 * this.unit, 0, 0.0).applyMatrix4(a.matrixWorld));
+    if (this.pick(first[0], first[1]) === m) return first;
+    for (const half of [a, this.halves[2 * m + 1]]) {
+      for (const box of half?.children ?? []) {
+        if (!(box instanceof THREE.Mesh) || !(box.geometry instanceof THREE.BoxGeometry)) continue;
+        for (const up of [0.45, 0]) {
+          const local = box.position.clone().setZ(box.position.z + up * box.geometry.parameters.depth);
+          const at = onCanvas(local.applyMatrix4(half.matrixWorld));
+          if (this.pick(at[0], at[1]) === m) return at;
+        }
+      }
+    }
+    return first;
   }
 
   /** Module `m`'s colour (hex), as drawn. */

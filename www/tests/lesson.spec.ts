@@ -96,9 +96,20 @@ test("outside a lesson a module's number shows while the mouse is over it", asyn
   await expect.poll(() => robot(page)).not.toBeNull();
   await page.locator("#pause").click();
   expect(await labels(page)).toEqual([]);
-  const at = (await page.evaluate(() => (window as unknown as { cosmo: { screenPoint(m: number): [number, number] | null } }).cosmo.screenPoint(4)))!;
+  // The walk paused wherever it had got to, and a gait can fold one module over another: the
+  // tip of the back arm (module 4) if it shows, else the first module that does.
+  const shown = await page.evaluate(() => {
+    const c = (window as unknown as { cosmo: { screenPoint(m: number): [number, number] | null; moduleAt(x: number, y: number): number | null } }).cosmo;
+    for (const m of [4, 0, 1, 2, 3, 5, 6, 7, 8]) {
+      const at = c.screenPoint(m);
+      if (at && c.moduleAt(at[0], at[1]) === m) return { m, at };
+    }
+    return null;
+  });
+  expect(shown).not.toBeNull();
+  const { m, at } = shown!;
   await page.mouse.move(at[0], at[1]);
-  await expect.poll(() => labels(page)).toEqual(["4 b2"]);
+  await expect.poll(() => labels(page)).toEqual([`${m} ${["c", "f1", "f2", "b1", "b2", "l1", "l2", "r1", "r2"][m]}`]);
   // Off the robot, no label.
   const view = (await page.locator("#view canvas").first().boundingBox())!;
   await page.mouse.move(view.x + 5, view.y + view.height - 5);

@@ -154,9 +154,25 @@ export function recoverPanel(app: App) {
       const left = share > 0.01 ? ` · at most ${duration((secs / share) * (1 - share))} left` : "";
       status.textContent = `${what} · ${secs.toFixed(0)} s${left}`;
     };
+    // The steps so far, from a request or a result: the detachment, once among them, takes the
+    // modules that leave out of the robot in 3D.
+    const sawSteps = (now: RecoveryStep[]) => {
+      const before = steps.some((s) => s.step === "detach");
+      steps = now;
+      const detach = now.find((s) => s.step === "detach");
+      if (detach && !before && detach.step === "detach") {
+        // Modules that leave their place: broken ones detached or substituted, and healthy
+        // ones moving into a substituted one's cell (they reappear there in the detached
+        // robot). Broken modules kept (removing them would split the robot) stay.
+        const leaving = (detach.fates as { fate: string }[]).flatMap((f, m) => (["detached", "substituted", "moved"].includes(f.fate) ? [m] : []));
+        view.leave(leaving);
+        lastLeaving = leaving;
+      }
+    };
     try {
       report = await recoverInPool(robot.text, robot.name, robot.gait, o, pool, {
-        onRequest: (r) => {
+        onRequest: (r, now) => {
+          sawSteps(now);
           phase = r.type === "learn" ? `re-learning (round ${r.round}${r.detached ? ", detached" : ""})` : r.phase === "healthy" ? "healthy plan" : "planning";
           drawTimeline(r.type === "learn" ? "learning" : r.phase === "healthy" ? "healthy" : "planning");
           status.textContent = `${phase}…`;
@@ -169,26 +185,19 @@ export function recoverPanel(app: App) {
           }
         },
         onResult: (r, result, now) => {
-          const before = steps.some((s) => s.step === "detach");
-          steps = now;
+          sawSteps(now);
           if (r.type === "plan" && r.phase === "healthy") healthy.push(result as number);
           drawPhases(true);
           tell(phase, 0);
-          const detach = now.find((s) => s.step === "detach");
-          if (detach && !before && detach.step === "detach") {
-            // Modules that leave their place: broken ones detached or substituted, and healthy
-            // ones moving into a substituted one's cell (they reappear there in the detached
-            // robot). Broken modules kept (removing them would split the robot) stay.
-            const leaving = (detach.fates as { fate: string }[]).flatMap((f, m) => (["detached", "substituted", "moved"].includes(f.fate) ? [m] : []));
-            view.leave(leaving);
-            lastLeaving = leaving;
-          }
         },
         onReused: (c) => (reused++, tell(`${phase}: the same plan ran before in this tab (${c.toFixed(2)} %), not run again`, 1)),
         onPlanProgress: (p) => tell(`${phase}: iteration ${p.done}/${p.total} · coverage ${p.coverage.toFixed(2)} %`, p.done / p.total),
         onLearnProgress: (p) => tell(`${phase}: ${p.primitive} ${p.iteration}/${p.iterations} · ${p.done}/${p.total} iterations`, p.done / p.total),
       }, run.signal);
-      const rep = JSON.parse(report) as { outcome: string; threshold_percent: number; healthy_coverage_percent: number[]; best_before_detaching_percent: number; best_after_detaching_percent: number | null };
+      const rep = JSON.parse(report) as { outcome: string; steps: RecoveryStep[]; threshold_percent: number; healthy_coverage_percent: number[]; best_before_detaching_percent: number; best_after_detaching_percent: number | null };
+      // The report's steps are all of them: a last step the core's memo answered (a plan of
+      // gaits a re-learning did not change) was never asked of the pool, so no result told it.
+      steps = rep.steps;
       threshold = rep.threshold_percent;
       healthy = rep.healthy_coverage_percent;
       drawTimeline(null);

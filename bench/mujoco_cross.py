@@ -189,7 +189,8 @@ def ratio(mj, ours):
 def gaits(cosmo, args, root, out):
     # Each robot's shipped gaits (every primitive of its gait file), then its default waves.
     shipped = {}
-    for f in sorted(glob.glob(os.path.join(root, "robots", "gaits", "*.json"))):
+    files = args.gait_file or sorted(glob.glob(os.path.join(root, "robots", "gaits", "*.json")))
+    for f in files:
         with open(f) as fh:
             g = json.load(fh)
         shipped.setdefault(g["robot"], []).extend((p, f) for p in g["primitives"])
@@ -293,6 +294,8 @@ def main():
     ap.add_argument("--timing", action=argparse.BooleanOptionalAction, default=True, help="time both engines")
     ap.add_argument("--gaits", action=argparse.BooleanOptionalAction, default=True,
                     help="play every shipped gait and default wave in both engines")
+    ap.add_argument("--gait-file", action="append",
+                    help="play this gait file instead of the shipped ones (repeat for more)")
     ap.add_argument("--refined", action="store_true", help="CoSMO Lab at the refined setting too (slower)")
     ap.add_argument("--json", action="store_true", help="print one JSON document instead of the text")
     args = ap.parse_args()

@@ -46,9 +46,10 @@ fn shipped_gaits_reproduce_their_fitness() {
 }
 
 /// `name`'s shipped gait file is whole, learned with the bar and the guard at the default of
-/// its time (1/200 s × 12 × 4, which its file records and which it plays at: the default since
-/// the speed study is 1/200 s × 11 × 3, docs/physics.md), and each gait re-simulates to its
-/// recorded fitness bit for bit.
+/// its time, which its file records and which it plays at: today's (1/200 s × 11 × 3, the
+/// gaits of the thesis's budget, docs/results/learning) or the one before the speed study
+/// (1/200 s × 12 × 4, docs/physics.md); and each gait re-simulates to its recorded fitness bit
+/// for bit.
 fn check_shipped(name: &str) {
     let robot = builtin(name).unwrap().unwrap();
     let file = shipped(name);
@@ -56,10 +57,10 @@ fn check_shipped(name: &str) {
     let learning = file.learning.as_ref().expect("learned gait files say how");
     let failures = FailureSet::parse(&file.failures, &robot).unwrap();
     let params = recorded_physics(&file, name).unwrap();
-    assert_eq!(
-        params,
-        SimParams::converged_default_before_speed_study(),
-        "{name}: learned at the default physics of its time"
+    assert!(
+        params == SimParams::default()
+            || params == SimParams::converged_default_before_speed_study(),
+        "{name}: learned at the default physics of its time, not {params:?}"
     );
     let have: Vec<Primitive> = file.primitives.keys().copied().collect();
     assert_eq!(
@@ -261,13 +262,38 @@ fn the_library_has_every_single_failure_of_the_route_study() {
     });
 }
 
-/// The gaits learned at the thesis's budget (docs/results/learning, issue 27): each file's
-/// primitives re-simulate to their recorded fitness bit for bit, at the physics they record.
+/// The experiment robots whose four primitives have been learned at the thesis's budget
+/// (issue 27, method §5) ship those gaits: PSO of 20 particles × 200 iterations per primitive,
+/// seed 2016, at today's default physics, with the guard at the reference and at half its step.
+#[test]
+fn the_cross_ships_gaits_of_the_thesis_budget() {
+    // The dog's and the s-shape's join the list as their four primitives are learned.
+    let robots: &[&str] = &["cross"];
+    for &name in robots {
+        let file = shipped(name);
+        let learning = file.learning.as_ref().unwrap();
+        assert_eq!(learning.optimizer, "pso", "{name}");
+        assert_eq!(learning.settings["particles"], 20, "{name}");
+        assert_eq!((learning.iterations, learning.seed), (200, 2016), "{name}");
+        assert_eq!(
+            recorded_physics(&file, name).unwrap(),
+            SimParams::default(),
+            "{name}"
+        );
+        let guard: Guard = serde_json::from_value(learning.guard.clone().unwrap()).unwrap();
+        assert_eq!(guard.params, Guard::default().params, "{name}");
+    }
+}
+
+/// The gaits learned at the thesis's budget for robots not all of whose primitives are done
+/// (docs/results/learning, issue 27; a robot's four are joined into its shipped gait file once
+/// done): each file's primitives re-simulate to their recorded fitness bit for bit, at the
+/// physics they record.
 #[test]
 fn the_thesis_budget_gaits_reproduce_their_fitness() {
     let dir = format!("{}/docs/results/learning", env!("CARGO_MANIFEST_DIR"));
     let names = json_files(&dir);
-    assert!(names.iter().any(|n| n == "cross-forward.json"), "{names:?}");
+    assert!(!names.is_empty(), "{dir} has no gait file");
     std::thread::scope(|scope| {
         for name in &names {
             let dir = &dir;

@@ -471,8 +471,9 @@ fn a_library_folder_gives_the_route_its_broken_gaits() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// docs/results.md's detector table is the files': each file's summary is its walks summed
-/// up, the table's row is that summary, and a walk of the file played again gives its alarms.
+/// docs/results.md's detector table is the files': each file walked the shipped gaits (its
+/// fingerprint is theirs), its summary is its walks summed up, the table's row is that summary,
+/// and a walk of the file played again gives its alarms.
 #[test]
 fn the_published_detection_figures_are_the_files() {
     use cosmo::route::{run_walk, summarise, DetectionStudy, DetectionSummary, WalkOutcome};
@@ -486,6 +487,13 @@ fn the_published_detection_figures_are_the_files() {
             let walks: Vec<WalkOutcome> = serde_json::from_value(v["walks"].clone()).unwrap();
             let s: DetectionSummary = serde_json::from_value(v["summary"].clone()).unwrap();
             assert_eq!(summarise(&walks), s, "{}", path.display());
+            let gaits = cosmo::assets::shipped_gaits(robot).unwrap().unwrap();
+            assert_eq!(
+                v["gaits"].as_str(),
+                Some(gaits.fingerprint().as_str()),
+                "{}: walked with other gaits than the shipped ones",
+                path.display()
+            );
             if !suffix.is_empty() {
                 continue;
             }
@@ -509,7 +517,6 @@ fn the_published_detection_figures_are_the_files() {
             // The first failure walk, played again.
             let study: DetectionStudy = serde_json::from_value(v["study"].clone()).unwrap();
             let r = cosmo::robot::builtin(robot).unwrap().unwrap();
-            let gaits = cosmo::assets::shipped_gaits(robot).unwrap().unwrap();
             let first = &walks[0];
             let short = DetectionStudy {
                 seconds: (first.alarms.first().map_or(6.0, |a| a.time_s) + 0.1).min(study.seconds),
@@ -671,6 +678,34 @@ fn the_route_study_runs_a_shard_keeps_it_and_resumes() {
     let other = run("1/15");
     assert_eq!(other.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&other.stderr).contains("results of another route study"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+    // The same study with other healthy gaits (one number of one gait changed): refused too,
+    // so that no shard mixes routes of two gait files.
+    let mut gaits = cosmo::assets::shipped_gaits("cross").unwrap().unwrap();
+    gaits.primitives.values_mut().next().unwrap().params[0] *= 0.5;
+    let other_gaits = dir.join("other-gaits.json");
+    std::fs::write(&other_gaits, serde_json::to_string(&gaits).unwrap()).unwrap();
+    let path = other_gaits.to_string_lossy().into_owned();
+    let mixed = Command::new(env!("CARGO_BIN_EXE_cosmo"))
+        .args([
+            "route-study",
+            "cross",
+            "--goals",
+            "5,0",
+            "--iterations",
+            "1",
+        ])
+        .args(["--max-expansions", "1", "--seconds", "1", "--shard", "0/15"])
+        .args(["--gait", &path, "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(mixed.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&mixed.stderr).contains("the same study with other gaits"),
+        "{}",
+        String::from_utf8_lossy(&mixed.stderr)
+    );
     assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
     std::fs::remove_dir_all(&dir).ok();
 }

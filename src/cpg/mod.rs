@@ -397,6 +397,24 @@ impl GaitFile {
         Ok(g)
     }
 
+    /// What the gaits play, as 16 hex digits: FNV-1a ([`crate::fnv`]) over the robot's name,
+    /// the failures and each primitive with its gait vector, bit for bit. Results files carry
+    /// it to say which gaits they ran with, so that a shard resumed or merged with other gaits
+    /// is refused; how the gaits were learned and what they scored do not enter it.
+    pub fn fingerprint(&self) -> String {
+        let mut h = crate::fnv::Fnv::new();
+        for text in [&self.robot, &self.failures] {
+            h.write(text.as_bytes());
+            h.write(&[0]);
+        }
+        for (p, g) in &self.primitives {
+            h.write(p.to_string().as_bytes());
+            h.write(&[0]);
+            h.write_f64s(&g.params);
+        }
+        format!("{:016x}", h.value())
+    }
+
     /// Check the numbers of a gait file read from JSON (see [`GaitFile::from_json`]).
     pub fn validate(&self, file: &str) -> Result<(), crate::json::JsonError> {
         use crate::json::{finite, JsonError};
@@ -574,5 +592,37 @@ mod tests {
                 .map(f64::to_bits),
             Some((0.1f64 + 0.2).to_bits())
         );
+    }
+
+    #[test]
+    fn a_fingerprint_names_what_the_gaits_play() {
+        let text =
+            r#"{"robot":"x","primitives":{"forward":{"params":[0.1,0.5,0,0],"fitness":1.5}}}"#;
+        let f = GaitFile::from_json(text, "t").unwrap();
+        assert_eq!(f.fingerprint().len(), 16);
+        // The score does not enter it...
+        let mut scored = f.clone();
+        scored
+            .primitives
+            .get_mut(&Primitive::Forward)
+            .unwrap()
+            .fitness = Some(9.0);
+        assert_eq!(scored.fingerprint(), f.fingerprint());
+        // ... the gait does, to the last bit, and so do the failures and the primitive.
+        let mut nudged = f.clone();
+        let p = &mut nudged
+            .primitives
+            .get_mut(&Primitive::Forward)
+            .unwrap()
+            .params[1];
+        *p = f64::from_bits(p.to_bits() + 1);
+        let mut broken = f.clone();
+        broken.failures = "0:fix".into();
+        let mut moved = f.clone();
+        let g = moved.primitives.remove(&Primitive::Forward).unwrap();
+        moved.primitives.insert(Primitive::Left, g);
+        for other in [nudged, broken, moved] {
+            assert_ne!(other.fingerprint(), f.fingerprint());
+        }
     }
 }

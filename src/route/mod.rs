@@ -132,6 +132,17 @@ pub struct GaitLibrary {
 }
 
 impl GaitLibrary {
+    /// The fingerprint of a route's gaits: the healthy gaits' and each entry's
+    /// ([`GaitFile::fingerprint`]), in order, hashed together as 16 hex digits.
+    pub fn fingerprint_with(&self, healthy: &GaitFile) -> String {
+        let mut h = crate::fnv::Fnv::new();
+        h.write(healthy.fingerprint().as_bytes());
+        for (_, g) in &self.entries {
+            h.write(g.fingerprint().as_bytes());
+        }
+        format!("{:016x}", h.value())
+    }
+
     fn get(&self, failures: &FailureSet) -> Option<&GaitFile> {
         self.entries
             .iter()

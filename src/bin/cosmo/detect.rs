@@ -44,6 +44,8 @@ pub struct Args {
 #[derive(Serialize)]
 struct Results<'a> {
     robot: &'a str,
+    /// The gaits walked ([`cosmo::cpg::GaitFile::fingerprint`]).
+    gaits: String,
     study: &'a DetectionStudy,
     summary: &'a DetectionSummary,
     walks: &'a [WalkOutcome],
@@ -75,6 +77,7 @@ pub fn run(a: Args) -> Result<()> {
     let summary = summarise(&outcomes);
     let json = serde_json::to_string_pretty(&Results {
         robot: &robot.name,
+        gaits: gaits.fingerprint(),
         study: &study,
         summary: &summary,
         walks: &outcomes,

@@ -76,6 +76,11 @@ pub(crate) struct Results {
     pub(crate) relearn: Option<(usize, usize)>,
     /// The library's failure sets.
     pub(crate) library: Vec<String>,
+    /// The healthy gaits and the library's, together
+    /// ([`cosmo::route::GaitLibrary::fingerprint_with`]); absent in files written before it
+    /// was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) gaits: Option<String>,
     pub(crate) shard: Shard,
     /// Routes of this shard.
     pub(crate) routes: usize,
@@ -124,6 +129,7 @@ pub fn run(a: Args) -> Result<()> {
         study: study.clone(),
         relearn,
         library: library.entries.iter().map(|(f, _)| f.to_string()).collect(),
+        gaits: Some(library.fingerprint_with(&gaits)),
         shard,
         routes: cases.len(),
         results: Vec::new(),
@@ -142,6 +148,12 @@ pub fn run(a: Args) -> Result<()> {
         {
             bail!(
                 "{}: results of another route study (robot, settings, library or shard); give another --out",
+                a.out
+            );
+        }
+        if old.gaits != file.gaits {
+            bail!(
+                "{}: results of the same study with other gaits (its healthy gaits or library are not these); give another --out",
                 a.out
             );
         }

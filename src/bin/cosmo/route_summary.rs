@@ -34,6 +34,8 @@ struct Merged<'a> {
     study: &'a cosmo::route::RouteStudy,
     relearn: Option<(usize, usize)>,
     library: &'a [String],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gaits: &'a Option<String>,
     results: &'a [RouteCaseResult],
     goals: &'a [GoalSummary],
 }
@@ -63,11 +65,11 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
         if let Some(f) = &first {
-            if (&f.robot, &f.study, f.relearn, &f.library)
-                != (&r.robot, &r.study, r.relearn, &r.library)
+            if (&f.robot, &f.study, f.relearn, &f.library, &f.gaits)
+                != (&r.robot, &r.study, r.relearn, &r.library, &r.gaits)
             {
                 bail!(
-                    "{path}: another route study than {}'s (robot, settings or library)",
+                    "{path}: another route study than {}'s (robot, settings, library or gaits)",
                     a.files[0]
                 );
             }
@@ -180,6 +182,7 @@ pub fn run(a: Args) -> Result<()> {
             study: &study.study,
             relearn: study.relearn,
             library: &study.library,
+            gaits: &study.gaits,
             results: &results,
             goals: &goals,
         };

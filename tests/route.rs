@@ -711,21 +711,47 @@ fn the_route_study_runs_a_shard_keeps_it_and_resumes() {
 }
 
 /// The route study in docs/results.md is its shards' (docs/results/route/study-cross-*-of-2.json):
-/// each shard's summary is its routes summed up, `cosmo route-summary` puts them together into
-/// the table's rows and into the file results.html shows, and refuses shards that are not a
-/// whole study.
+/// each walked the shipped gaits and the library (its fingerprint is theirs), each shard's
+/// summary is its routes summed up, `cosmo route-summary` puts them together into the table's
+/// rows and into the file results.html shows, and refuses shards that are not a whole study.
 #[test]
 fn the_published_route_study_is_its_shards() {
-    use cosmo::route::{summarise_routes, ModeSummary, RouteCaseResult};
+    use cosmo::route::{summarise_routes, GaitLibrary, ModeSummary, RouteCaseResult};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let shard = |i: usize| {
         root.join(format!("docs/results/route/study-cross-{i}-of-2.json"))
             .to_string_lossy()
             .into_owned()
     };
+    // The library as `--library robots/gaits/library` loads it: the cross's files, by name.
+    let (robot, gaits) = cross();
+    let folder = root.join("robots/gaits/library");
+    let mut names: Vec<_> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.starts_with("cross-") && n.ends_with(".json"))
+        .collect();
+    names.sort();
+    let library = GaitLibrary {
+        entries: names
+            .iter()
+            .map(|n| {
+                let text = std::fs::read_to_string(folder.join(n)).unwrap();
+                let g = GaitFile::from_json(&text, n).unwrap();
+                (FailureSet::parse(&g.failures, &robot).unwrap(), g)
+            })
+            .collect(),
+    };
+    assert_eq!(library.entries.len(), 18);
     for i in 0..2 {
         let v: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(shard(i)).unwrap()).unwrap();
+        assert_eq!(
+            v["gaits"].as_str(),
+            Some(library.fingerprint_with(&gaits).as_str()),
+            "{}: walked other gaits than the shipped ones and the library",
+            shard(i)
+        );
         let results: Vec<RouteCaseResult> = serde_json::from_value(v["results"].clone()).unwrap();
         let summary: Vec<ModeSummary> = serde_json::from_value(v["summary"].clone()).unwrap();
         assert_eq!(summarise_routes(&results), summary, "{}", shard(i));

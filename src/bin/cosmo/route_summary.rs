@@ -212,12 +212,14 @@ fn plot(robot: &str, goals: &[[f64; 2]], results: &[RouteCaseResult]) -> Result<
     let y_max = (top / 50.0).ceil() * 50.0 + 50.0;
     let mut buf = String::new();
     {
-        let width = 120 + 34 * failures.len() as u32;
+        let legend_band = 190;
+        let width = 120 + legend_band + 34 * failures.len() as u32;
         let root = SVGBackend::with_string(&mut buf, (width, 360 * goals.len() as u32))
             .into_drawing_area();
         root.fill(&WHITE).map_err(e)?;
         for (panel, &goal) in root.split_evenly((goals.len(), 1)).iter().zip(goals) {
-            let mut chart = ChartBuilder::on(panel)
+            let (panel, key) = panel.split_horizontally(width - legend_band);
+            let mut chart = ChartBuilder::on(&panel)
                 .caption(
                     format!(
                         "{robot}: routes to ({}, {}), a failure on the way (× at the top: not reached)",
@@ -252,20 +254,30 @@ fn plot(robot: &str, goals: &[[f64; 2]], results: &[RouteCaseResult]) -> Result<
                     .iter()
                     .filter(move |r| r.case.goal == goal && r.case.mode == mode)
             };
+            // The key, in its band right of the plot: no time or cross hides under it.
+            let text = ("sans-serif", 12).into_font();
+            let row = |i: i32| 46 + 18 * i;
+            let green = RGBColor(44, 160, 44);
             if let Some(h) = here(RouteMode::Healthy).next().filter(|h| h.reached) {
-                let green = RGBColor(44, 160, 44);
                 chart
                     .draw_series(std::iter::once(PathElement::new(
                         vec![(-0.5, h.time_s), (failures.len() as f64 - 0.5, h.time_s)],
                         green.stroke_width(2),
                     )))
-                    .map_err(e)?
-                    .label(format!("healthy ({:.0} s)", h.time_s))
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 14, y)], green.stroke_width(2))
-                    });
+                    .map_err(e)?;
+                key.draw(&PathElement::new(
+                    vec![(4, row(0)), (18, row(0))],
+                    green.stroke_width(2),
+                ))
+                .map_err(e)?;
+                key.draw(&Text::new(
+                    format!("healthy ({:.0} s)", h.time_s),
+                    (26, row(0) - 5),
+                    text.clone(),
+                ))
+                .map_err(e)?;
             }
-            for (mode, colour, off, name) in [
+            for (k, (mode, colour, off, name)) in [
                 (
                     RouteMode::Recover,
                     RGBColor(31, 119, 180),
@@ -278,7 +290,15 @@ fn plot(robot: &str, goals: &[[f64; 2]], results: &[RouteCaseResult]) -> Result<
                     0.15,
                     "carrying on",
                 ),
-            ] {
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                let y = row(k as i32 + 1);
+                key.draw(&Circle::new((11, y), 4, colour.filled()))
+                    .map_err(e)?;
+                key.draw(&Text::new(name, (26, y - 5), text.clone()))
+                    .map_err(e)?;
                 let at = |r: &RouteCaseResult| {
                     let i = failures
                         .iter()
@@ -293,9 +313,7 @@ fn plot(robot: &str, goals: &[[f64; 2]], results: &[RouteCaseResult]) -> Result<
                             .filter(|r| r.reached)
                             .map(|r| Circle::new((at(r), r.time_s), 4, style)),
                     )
-                    .map_err(e)?
-                    .label(name)
-                    .legend(move |(x, y)| Circle::new((x + 7, y), 4, style));
+                    .map_err(e)?;
                 chart
                     .draw_series(
                         here(mode)
@@ -304,13 +322,14 @@ fn plot(robot: &str, goals: &[[f64; 2]], results: &[RouteCaseResult]) -> Result<
                     )
                     .map_err(e)?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 200))
-                // Below the times: a walk of 30 units takes a minute or more.
-                .position(SeriesLabelPosition::LowerRight)
-                .draw()
+            let y = row(3);
+            key.draw(&Cross::new(
+                (11, y),
+                5,
+                RGBColor(90, 90, 90).stroke_width(2),
+            ))
+            .map_err(e)?;
+            key.draw(&Text::new("not reached", (26, y - 5), text))
                 .map_err(e)?;
         }
         root.present().map_err(e)?;

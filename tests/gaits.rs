@@ -266,9 +266,9 @@ fn the_library_has_every_single_failure_of_the_route_study() {
 /// (issue 27, method §5) ship those gaits: PSO of 20 particles × 200 iterations per primitive,
 /// seed 2016, at today's default physics, with the guard at the reference and at half its step.
 #[test]
-fn the_cross_ships_gaits_of_the_thesis_budget() {
-    // The dog's and the s-shape's join the list as their four primitives are learned.
-    let robots: &[&str] = &["cross"];
+fn experiment_robots_ship_gaits_of_the_thesis_budget() {
+    // The s-shape joins the list once its four primitives are learned.
+    let robots: &[&str] = &["cross", "dog"];
     for &name in robots {
         let file = shipped(name);
         let learning = file.learning.as_ref().unwrap();

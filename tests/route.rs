@@ -710,26 +710,35 @@ fn the_route_study_runs_a_shard_keeps_it_and_resumes() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The route study in docs/results.md is its shards' (docs/results/route/study-cross-*-of-2.json):
+/// The route studies in docs/results.md are their shards' (docs/results/route/study-ROBOT-*-of-2.json):
 /// each walked the shipped gaits and the library (its fingerprint is theirs), each shard's
 /// summary is its routes summed up, `cosmo route-summary` puts them together into the table's
 /// rows and into the file results.html shows, and refuses shards that are not a whole study.
 #[test]
-fn the_published_route_study_is_its_shards() {
+fn the_published_route_studies_are_their_shards() {
+    std::thread::scope(|scope| {
+        for robot in ["cross", "dog"] {
+            scope.spawn(move || published_route_study_is_its_shards(robot));
+        }
+    });
+}
+
+fn published_route_study_is_its_shards(name: &str) {
     use cosmo::route::{summarise_routes, GaitLibrary, ModeSummary, RouteCaseResult};
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let shard = |i: usize| {
-        root.join(format!("docs/results/route/study-cross-{i}-of-2.json"))
+        root.join(format!("docs/results/route/study-{name}-{i}-of-2.json"))
             .to_string_lossy()
             .into_owned()
     };
-    // The library as `--library robots/gaits/library` loads it: the cross's files, by name.
-    let (robot, gaits) = cross();
+    // The library as `--library robots/gaits/library` loads it: the robot's files, by name.
+    let robot = cosmo::robot::builtin(name).unwrap().unwrap();
+    let gaits = cosmo::assets::shipped_gaits(name).unwrap().unwrap();
     let folder = root.join("robots/gaits/library");
     let mut names: Vec<_> = std::fs::read_dir(&folder)
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .filter(|n| n.starts_with("cross-") && n.ends_with(".json"))
+        .filter(|n| n.starts_with(&format!("{name}-")) && n.ends_with(".json"))
         .collect();
     names.sort();
     let library = GaitLibrary {
@@ -756,9 +765,10 @@ fn the_published_route_study_is_its_shards() {
         let summary: Vec<ModeSummary> = serde_json::from_value(v["summary"].clone()).unwrap();
         assert_eq!(summarise_routes(&results), summary, "{}", shard(i));
     }
-    let dir = std::env::temp_dir().join(format!("cosmo-route-summary-{}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("cosmo-route-summary-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let merged = dir.join("study-cross.json");
+    let merged = dir.join(format!("study-{name}.json"));
     let summary = |args: &[&str]| {
         Command::new(env!("CARGO_BIN_EXE_cosmo"))
             .arg("route-summary")
@@ -781,15 +791,16 @@ fn the_published_route_study_is_its_shards() {
     }
     assert_eq!(
         std::fs::read_to_string(&merged).unwrap(),
-        std::fs::read_to_string(root.join("docs/results/route/study-cross.json")).unwrap(),
-        "docs/results/route/study-cross.json is cosmo route-summary --out of the shards"
+        std::fs::read_to_string(root.join(format!("docs/results/route/study-{name}.json")))
+            .unwrap(),
+        "docs/results/route/study-{name}.json is cosmo route-summary --out of the shards"
     );
     // Not a whole study: a shard twice, a shard missing.
     let twice = summary(&[&shard(0), &shard(0)]);
     assert!(!twice.status.success());
     let e = String::from_utf8_lossy(&twice.stderr);
     assert!(
-        e.contains("study-cross-0-of-2.json: shard 0 given twice"),
+        e.contains(&format!("study-{name}-0-of-2.json: shard 0 given twice")),
         "{e}"
     );
     let one = summary(&[&shard(1)]);

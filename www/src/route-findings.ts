@@ -3,6 +3,7 @@
 // they cannot say something the file does not.
 
 import crossUrl from "../../docs/results/route/study-cross.json?url";
+import dogUrl from "../../docs/results/route/study-dog.json?url";
 import type { Finding } from "./findings";
 import { el, NS } from "./boxplot";
 
@@ -13,6 +14,12 @@ export const ROUTE_FINDINGS: (Finding & { file: string })[] = [
     file: "study-cross.json",
     url: crossUrl,
     lead: "The cross on its way to a goal 30 units off, a module breaking on the way, which nothing tells it: does naming the failure from its servos and planning on with gaits for its broken self get it there more often than carrying on?",
+  },
+  {
+    name: "dog on the move",
+    file: "study-dog.json",
+    url: dogUrl,
+    lead: "The dog on its way to a goal 30 units off, a module breaking on the way: the same question on four legs.",
   },
 ];
 

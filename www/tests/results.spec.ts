@@ -132,7 +132,7 @@ test("the page opens with the shipped findings, each with a caption made from it
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
   const tabs = page.getByRole("tablist", { name: "shipped findings" }).getByRole("tab");
-  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross on the move"]);
+  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross on the move", "dog on the move"]);
   // Nothing loaded or run: the cross's findings are there, plot, table and caption.
   await expect(page.getByRole("tab", { name: "cross", exact: true })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
@@ -149,7 +149,7 @@ test("the page opens with the shipped findings, each with a caption made from it
   );
   await expect(page.locator("#plot svg")).toContainText(cross.firstCase);
   await expect(page.locator("#table tr")).toHaveCount(1 + cross.runs);
-  await page.getByRole("tab", { name: "dog" }).click();
+  await page.getByRole("tab", { name: "dog", exact: true }).click();
   const dog = counted("dog");
   await expect(caption).toContainText(`${dog.cases} failure cases × ${dog.runsPerCase} runs, at the converged physics`);
   await expect(caption).toContainText(`the threshold, 2 points under the lowest, is ${dog.threshold} %`);
@@ -219,21 +219,21 @@ for (const width of [1400, 390]) {
   });
 }
 
-// The route study's tab (method §11.5): its caption, plot and table are its file's
-// (docs/results/route/study-cross.json, `cosmo route-summary --out` of the shards).
-test("the route study's tab shows every route of its file, per goal and mode", async ({ page }) => {
+// The route studies' tabs (method §11.5): each one's caption, plot and table are its file's
+// (docs/results/route/study-ROBOT.json, `cosmo route-summary --out` of the shards).
+for (const robot of ["cross", "dog"]) test(`the ${robot}'s route study tab shows every route of its file, per goal and mode`, async ({ page }) => {
   type Mode = "healthy" | "recover" | "carry_on";
-  const m = JSON.parse(readFileSync(resolve(__dirname, "../../docs/results/route/study-cross.json"), "utf8")) as {
+  const m = JSON.parse(readFileSync(resolve(__dirname, `../../docs/results/route/study-${robot}.json`), "utf8")) as {
     results: { case: { mode: Mode; failure: string }; reached: boolean }[];
     goals: { goal: [number, number]; modes: { mode: Mode; routes: number; reached: number }[] }[];
   };
   const errors: string[] = [];
   page.on("console", (x) => x.type() === "error" && errors.push(x.text()));
   await page.goto("./results.html");
-  await page.getByRole("tab", { name: "cross on the move" }).click();
-  await expect(page.getByRole("tab", { name: "cross on the move" })).toHaveAttribute("aria-selected", "true");
+  await page.getByRole("tab", { name: `${robot} on the move` }).click();
+  await expect(page.getByRole("tab", { name: `${robot} on the move` })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
-  await expect(caption).toContainText(`${m.results.length} routes of the cross: for each of 18 single failures`);
+  await expect(caption).toContainText(`${m.results.length} routes of the ${robot}: for each of 18 single failures`);
   for (const g of m.goals) {
     const of = (mode: Mode) => g.modes.find((x) => x.mode === mode)!;
     await expect(caption).toContainText(`To (${g.goal[0]}, ${g.goal[1]}): healthy ${of("healthy").reached} of 1`);
@@ -247,13 +247,13 @@ test("the route study's tab shows every route of its file, per goal and mode", a
   await expect(svg.locator("path.not-reached")).toHaveCount(broken.filter((r) => !r.reached).length);
   await expect(svg).toContainText("8:free");
   await expect(page.locator("#table tr")).toHaveCount(1 + m.results.length);
-  await expect(page.locator("#status")).toHaveText(`cross: ${m.results.length} routes to ${m.goals.length} goals`);
+  await expect(page.locator("#status")).toHaveText(`${robot}: ${m.results.length} routes to ${m.goals.length} goals`);
   // The other tabs still show their experiments after it.
-  await page.getByRole("tab", { name: "dog" }).click();
-  await expect(page.locator("#status")).toContainText("dog:");
+  await page.getByRole("tab", { name: "s-shape" }).click();
+  await expect(page.locator("#status")).toContainText("s-shape:");
   // At a phone's width the plot fits and its type reads.
   await page.setViewportSize({ width: 390, height: 900 });
-  await page.getByRole("tab", { name: "cross on the move" }).click();
+  await page.getByRole("tab", { name: `${robot} on the move` }).click();
   await expect(svg).toContainText("8:free");
   const box = (await svg.boundingBox())!;
   expect(box.x + box.width).toBeLessThanOrEqual(390);

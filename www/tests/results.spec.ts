@@ -200,7 +200,9 @@ for (const width of [1400, 390]) {
   test(`the cross's 15 box plots fit the page at ${width} px, in type that reads`, async ({ page }) => {
     await page.setViewportSize({ width, height: 900 });
     await page.goto("./results.html");
-    await page.getByRole("tab", { name: "cross", exact: true }).click();
+    // The cross's tab shows on load (clicking it again would draw the plot a second time,
+    // and the one measured below could be replaced while it is measured).
+    await expect(page.getByRole("tab", { name: "cross", exact: true })).toHaveAttribute("aria-selected", "true");
     const svg = page.locator("#plot svg");
     await expect(svg).toContainText("three-inner-free");
     const box = (await svg.boundingBox())!;

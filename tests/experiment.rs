@@ -400,3 +400,95 @@ fn the_shipped_results_are_the_merge_of_their_shards_byte_for_byte() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn healthy_only_runs_the_healthy_plans_of_the_whole_experiment_and_nothing_else() {
+    let dir = std::env::temp_dir().join(format!("cosmo-exp-healthy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let budget = ["--plan-iterations", "6", "--primitive-seconds", "2"];
+    let (whole, healthy, csv) = (p("whole.json"), p("healthy.json"), p("healthy.csv"));
+    ok(&cosmo(
+        &[&["experiment", TINY], &budget[..], &["--out", &whole]].concat(),
+    ));
+    let o = cosmo(
+        &[
+            &["experiment", TINY, "--healthy-only"],
+            &budget[..],
+            &["--out", &healthy, "--csv", &csv],
+        ]
+        .concat(),
+    );
+    ok(&o);
+    // No recovery ran: no plan of a broken robot, no re-learning.
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("0 computed, 0 reused"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap()
+    };
+    let (w, h) = (read(&whole), read(&healthy));
+    let coverages = |v: &serde_json::Value| -> Vec<(u64, f64)> {
+        v["healthy"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                (
+                    r["seed"].as_u64().unwrap(),
+                    r["coverage_percent"].as_f64().unwrap(),
+                )
+            })
+            .collect()
+    };
+    assert_eq!(coverages(&h), coverages(&w));
+    assert_eq!(coverages(&h).len(), 2);
+    assert_eq!(h["threshold_percent"], w["threshold_percent"]);
+    // The file says what ran: the experiment without its cases, and no case results.
+    assert_eq!(h["experiment"]["cases"].as_array().unwrap().len(), 0);
+    assert_eq!(h["cases"].as_array().unwrap().len(), 0);
+    assert_eq!(w["cases"].as_array().unwrap().len(), 2);
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(rows.lines().count(), 3, "{rows}");
+    assert!(rows.lines().skip(1).all(|l| l.contains(",healthy,")));
+    // It merges with itself only as the whole it is, and a shard of it is refused.
+    ok(&cosmo(&["merge", &healthy, "--out", &p("merged.json")]));
+    assert_eq!(
+        std::fs::read_to_string(p("merged.json")).unwrap(),
+        std::fs::read_to_string(&healthy).unwrap()
+    );
+    let o = cosmo(&["experiment", TINY, "--healthy-only", "--shard", "0/2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nothing to shard"));
+
+    // The whole experiment with its healthy runs taken from them plans none of them again,
+    // and writes the whole run's results byte for byte.
+    let taken = p("taken.json");
+    let o = cosmo(
+        &[
+            &["experiment", TINY, "--healthy-from", &healthy],
+            &budget[..],
+            &["--out", &taken],
+        ]
+        .concat(),
+    );
+    ok(&o);
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(log.contains("2 healthy runs taken from"), "{log}");
+    assert!(!log.contains("healthy plan"), "{log}");
+    assert_eq!(
+        std::fs::read_to_string(&taken).unwrap(),
+        std::fs::read_to_string(&whole).unwrap()
+    );
+    // Healthy runs of another planning budget are refused, before anything runs.
+    let o = cosmo(&["experiment", TINY, "--healthy-from", &healthy]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("healthy plans are not this experiment's"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

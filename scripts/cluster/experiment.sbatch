@@ -9,7 +9,9 @@
 # target/release/cosmo) is the binary; THREADS (default: the CPUs Slurm gave the task) the
 # threads of each task. Each task keeps a checkpoint beside its shard: a task that was killed
 # (its time limit, a preemption, a failed node) resumes where it stopped when it runs again
-# (requeued, or submitted again), with the results of one uninterrupted run.
+# (requeued, or submitted again), with the results of one uninterrupted run. HEALTHY, if set,
+# names results holding the experiment's healthy runs (`cosmo experiment FILE --healthy-only`,
+# run once before the array): the tasks take them from there instead of each planning them.
 #SBATCH --job-name=cosmo-experiment
 #SBATCH --requeue
 #SBATCH --cpus-per-task=2
@@ -21,6 +23,8 @@ cosmo=${COSMO:-$(command -v cosmo || echo target/release/cosmo)}
 index=${SLURM_ARRAY_TASK_ID:?not a Slurm array task}
 count=${SLURM_ARRAY_TASK_COUNT:?not a Slurm array task}
 mkdir -p "$outdir"
-exec "$cosmo" experiment "$experiment" --shard "$index/$count" \
+healthy=()
+[ -n "${HEALTHY:-}" ] && healthy=(--healthy-from "$HEALTHY")
+exec "$cosmo" experiment "$experiment" --shard "$index/$count" "${healthy[@]}" \
   --threads "${THREADS:-${SLURM_CPUS_PER_TASK:-1}}" \
   --checkpoint "$outdir/checkpoint-$index.json" --out "$outdir/shard-$index.json"

@@ -100,3 +100,25 @@ if cmp -s "$work/merged.json" "$work/whole.json"; then
 else
   echo "slurm: the merged shards differ from the unsharded run"; diff "$work/merged.json" "$work/whole.json" | head; exit 1
 fi
+
+# The healthy runs planned once, in a job of their own, and handed to the array through HEALTHY
+# (docs/cluster.md): the array waits for that job, plans none of them, and merges to the same file.
+healthy=$(cd "$work/out" && sbatch --parsable --cpus-per-task=1 \
+  --wrap "$cosmo experiment $exp --healthy-only --out $work/out/healthy.json")
+job=$(cd "$work/out" && COSMO=$cosmo HEALTHY=$work/out/healthy.json sbatch --parsable \
+  --dependency=afterok:"$healthy" --export=ALL --array=0-1 --cpus-per-task=1 \
+  "$root/scripts/cluster/experiment.sbatch" "$exp" "$work/out/shards-healthy")
+echo "submitted healthy job $healthy and job array $job after it"
+for _ in $(seq 300); do
+  [ -z "$(squeue -h -j "$healthy,$job" 2>/dev/null)" ] && break
+  sleep 1
+done
+[ -z "$(squeue -h -j "$healthy,$job")" ] || { echo "the healthy job and its array did not finish in 5 minutes"; exit 1; }
+grep -q "2 healthy runs taken from" "$work/out"/cosmo-experiment-"$job"_0.log ||
+  { echo "the array's task 0 did not take the healthy runs"; cat "$work/out"/cosmo-experiment-"$job"_0.log; exit 1; }
+"$cosmo" merge "$work/out/shards-healthy"/shard-*.json --out "$work/merged-healthy.json"
+if cmp -s "$work/merged-healthy.json" "$work/whole.json"; then
+  echo "slurm: healthy job, then a 2-task array taking its runs: merged = unsharded run, bit for bit"
+else
+  echo "slurm: the array that took the healthy runs differs from the unsharded run"; diff "$work/merged-healthy.json" "$work/whole.json" | head; exit 1
+fi

@@ -3,7 +3,7 @@
 //! where it stopped and ends with the results of one uninterrupted run, byte for byte. The
 //! browser keeps the same in IndexedDB; the CLI in a file (`cosmo experiment --checkpoint`).
 
-use super::{ExperimentRun, RunResult, Shard};
+use super::{ExperimentResults, ExperimentRun, RunResult, Shard};
 use crate::json::JsonError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -105,6 +105,91 @@ impl Checkpoint {
             }
         }
         Ok(())
+    }
+}
+
+impl Checkpoint {
+    /// Take the healthy runs from `from`, results with the same healthy plans
+    /// (`cosmo experiment --healthy-only` of the same file, or any results of it): the same
+    /// seed and planning budget (iterations, expansions, T_prim), robot, physics and healthy
+    /// gaits (recorded), and at least this experiment's healthy runs (run r has seed + r, so
+    /// the first runs of a longer set are this one's). The cases, the re-learning budget and
+    /// the threshold may differ: they do not enter a healthy plan. A healthy run this
+    /// checkpoint already holds must agree. So the shards of a split, and experiments of other
+    /// cases or re-learning budgets, share one set of healthy plans instead of each computing
+    /// them again; the results are the same. Returns how many it took.
+    pub fn take_healthy(
+        &mut self,
+        run: &ExperimentRun,
+        from: &ExperimentResults,
+    ) -> Result<usize, String> {
+        let want = run.results();
+        let plans = |e: &super::Experiment| {
+            let b = &e.budget;
+            (
+                e.seed,
+                b.plan_iterations,
+                b.max_expansions,
+                b.primitive_seconds.to_bits(),
+            )
+        };
+        if plans(&from.experiment) != plans(&want.experiment) {
+            return Err(
+                "its healthy plans are not this experiment's (another seed, plan iterations, \
+                 expansions or primitive seconds)"
+                    .into(),
+            );
+        }
+        if (from.robot.as_str(), from.modules) != (want.robot.as_str(), want.modules) {
+            return Err(format!(
+                "it is of the robot '{}' ({} modules), this experiment's is '{}' ({})",
+                from.robot, from.modules, want.robot, want.modules
+            ));
+        }
+        if from.physics != want.physics {
+            return Err("it ran at other physics".into());
+        }
+        match &from.gaits {
+            None => {
+                return Err(
+                    "it does not record its healthy gaits (written before results did)".into(),
+                )
+            }
+            Some(g) if Some(g) != want.gaits.as_ref() => {
+                return Err(format!(
+                    "it ran other healthy gaits ({g}; this experiment's are {})",
+                    want.gaits.as_deref().unwrap_or("?")
+                ))
+            }
+            Some(_) => {}
+        }
+        if from.healthy.len() < self.healthy.len() {
+            return Err(format!(
+                "it has {} healthy runs, this experiment needs {}",
+                from.healthy.len(),
+                self.healthy.len()
+            ));
+        }
+        let mut taken = 0;
+        for h in &from.healthy {
+            let Some(slot) = self.healthy.get_mut(h.run) else {
+                continue;
+            };
+            match slot {
+                Some(c) if c.to_bits() != h.coverage_percent.to_bits() => {
+                    return Err(format!(
+                        "healthy run {}: {} %, but the checkpoint has {c} %",
+                        h.run, h.coverage_percent
+                    ))
+                }
+                Some(_) => {}
+                None => {
+                    *slot = Some(h.coverage_percent);
+                    taken += 1;
+                }
+            }
+        }
+        Ok(taken)
     }
 }
 

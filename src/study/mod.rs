@@ -243,6 +243,63 @@ mod tests {
         more.runs += 1;
         let other = ExperimentRun::new(&more, &robot, &gaits, "tiny.experiment").unwrap();
         assert_ne!(other.key(), run.key(), "another experiment, another key");
+        let mut others = gaits.clone();
+        others.primitives.values_mut().next().unwrap().params[0] += 0.01;
+        let other = ExperimentRun::new(&exp, &robot, &others, "tiny.experiment").unwrap();
+        assert_ne!(other.key(), run.key(), "other gaits, another key");
+        assert_eq!(whole.gaits, Some(gaits.fingerprint()));
+        assert_ne!(other.results().gaits, whole.gaits);
+
+        // The healthy runs of one set of results fill another run's checkpoint (the shards of
+        // a split share them), only where their plans are the same.
+        let mut c = Checkpoint::new(&run, Shard::ALL);
+        assert_eq!(c.take_healthy(&run, &whole), Ok(2));
+        let healthy: Vec<f64> = whole.healthy.iter().map(|h| h.coverage_percent).collect();
+        assert_eq!(
+            c.healthy,
+            healthy.iter().map(|&h| Some(h)).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            c.take_healthy(&run, &whole),
+            Ok(0),
+            "already there, and equal"
+        );
+        let mut relearn = exp.clone();
+        relearn.budget.rounds += 1;
+        relearn.cases.pop();
+        let relearn = ExperimentRun::new(&relearn, &robot, &gaits, "tiny.experiment").unwrap();
+        let mut c = Checkpoint::new(&relearn, Shard { index: 1, count: 2 });
+        assert_eq!(
+            c.take_healthy(&relearn, &whole),
+            Ok(2),
+            "cases and rounds do not plan"
+        );
+        let refused = |from: ExperimentResults, target: &ExperimentRun| {
+            Checkpoint::new(target, Shard::ALL)
+                .take_healthy(target, &from)
+                .unwrap_err()
+        };
+        assert!(refused(whole.clone(), &other).contains("other healthy gaits"));
+        assert!(refused(
+            whole.clone(),
+            &ExperimentRun::new(&more, &robot, &gaits, "t").unwrap()
+        )
+        .contains("needs 3"));
+        let mut deeper = exp.clone();
+        deeper.budget.max_expansions += 1;
+        let deeper = ExperimentRun::new(&deeper, &robot, &gaits, "t").unwrap();
+        assert!(refused(whole.clone(), &deeper).contains("healthy plans are not"));
+        let old = ExperimentResults {
+            gaits: None,
+            ..whole.clone()
+        };
+        assert!(refused(old, &run).contains("does not record"));
+        let mut c = Checkpoint::new(&run, Shard::ALL);
+        c.healthy[1] = Some(healthy[1] + 1.0);
+        assert!(c
+            .take_healthy(&run, &whole)
+            .unwrap_err()
+            .contains("healthy run 1"));
         let back: RunResult = serde_json::from_str(&stored.unwrap()).unwrap();
         assert!(
             resumed.restore_recovery(5, back.clone()).is_err(),

@@ -80,6 +80,10 @@ pub struct ExperimentResults {
     /// was recorded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub physics: Option<SimParams>,
+    /// The healthy gaits every plan and re-learning started from, as their fingerprint
+    /// ([`GaitFile::fingerprint`]; absent in results written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gaits: Option<String>,
 }
 
 /// Join shard results into the result of the unsharded run: the same experiment, every shard
@@ -111,6 +115,9 @@ pub fn merge(parts: &[ExperimentResults]) -> std::result::Result<ExperimentResul
         }
         if p.physics != first.physics {
             return Err(what("physics"));
+        }
+        if p.gaits != first.gaits {
+            return Err(what("healthy gaits"));
         }
         if p.threshold_percent.to_bits() != first.threshold_percent.to_bits()
             || p.healthy != first.healthy
@@ -167,6 +174,9 @@ struct DigestInput<'a, T> {
     robot: &'a str,
     modules: usize,
     physics: &'a Option<SimParams>,
+    // Left out where absent, so the digests of files written before it still match.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    gaits: &'a Option<String>,
     case: Option<(&'a str, &'a str)>,
     unit: &'a T,
 }
@@ -187,6 +197,7 @@ fn unit_digest<T: Serialize>(
         robot: &r.robot,
         modules: r.modules,
         physics: &r.physics,
+        gaits: &r.gaits,
         case,
         unit,
     };

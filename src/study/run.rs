@@ -361,11 +361,13 @@ impl ExperimentRun {
         &self.robot
     }
 
-    /// A key for the experiment as it runs (its file with the overrides applied, and the
-    /// robot): stored results belong to the run with the same key (16 hex digits of FNV-1a).
+    /// A key for the experiment as it runs (its file with the overrides applied, the robot and
+    /// its healthy gaits' fingerprint): stored results belong to the run with the same key (16
+    /// hex digits of FNV-1a), so a checkpoint never resumes with other gaits.
     pub fn key(&self) -> String {
-        let text = serde_json::to_string(&(&self.exp, self.robot.to_text()))
-            .expect("an experiment and a robot's text serialise (plain data, string keys)");
+        let text =
+            serde_json::to_string(&(&self.exp, self.robot.to_text(), self.gaits.fingerprint()))
+                .expect("an experiment and a robot's text serialise (plain data, string keys)");
         let mut h = crate::fnv::Fnv::new();
         h.write(text.as_bytes());
         h.hex()
@@ -516,6 +518,7 @@ impl ExperimentRun {
                 .collect(),
             shard: None,
             physics: Some(self.params.clone()),
+            gaits: Some(self.gaits.fingerprint()),
         };
         seal(&mut r);
         r

@@ -55,6 +55,16 @@ pub struct Args {
     /// two runs may do the same work at once. The results are the same either way.
     #[arg(long)]
     pub parallel_runs: bool,
+    /// Run only the healthy runs (their plans and the threshold), none of the cases: the
+    /// healthy robot's coverage at the file's budget. The results record the experiment with
+    /// its cases left out, so they are never mistaken for (or merged with) the whole one.
+    #[arg(long)]
+    pub healthy_only: bool,
+    /// Take the healthy runs from these results (`--healthy-only`'s, or any of the same file's
+    /// with the same seed, planning budget, physics and gaits, checked) instead of planning
+    /// them again: every shard of a split runs them otherwise.
+    #[arg(long, value_name = "RESULTS.json")]
+    pub healthy_from: Option<String>,
     #[command(flatten)]
     pub physics: PhysicsArgs,
     /// Write the results (JSON) here (default: standard output).
@@ -136,6 +146,12 @@ pub fn run(a: Args) -> Result<()> {
     }
     .apply(&mut exp)
     .map_err(|e| anyhow::anyhow!("--{e}"))?;
+    if a.healthy_only {
+        if a.shard.is_some() {
+            bail!("--healthy-only runs no case, so there is nothing to shard: drop --shard");
+        }
+        exp.cases.clear();
+    }
     let shard = match &a.shard {
         Some(s) => Shard::parse(s).with_context(|| {
             format!(
@@ -194,10 +210,10 @@ pub fn run(a: Args) -> Result<()> {
             units_in_order(n, job)
         }
     };
-    let from = match &a.checkpoint {
+    let run = cosmo::study::ExperimentRun::new(&exp, &robot, &gaits, &a.file)?;
+    let mut from = match &a.checkpoint {
         Some(path) if Path::new(path).exists() => {
             let c = Checkpoint::from_json(&read_input(path, "checkpoint")?, path)?;
-            let run = cosmo::study::ExperimentRun::new(&exp, &robot, &gaits, &a.file)?;
             c.check_for(&run, shard, path)?;
             eprintln!(
                 "experiment: resuming from {path}: {} healthy and {} recovery runs already done",
@@ -208,6 +224,14 @@ pub fn run(a: Args) -> Result<()> {
         }
         _ => None,
     };
+    if let Some(path) = &a.healthy_from {
+        let (given, _) = ExperimentResults::from_json(&read_input(path, "results")?, path)?;
+        let c = from.get_or_insert_with(|| Checkpoint::new(&run, shard));
+        let taken = c
+            .take_healthy(&run, &given)
+            .map_err(|e| anyhow::anyhow!("--healthy-from {path}: {e}"))?;
+        eprintln!("experiment: {taken} healthy runs taken from {path}");
+    }
     let store = |c: &Checkpoint| {
         if let Some(path) = &a.checkpoint {
             // A checkpoint that cannot be written costs a resume, not the run.

@@ -262,13 +262,11 @@ fn the_library_has_every_single_failure_of_the_route_study() {
     });
 }
 
-/// The experiment robots whose four primitives have been learned at the thesis's budget
-/// (issue 27, method §5) ship those gaits: PSO of 20 particles × 200 iterations per primitive,
+/// The three experiment robots (issue 27, method §5) ship gaits of the thesis's budget: PSO of 20 particles × 200 iterations per primitive,
 /// seed 2016, at today's default physics, with the guard at the reference and at half its step.
 #[test]
 fn experiment_robots_ship_gaits_of_the_thesis_budget() {
-    // The s-shape joins the list once its four primitives are learned.
-    let robots: &[&str] = &["cross", "dog"];
+    let robots: &[&str] = &["cross", "dog", "s-shape"];
     for &name in robots {
         let file = shipped(name);
         let learning = file.learning.as_ref().unwrap();
@@ -285,10 +283,9 @@ fn experiment_robots_ship_gaits_of_the_thesis_budget() {
     }
 }
 
-/// The gaits learned at the thesis's budget for robots not all of whose primitives are done
-/// (docs/results/learning, issue 27; a robot's four are joined into its shipped gait file once
-/// done): each file's primitives re-simulate to their recorded fitness bit for bit, at the
-/// physics they record.
+/// The gaits learned at the thesis's budget and not shipped (docs/results/learning, issue 27:
+/// the cross learned with CMA-ES, beside its shipped PSO gaits): each file's primitives
+/// re-simulate to their recorded fitness bit for bit, at the physics they record.
 #[test]
 fn the_thesis_budget_gaits_reproduce_their_fitness() {
     let dir = format!("{}/docs/results/learning", env!("CARGO_MANIFEST_DIR"));

@@ -68,11 +68,22 @@ export function caption(r: ResultsSummary): string[] {
   const ties = r.cases.length - keeping - detaching;
   const n = (k: number, one: string, many: string) => `${k} ${k === 1 ? one : many}`;
   const relearning = b.rounds === 0 ? "no re-learning" : `re-learning ${b.particles} particles × ${b.learn_iterations} iterations, at most ${n(b.rounds, "round", "rounds")}`;
+  const planning = `${b.plan_iterations} plan iterations, at most ${b.max_expansions} expansions, ${b.primitive_seconds} s primitives`;
+  // The thesis's budgets (method §5, §6, §9): 300 × 10 × 15 s plans, 20 × 200 re-learning, 3 rounds.
+  const thesisPlans = b.plan_iterations === 300 && b.max_expansions === 10 && b.primitive_seconds === 15;
+  const thesisLearning = b.particles === 20 && b.learn_iterations === 200 && b.rounds === 3;
   const given = r.experiment.threshold_percent;
   const how = given != null ? "given by the experiment" : `${n(r.experiment.margin_percent ?? 2, "point", "points")} under the lowest`;
+  const healthy = r.healthy.map((h) => h.coverage_percent);
+  const covers = `The healthy robot's ${healthy.length === 1 ? "plan covers" : "plans cover"} ${healthy.length > 3 ? `${pct(Math.min(...healthy))} to ${pct(Math.max(...healthy))} (median ${pct(median(healthy))})` : healthy.map(pct).join(", ")} of the floor around it; the threshold, ${how}, is ${pct(r.threshold_percent)}.`;
+  if (r.cases.length === 0) {
+    // `cosmo experiment --healthy-only`: the healthy runs, no case, nothing re-learned.
+    return [`The healthy robot alone, ${n(r.experiment.runs, "run", "runs")} (no failure case), ${physics}; ${thesisPlans ? "the thesis's planning budget" : "a reduced planning budget"} (${planning}).`, covers];
+  }
+  const budget = thesisPlans && thesisLearning ? `the thesis's budget (${planning}, ${relearning})` : thesisPlans ? `the thesis's planning budget (${planning}) with ${relearning}` : `a reduced budget (${planning}, ${relearning})`;
   return [
-    `${n(r.cases.length, "failure case", "failure cases")} × ${n(r.experiment.runs, "run", "runs")}, ${physics}; a reduced budget (${b.plan_iterations} plan iterations, at most ${b.max_expansions} expansions, ${b.primitive_seconds} s primitives, ${relearning}).`,
-    `The healthy robot's ${r.healthy.length === 1 ? "plan covers" : "plans cover"} ${r.healthy.map((h) => pct(h.coverage_percent)).join(", ")} of the floor around it; the threshold, ${how}, is ${pct(r.threshold_percent)}.`,
+    `${n(r.cases.length, "failure case", "failure cases")} × ${n(r.experiment.runs, "run", "runs")}, ${physics}; ${budget}.`,
+    covers,
     `Of ${n(runs.length, "recovery", "recoveries")}, ${count("healthy_enough")} ${count("healthy_enough") === 1 ? "was healthy enough as it was" : "were healthy enough as they were"}, ${count("recovered_by_relearning")} recovered by re-learning their gaits, ${count("recovered_by_detaching")} by detaching the broken modules, and ${count("not_recovered")} not at all.`,
     `By the median of a case's runs, keeping the broken modules (blue) beats detaching them (red) in ${keeping} of ${r.cases.length} cases, detaching wins in ${detaching}${ties ? `, ${n(ties, "tie", "ties")}` : ""}.`,
   ];

@@ -174,6 +174,23 @@ test("the page opens with the shipped findings, each with a caption made from it
   expect(errors).toEqual([]);
 });
 
+test("healthy runs alone (cosmo experiment --healthy-only) read as the healthy robot's coverage, with no recovery claimed", async ({ page }, info) => {
+  const json = info.outputPath("tiny-healthy.json");
+  execFileSync(COSMO, ["experiment", TINY, "--healthy-only", "--out", json], { stdio: "ignore" });
+  const file = JSON.parse(readFileSync(json, "utf8")) as { healthy: { coverage_percent: number }[]; threshold_percent: number };
+  await page.goto("./results.html");
+  await page.locator("#load").setInputFiles(json);
+  const caption = page.locator("#caption");
+  await expect(caption).toContainText("The healthy robot alone, 2 runs (no failure case), at the converged physics");
+  await expect(caption).toContainText("a reduced planning budget (2 plan iterations, at most 2 expansions, 1 s primitives)");
+  await expect(caption).toContainText(`plans cover ${file.healthy.map((h) => `${Number(h.coverage_percent.toFixed(2))} %`).join(", ")}`);
+  await expect(caption).toContainText(`is ${Number(file.threshold_percent.toFixed(2))} %`);
+  await expect(caption).not.toContainText("recover");
+  await expect(caption).not.toContainText("detaching");
+  await expect(page.locator("#status")).toContainText("snake: 0 cases, 0 runs");
+  await expect(page.locator("#plot svg")).toContainText("healthy");
+});
+
 test("a file loaded while the findings are still coming is what stays shown", async ({ page }, info) => {
   const json = info.outputPath("tiny.json");
   execFileSync(COSMO, ["experiment", TINY, "--out", json], { stdio: "ignore" });

@@ -492,3 +492,49 @@ fn healthy_only_runs_the_healthy_plans_of_the_whole_experiment_and_nothing_else(
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// scripts/thesis.sh, the steps the thesis-budget runs are made of (docs/results/thesis), on the
+/// tiny experiment: the healthy runs alone, then the cases in two shards taking them, merged,
+/// are the unsharded run with no re-learning, byte for byte.
+#[test]
+fn the_thesis_script_s_steps_merge_to_the_unsharded_run() {
+    let dir = std::env::temp_dir().join(format!("cosmo-thesis-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/thesis.sh");
+    let step = |args: &[&str]| {
+        let o = Command::new("bash")
+            .arg(script)
+            .args(args)
+            .env("OUT", &dir)
+            .env("COSMO", env!("CARGO_BIN_EXE_cosmo"))
+            .output()
+            .unwrap();
+        ok(&o);
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    step(&["healthy", "tiny"]);
+    for shard in ["0/2", "1/2"] {
+        let log = step(&["initial", "tiny", shard, "2"]);
+        assert!(log.contains("2 healthy runs taken from"), "{log}");
+    }
+    step(&["merge", "tiny", "2"]);
+    let whole = dir.join("whole.json");
+    ok(&cosmo(&[
+        "experiment",
+        TINY,
+        "--rounds",
+        "0",
+        "--out",
+        whole.to_str().unwrap(),
+    ]));
+    let merged = std::fs::read_to_string(dir.join("tiny-initial.json")).unwrap();
+    assert_eq!(merged, std::fs::read_to_string(&whole).unwrap());
+    let v: serde_json::Value = serde_json::from_str(&merged).unwrap();
+    for c in v["cases"].as_array().unwrap() {
+        for r in c["runs"].as_array().unwrap() {
+            // No re-learning: one plan keeping the broken modules, one after detaching them.
+            assert_eq!(r["step_coverages"].as_array().unwrap().len(), 2, "{r}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

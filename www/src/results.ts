@@ -57,6 +57,7 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
   const r = JSON.parse(text) as Results;
   name = file.replace(/\.json$/, "");
   showCaption([lead, ...caption(r as unknown as ResultsSummary)], finding);
+  coverageWords(true);
   const groups: BoxGroup[] = [
     { label: "healthy", before: r.healthy.map((h) => h.coverage_percent), after: [] },
     ...r.cases.map((c) => ({
@@ -108,6 +109,13 @@ function showCaption(lines: string[], finding: string | null) {
   }
 }
 
+/** Show the words on coverage and the box plots with an experiment's results, not with a route
+ * study's (whose plot is times to the goal). */
+function coverageWords(shown: boolean) {
+  $("box-hint").hidden = !shown;
+  $("coverage-def").hidden = !shown;
+}
+
 /** Whether a file is a route study's (`cosmo route-summary --out`) rather than an experiment's. */
 function isRouteStudy(text: string): boolean {
   try {
@@ -126,6 +134,7 @@ function showRoute(text: string, file: string, lead: string, finding: string | n
     m = JSON.parse(text) as RouteStudyFile;
     rows = routeRows(m);
     showCaption([lead, ...routeCaption(m)], finding);
+    coverageWords(false);
   } catch (e) {
     $("error").textContent = `${file}: not a whole route study (${e instanceof Error ? e.message : String(e)}); make it with cosmo route-summary --out`;
     return;

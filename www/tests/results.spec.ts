@@ -267,9 +267,14 @@ for (const robot of ["cross", "dog"]) test(`the ${robot}'s route study tab shows
   await expect(svg).toContainText("8:free");
   await expect(page.locator("#table tr")).toHaveCount(1 + m.results.length);
   await expect(page.locator("#status")).toHaveText(`${robot}: ${m.results.length} routes to ${m.goals.length} goals`);
-  // The other tabs still show their experiments after it.
+  // The words on coverage and box plots are the experiments', not shown with a route study.
+  await expect(page.locator("#coverage-def")).toBeHidden();
+  await expect(page.locator("#box-hint")).toBeHidden();
+  // The other tabs still show their experiments after it, with those words again.
   await page.getByRole("tab", { name: "s-shape" }).click();
   await expect(page.locator("#status")).toContainText("s-shape:");
+  await expect(page.locator("#coverage-def")).toBeVisible();
+  await expect(page.locator("#box-hint")).toBeVisible();
   // At a phone's width the plot fits and its type reads.
   await page.setViewportSize({ width: 390, height: 900 });
   await page.getByRole("tab", { name: `${robot} on the move` }).click();

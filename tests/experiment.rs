@@ -263,10 +263,20 @@ fn work_two_runs_share_is_done_once_and_changes_nothing() {
     .unwrap();
     let f = f.to_str().unwrap();
     let p = |n: &str| dir.join(n).to_str().unwrap().to_string();
-    let o = cosmo(&["experiment", f, "--out", &p("whole.json")]);
+    // Two threads: by default (auto) one run at a time, so the shared work is reused.
+    let o = cosmo(&["experiment", f, "--threads", "2", "--out", &p("whole.json")]);
     ok(&o);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("3 computed, 1 reused"), "{err}");
+    assert!(!err.contains("side by side"), "{err}");
+    // More threads than a plan's four primitives use: by default the runs go side by side.
+    let o = cosmo(&["experiment", f, "--threads", "5", "--out", &p("auto.json")]);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("runs side by side on 5 threads"), "{err}");
+    let o = cosmo(&["experiment", f, "--threads", "5", "--parallel-runs=never"]);
+    ok(&o);
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("side by side"));
     // The same runs apart (each shard its own process, nothing shared) and side by side.
     for i in 0..2 {
         let shard = format!("{i}/2");
@@ -296,6 +306,7 @@ fn work_two_runs_share_is_done_once_and_changes_nothing() {
     let whole = std::fs::read_to_string(p("whole.json")).unwrap();
     assert_eq!(whole, std::fs::read_to_string(p("merged.json")).unwrap());
     assert_eq!(whole, std::fs::read_to_string(p("side.json")).unwrap());
+    assert_eq!(whole, std::fs::read_to_string(p("auto.json")).unwrap());
     let v: serde_json::Value = serde_json::from_str(&whole).unwrap();
     let after: Vec<f64> = v["cases"]
         .as_array()

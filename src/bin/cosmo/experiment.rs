@@ -49,12 +49,15 @@ pub struct Args {
     /// Re-learning rounds per phase at most, overriding the file.
     #[arg(long)]
     pub rounds: Option<usize>,
-    /// Run independent runs side by side on the pool (for machines with more cores than a
-    /// plan's four primitives can use). By default one run at a time, each on every thread:
-    /// then every plan or re-learning an earlier run already did is reused, where side by side
-    /// two runs may do the same work at once. The results are the same either way.
-    #[arg(long)]
-    pub parallel_runs: bool,
+    /// Whether independent runs go side by side on the pool. `auto` (the default) puts them
+    /// side by side when the pool has more threads than a plan's four primitives can use (a
+    /// 64-core node), and one at a time, each on every thread, otherwise: then every plan or
+    /// re-learning an earlier run already did is reused, where side by side two runs may do the
+    /// same work at once. `--parallel-runs` alone means `always`; `--parallel-runs=never` one
+    /// at a time. The results are the same either way.
+    #[arg(long, value_enum, default_value_t = SideBySide::Auto, num_args = 0..=1,
+          require_equals = true, default_missing_value = "always", value_name = "WHEN")]
+    pub parallel_runs: SideBySide,
     /// Run only the healthy runs (their plans and the threshold), none of the cases: the
     /// healthy robot's coverage at the file's budget. The results record the experiment with
     /// its cases left out, so they are never mistaken for (or merged with) the whole one.
@@ -81,6 +84,32 @@ pub struct Args {
     /// results are those of one uninterrupted run.
     #[arg(long)]
     pub checkpoint: Option<String>,
+}
+
+/// When runs go side by side (`--parallel-runs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SideBySide {
+    /// Side by side when the pool has more than four threads.
+    Auto,
+    /// Always side by side.
+    Always,
+    /// Always one at a time.
+    Never,
+}
+
+/// The most threads one plan keeps busy: an expansion runs its four primitives side by side
+/// (method §6), so threads beyond four idle during a plan unless runs go side by side.
+pub const PLAN_WIDTH: usize = 4;
+
+impl SideBySide {
+    /// Whether runs go side by side on a pool of `threads`.
+    pub fn on(self, threads: usize) -> bool {
+        match self {
+            SideBySide::Auto => threads > PLAN_WIDTH,
+            SideBySide::Always => true,
+            SideBySide::Never => false,
+        }
+    }
 }
 
 /// Write the outputs asked for.
@@ -201,7 +230,13 @@ pub fn run(a: Args) -> Result<()> {
     let evaluate = |problem: &cosmo::learn::FitnessProblem, batch: &[Vec<f64>]| {
         evaluate_on(&pool, problem, batch)
     };
-    let side_by_side = a.parallel_runs;
+    let side_by_side = a.parallel_runs.on(pool.current_num_threads());
+    if side_by_side {
+        eprintln!(
+            "experiment: runs side by side on {} threads",
+            pool.current_num_threads()
+        );
+    }
     let units = |n: usize, job: &(dyn Fn(usize) -> cosmo::Result<UnitResult> + Sync)| {
         if side_by_side {
             use rayon::prelude::*;

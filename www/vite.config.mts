@@ -10,6 +10,9 @@ export default defineConfig({
     emptyOutDir: true,
     target: "es2022",
     chunkSizeWarningLimit: 800,
+    // The shipped results files (`?url` imports) are fetched, and the pages' CSP lets them
+    // connect to 'self' only: a small one inlined as a data: URL would be refused.
+    assetsInlineLimit: (file) => (file.endsWith(".json") ? false : undefined),
     // The app, the teaching demos, the results, the method (docs/method.md), and the benchmark
     // page (scripts/bench-browser.mjs).
     rollupOptions: { input: { main: "index.html", demos: "demos.html", results: "results.html", method: "method.html", bench: "bench.html" } },

@@ -7,6 +7,8 @@
 #   scripts/thesis.sh initial ROBOT I/N R   # shard I/N of its cases, R runs each, with the healthy
 #                                           # gaits and no re-learning (needs the healthy file)
 #   scripts/thesis.sh merge ROBOT N         # join the N shards of `initial` (cosmo merge checks them)
+#   scripts/thesis.sh reduced ROBOT         # the healthy runs of today's gaits at the reduced
+#                                           # budget of scripts/results.sh (into OUT/reduced)
 #
 # COSMO (default target/release/cosmo, built if missing) is the binary, THREADS (default 1) the
 # threads of each step, OUT (default docs/results/thesis) the folder; steps run under nice so
@@ -18,7 +20,7 @@ mkdir -p "$out"
 cosmo=${COSMO:-target/release/cosmo}
 [ -n "${COSMO:-}" ] || [ -x "$cosmo" ] || cargo build --release --quiet --bin cosmo
 threads=${THREADS:-1}
-step=${1:?usage: thesis.sh healthy ROBOT | initial ROBOT I/N RUNS | merge ROBOT N}
+step=${1:?usage: thesis.sh healthy ROBOT | initial ROBOT I/N RUNS | merge ROBOT N | reduced ROBOT}
 robot=${2:?usage: thesis.sh $step ROBOT ...}
 exp=robots/experiments/$robot.experiment
 case $step in
@@ -46,8 +48,17 @@ merge)
   exec "$cosmo" merge "${parts[@]}" \
     --out "$out/$robot-initial.json" --csv "$out/$robot-initial.csv" --svg "$out/$robot-initial.svg"
   ;;
+reduced)
+  # What the gaits alone changed: today's gaits planned at the budget the reduced-budget
+  # findings (docs/results/ROBOT.json, older gaits) were planned at, 3 runs, the same seeds.
+  mkdir -p "$out/reduced"
+  exec nice -n 19 "$cosmo" experiment "$exp" --healthy-only --runs 3 --primitive-seconds 5 \
+    --plan-iterations 60 --max-expansions 3 --threads "$threads" \
+    --out "$out/reduced/$robot-healthy.json" --csv "$out/reduced/$robot-healthy.csv" \
+    --svg "$out/reduced/$robot-healthy.svg"
+  ;;
 *)
-  echo "thesis.sh: unknown step '$step' (healthy, initial or merge)" >&2
+  echo "thesis.sh: unknown step '$step' (healthy, initial, merge or reduced)" >&2
   exit 2
   ;;
 esac

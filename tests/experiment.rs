@@ -549,3 +549,98 @@ fn the_thesis_script_s_steps_merge_to_the_unsharded_run() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The results at the thesis's budget (docs/results/thesis, scripts/thesis.sh), and beside them
+/// the healthy runs of today's gaits at the reduced budget (docs/results/thesis/reduced): each
+/// file whole and sealed, at its experiment file's seed, at the thesis's planning budget (the
+/// file's) or the reduced one (scripts/results.sh's), of the robot's shipped gaits and their
+/// physics; a healthy file holds every healthy run it was asked for; each CSV and SVG beside a
+/// file is what `cosmo merge` writes from it.
+#[test]
+fn the_thesis_budget_results_are_of_their_files_budgets_and_the_shipped_gaits() {
+    use cosmo::study::{parse_experiment, ExperimentResults, Sealed};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let tmp = std::env::temp_dir().join(format!("cosmo-thesis-files-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    // (folder, plan iterations, expansions, primitive seconds and runs: None for the
+    // experiment file's own)
+    type Budget = Option<(usize, usize, f64, usize)>;
+    let folders: [(&str, Budget); 2] = [
+        ("docs/results/thesis", None),
+        ("docs/results/thesis/reduced", Some((60, 3, 5.0, 3))),
+    ];
+    for (folder, reduced) in folders {
+        let dir = root.join(folder);
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".json") && !n.ends_with(".checkpoint.json"))
+            .collect();
+        names.sort();
+        assert!(!names.is_empty(), "{} holds no results", dir.display());
+        for name in &names {
+            let path = dir.join(name);
+            let text = std::fs::read_to_string(&path).unwrap();
+            let (r, sealed) = ExperimentResults::from_json(&text, name).unwrap();
+            assert_eq!(sealed, Sealed::Yes, "{name}");
+            let exp_file = root.join(format!("robots/experiments/{}.experiment", r.robot));
+            let exp = parse_experiment(&std::fs::read_to_string(&exp_file).unwrap(), "e").unwrap();
+            assert!(name.starts_with(&format!("{}-", r.robot)), "{name}");
+            assert_eq!(r.experiment.seed, exp.seed, "{name}");
+            let b = &r.experiment.budget;
+            let (iterations, expansions, seconds, runs) = reduced.unwrap_or((
+                exp.budget.plan_iterations,
+                exp.budget.max_expansions,
+                exp.budget.primitive_seconds,
+                exp.runs,
+            ));
+            assert_eq!(b.plan_iterations, iterations, "{folder}/{name}");
+            assert_eq!(b.max_expansions, expansions, "{folder}/{name}");
+            assert_eq!(b.primitive_seconds, seconds, "{folder}/{name}");
+            let gaits = cosmo::assets::shipped_gaits(&r.robot).unwrap().unwrap();
+            assert_eq!(
+                r.gaits,
+                Some(gaits.fingerprint()),
+                "{name}: not the shipped gaits"
+            );
+            assert_eq!(
+                r.physics,
+                Some(cosmo::learn::recorded_physics(&gaits, name).unwrap()),
+                "{name}"
+            );
+            if name.ends_with("-healthy.json") {
+                assert!(r.cases.is_empty(), "{name}");
+                assert_eq!((r.experiment.runs, r.healthy.len()), (runs, runs), "{name}");
+            }
+            let stem = name.trim_end_matches(".json");
+            let (csv, svg) = (
+                tmp.join(format!("{stem}.csv")),
+                tmp.join(format!("{stem}.svg")),
+            );
+            let (csv, svg) = (csv.to_str().unwrap(), svg.to_str().unwrap());
+            let again = tmp.join(name);
+            let o = cosmo(&[
+                "merge",
+                path.to_str().unwrap(),
+                "--out",
+                again.to_str().unwrap(),
+                "--csv",
+                csv,
+                "--svg",
+                svg,
+            ]);
+            ok(&o);
+            assert_eq!(std::fs::read_to_string(&again).unwrap(), text, "{name}");
+            for (ext, made) in [("csv", csv), ("svg", svg)] {
+                let beside = dir.join(format!("{stem}.{ext}"));
+                if beside.exists() {
+                    assert!(
+                        std::fs::read(&beside).unwrap() == std::fs::read(made).unwrap(),
+                        "{folder}/{stem}.{ext} is not what cosmo merge writes from {name}"
+                    );
+                }
+            }
+        }
+    }
+    std::fs::remove_dir_all(&tmp).ok();
+}

@@ -5,6 +5,7 @@
 import crossUrl from "../../docs/results/cross.json?url";
 import dogUrl from "../../docs/results/dog.json?url";
 import sShapeUrl from "../../docs/results/s-shape.json?url";
+import crossThesisUrl from "../../docs/results/thesis/cross-healthy.json?url";
 
 export interface Finding {
   name: string;
@@ -27,6 +28,11 @@ export const FINDINGS: Finding[] = [
     name: "s-shape",
     url: sShapeUrl,
     lead: "The s-shape (a bent line of modules): its 4 cases break an end module or the middle one, stuck or limp.",
+  },
+  {
+    name: "cross, thesis budget",
+    url: crossThesisUrl,
+    lead: "The healthy cross at the thesis's planning budget, with its gaits of the thesis's learning budget (20 × 200 per primitive): how much of the floor does it cover, and what threshold does that set for its failure cases?",
   },
 ];
 

@@ -19,7 +19,7 @@ interface Results {
   experiment: { name: string; runs: number };
   robot: string;
   threshold_percent: number;
-  healthy: { coverage_percent: number }[];
+  healthy: { run: number; coverage_percent: number }[];
   cases: { name: string; failures: string; runs: Run[] }[];
   shard: { index: number; count: number } | null;
 }
@@ -78,6 +78,8 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
   drawPlot();
   $("table").replaceChildren(
     row(["case", "failures", "run", "initial %", "keeping %", "after detaching %", "modules after", "outcome"], "th"),
+    // The healthy runs first, as the CSV has them: their coverage is the plan's (initial).
+    ...r.healthy.map((h) => row(["healthy", "", String(h.run), h.coverage_percent.toFixed(1), "", "", "", ""])),
     ...r.cases.flatMap((c) =>
       c.runs.map((x) =>
         row([c.name, c.failures, String(x.run), x.initial_percent.toFixed(1), x.before_detaching_percent.toFixed(1), x.after_detaching_percent?.toFixed(1) ?? "", String(x.modules_after_detaching ?? ""), x.outcome.replace(/_/g, " ")]),

@@ -24,7 +24,8 @@ test("a CLI results file loads, plots as box plots, and exports", async ({ page 
   await expect(svg).toContainText("threshold 50.0 %");
   await expect(svg.locator('rect[stroke="#1f77b4"][fill="none"]')).toHaveCount(1 + 2 + 1); // + legend
   await expect(svg.locator('rect[stroke="#d62728"][fill="none"]')).toHaveCount(2 + 1);
-  await expect(page.locator("#table tr")).toHaveCount(1 + 4);
+  await expect(page.locator("#table tr")).toHaveCount(1 + 2 + 4); // header, 2 healthy, 4 runs
+  await expect(page.locator("#table tr").nth(1)).toContainText("healthy");
   await page.screenshot({ path: info.outputPath("results.png") });
   // The CSV is the CLI's, byte for byte; the SVG and PNG download.
   const [dl] = await Promise.all([page.waitForEvent("download"), page.click("#csv")]);
@@ -95,6 +96,7 @@ function counted(name: string) {
   type Run = { outcome: string; before_detaching_percent: number | null; after_detaching_percent: number | null };
   const r = JSON.parse(readFileSync(resolve(__dirname, `../../docs/results/${name}.json`), "utf8")) as {
     threshold_percent: number;
+    healthy: unknown[];
     cases: { name: string; runs: Run[] }[];
   };
   const runs = r.cases.flatMap((c) => c.runs);
@@ -115,6 +117,7 @@ function counted(name: string) {
     cases: r.cases.length,
     runsPerCase: Math.max(...r.cases.map((c) => c.runs.length)),
     runs: runs.length,
+    healthy: r.healthy.length,
     threshold: r.threshold_percent,
     healthyEnough: outcomes("healthy_enough"),
     relearning: outcomes("recovered_by_relearning"),
@@ -132,7 +135,7 @@ test("the page opens with the shipped findings, each with a caption made from it
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
   const tabs = page.getByRole("tablist", { name: "shipped findings" }).getByRole("tab");
-  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross on the move", "dog on the move"]);
+  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross, thesis budget", "cross on the move", "dog on the move"]);
   // Nothing loaded or run: the cross's findings are there, plot, table and caption.
   await expect(page.getByRole("tab", { name: "cross", exact: true })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
@@ -148,14 +151,14 @@ test("the page opens with the shipped findings, each with a caption made from it
     `beats detaching them (red) in ${cross.keep} of ${cross.cases} cases, detaching wins in ${cross.detach}, ${cross.tie} tie`,
   );
   await expect(page.locator("#plot svg")).toContainText(cross.firstCase);
-  await expect(page.locator("#table tr")).toHaveCount(1 + cross.runs);
+  await expect(page.locator("#table tr")).toHaveCount(1 + cross.healthy + cross.runs);
   await page.getByRole("tab", { name: "dog", exact: true }).click();
   const dog = counted("dog");
   await expect(caption).toContainText(`${dog.cases} failure cases × ${dog.runsPerCase} runs, at the converged physics`);
   await expect(caption).toContainText(`the threshold, 2 points under the lowest, is ${dog.threshold} %`);
   await expect(caption).toContainText(`Of ${dog.runs} recoveries, ${dog.healthyEnough} were healthy enough as they were, ${dog.relearning} recovered by re-learning`);
   await expect(page.locator("#plot svg")).toContainText(dog.firstCase);
-  await expect(page.locator("#table tr")).toHaveCount(1 + dog.runs);
+  await expect(page.locator("#table tr")).toHaveCount(1 + dog.healthy + dog.runs);
   await page.getByRole("tab", { name: "s-shape" }).click();
   const s = counted("s-shape");
   await expect(caption).toContainText(`${s.cases} failure cases × ${s.runsPerCase} runs`);
@@ -188,6 +191,29 @@ test("healthy runs alone (cosmo experiment --healthy-only) read as the healthy r
   await expect(caption).not.toContainText("recover");
   await expect(caption).not.toContainText("detaching");
   await expect(page.locator("#status")).toContainText("snake: 0 cases, 0 runs");
+  await expect(page.locator("#plot svg")).toContainText("healthy");
+});
+
+test("the thesis-budget tab is the healthy cross's 10 plans of 300 × 10 × 15 s, its caption from the file", async ({ page }) => {
+  const file = JSON.parse(readFileSync(resolve(__dirname, "../../docs/results/thesis/cross-healthy.json"), "utf8")) as {
+    healthy: { coverage_percent: number }[];
+    threshold_percent: number;
+    physics: { dt_s: number; solver_iterations: number; pgs_iterations: number };
+  };
+  const v = file.healthy.map((h) => h.coverage_percent).sort((a, b) => a - b);
+  const pct = (x: number) => `${Number(x.toFixed(2))} %`;
+  const median = v.length % 2 ? v[(v.length - 1) / 2] : (v[v.length / 2 - 1] + v[v.length / 2]) / 2;
+  await page.goto("./results.html");
+  await page.getByRole("tab", { name: "cross, thesis budget" }).click();
+  const caption = page.locator("#caption");
+  const p = file.physics;
+  await expect(caption).toContainText(
+    `The healthy robot alone, ${v.length} runs (no failure case), at the converged physics (steps of 1/${Math.round(1 / p.dt_s)} s, ${p.solver_iterations} solver iterations × ${p.pgs_iterations} passes); the thesis's planning budget (300 plan iterations, at most 10 expansions, 15 s primitives)`,
+  );
+  await expect(caption).toContainText(`plans cover ${pct(v[0])} to ${pct(v[v.length - 1])} (median ${pct(median)})`);
+  await expect(caption).toContainText(`the threshold, 2 points under the lowest, is ${pct(file.threshold_percent)}`);
+  await expect(page.locator("#status")).toContainText("cross: 0 cases, 0 runs");
+  await expect(page.locator("#table tr")).toHaveCount(1 + v.length);
   await expect(page.locator("#plot svg")).toContainText("healthy");
 });
 

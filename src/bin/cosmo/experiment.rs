@@ -99,7 +99,7 @@ pub enum SideBySide {
 
 /// The most threads one plan keeps busy: an expansion runs its four primitives side by side
 /// (method §6), so threads beyond four idle during a plan unless runs go side by side.
-pub const PLAN_WIDTH: usize = 4;
+pub const PLAN_WIDTH: usize = cosmo::cpg::Primitive::ALL.len();
 
 impl SideBySide {
     /// Whether runs go side by side on a pool of `threads`.

@@ -8,7 +8,8 @@ out=${1:-docs/results}
 cosmo=${2:-target/release/cosmo}
 [ -x "$cosmo" ] || { cargo build --release --bin cosmo; cosmo=target/release/cosmo; }
 mkdir -p "$out"
-budget=(--runs 3 --primitive-seconds 5 --plan-iterations 60 --max-expansions 3 --learn-iterations 5 --particles 8 --rounds 2)
+. scripts/reduced-budget.sh
+budget=("${reduced_plans[@]}" "${reduced_learning[@]}")
 for name in cross dog s-shape; do
   start=$(date +%s)
   "$cosmo" experiment "robots/experiments/$name.experiment" "${budget[@]}" \

@@ -52,8 +52,8 @@ reduced)
   # What the gaits alone changed: today's gaits planned at the budget the reduced-budget
   # findings (docs/results/ROBOT.json, older gaits) were planned at, 3 runs, the same seeds.
   mkdir -p "$out/reduced"
-  exec nice -n 19 "$cosmo" experiment "$exp" --healthy-only --runs 3 --primitive-seconds 5 \
-    --plan-iterations 60 --max-expansions 3 --threads "$threads" \
+  . scripts/reduced-budget.sh
+  exec nice -n 19 "$cosmo" experiment "$exp" --healthy-only "${reduced_plans[@]}" --threads "$threads" \
     --out "$out/reduced/$robot-healthy.json" --csv "$out/reduced/$robot-healthy.csv" \
     --svg "$out/reduced/$robot-healthy.svg"
   ;;

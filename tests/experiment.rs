@@ -553,7 +553,7 @@ fn the_thesis_script_s_steps_merge_to_the_unsharded_run() {
 /// The results at the thesis's budget (docs/results/thesis, scripts/thesis.sh), and beside them
 /// the healthy runs of today's gaits at the reduced budget (docs/results/thesis/reduced): each
 /// file whole and sealed, at its experiment file's seed, at the thesis's planning budget (the
-/// file's) or the reduced one (scripts/results.sh's), of the robot's shipped gaits and their
+/// file's) or the reduced one (scripts/reduced-budget.sh's), of the robot's shipped gaits and their
 /// physics; a healthy file holds every healthy run it was asked for; each CSV and SVG beside a
 /// file is what `cosmo merge` writes from it.
 #[test]

@@ -87,7 +87,7 @@ fn merged_shards_are_the_unsharded_run_bit_for_bit() {
     );
     assert!(std::fs::read_to_string(&svg)
         .unwrap()
-        .contains("threshold 50.0 %"));
+        .contains("threshold 50 %"));
 
     // A missing or repeated shard is an error, not a partial result.
     let o = cosmo(&["merge", &p("s0.json"), &p("s1.json")]);
@@ -418,7 +418,12 @@ fn healthy_only_runs_the_healthy_plans_of_the_whole_experiment_and_nothing_else(
     std::fs::create_dir_all(&dir).unwrap();
     let p = |n: &str| dir.join(n).to_str().unwrap().to_string();
     let budget = ["--plan-iterations", "6", "--primitive-seconds", "2"];
-    let (whole, healthy, csv) = (p("whole.json"), p("healthy.json"), p("healthy.csv"));
+    let (whole, healthy, csv, svg) = (
+        p("whole.json"),
+        p("healthy.json"),
+        p("healthy.csv"),
+        p("healthy.svg"),
+    );
     ok(&cosmo(
         &[&["experiment", TINY], &budget[..], &["--out", &whole]].concat(),
     ));
@@ -426,11 +431,15 @@ fn healthy_only_runs_the_healthy_plans_of_the_whole_experiment_and_nothing_else(
         &[
             &["experiment", TINY, "--healthy-only"],
             &budget[..],
-            &["--out", &healthy, "--csv", &csv],
+            &["--out", &healthy, "--csv", &csv, "--svg", &svg],
         ]
         .concat(),
     );
     ok(&o);
+    // Its box plot is of healthy runs: no legend for broken modules kept or detached.
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawing.contains("2 healthy runs") && drawing.contains("healthy runs"));
+    assert!(!drawing.contains("broken modules") && !drawing.contains("detaching"));
     // No recovery ran: no plan of a broken robot, no re-learning.
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("0 computed, 0 reused"),

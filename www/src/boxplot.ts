@@ -16,6 +16,9 @@ export interface BoxGroup {
 }
 
 /** An SVG element with these attributes (no inline styles: the page's CSP forbids them). */
+/** The threshold as the files and the captions give it (65.25, 11.5), not rounded further. */
+const thresholdText = (t: number) => `threshold ${Number(t.toFixed(2))} %`;
+
 export function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
   const e = document.createElementNS(NS, name);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));
@@ -66,10 +69,15 @@ export function boxPlot(title: string, groups: BoxGroup[], threshold: number, fi
     svg.append(label);
   });
   svg.append(el("line", { x1: left, x2: width - 10, y1: y(threshold), y2: y(threshold), stroke: "#2f9e5b", "stroke-width": 2, "stroke-dasharray": "6 4" }));
-  svg.append(el("text", { x: width - 12, y: y(threshold) - 4, "text-anchor": "end", fill: "#2f9e5b" }, `threshold ${threshold.toFixed(1)} %`));
+  svg.append(el("text", { x: width - 12, y: y(threshold) - 4, "text-anchor": "end", fill: "#2f9e5b" }, thresholdText(threshold)));
   // Legend.
   const ly = height - 14;
   svg.append(el("rect", { x: left, y: ly - 9, width: 12, height: 10, fill: "none", stroke: "#1f77b4", "stroke-width": 2 }));
+  // Healthy runs alone (a --healthy-only file) have nothing broken to keep or detach.
+  if (groups.length === 1) {
+    svg.append(el("text", { x: left + 18, y: ly }, "healthy runs"));
+    return svg;
+  }
   svg.append(el("text", { x: left + 18, y: ly }, "keeping the broken modules (healthy: as is)"));
   svg.append(el("rect", { x: left + 300, y: ly - 9, width: 12, height: 10, fill: "none", stroke: "#d62728", "stroke-width": 2 }));
   svg.append(el("text", { x: left + 318, y: ly }, "after detaching them"));
@@ -116,9 +124,13 @@ export function boxPlotRows(title: string, groups: BoxGroup[], threshold: number
   });
   svg.append(el("line", { x1: x(threshold), x2: x(threshold), y1: top - 4, y2: bottom, stroke: "#2f9e5b", "stroke-width": 2, "stroke-dasharray": "6 4" }));
   const t = x(threshold);
-  svg.append(el("text", { x: t < width / 2 ? t + 4 : t - 4, y: top - 8, "text-anchor": t < width / 2 ? "start" : "end", fill: "#2f9e5b" }, `threshold ${threshold.toFixed(1)} %`));
+  svg.append(el("text", { x: t < width / 2 ? t + 4 : t - 4, y: top - 8, "text-anchor": t < width / 2 ? "start" : "end", fill: "#2f9e5b" }, thresholdText(threshold)));
   const ly = bottom + 36;
   svg.append(el("rect", { x: left, y: ly - 9, width: 12, height: 10, fill: "none", stroke: "#1f77b4", "stroke-width": 2 }));
+  if (groups.length === 1) {
+    svg.append(el("text", { x: left + 18, y: ly }, "healthy runs"));
+    return svg;
+  }
   svg.append(el("text", { x: left + 18, y: ly }, "keeping the broken modules (healthy: as is)"));
   svg.append(el("rect", { x: left, y: ly + 9, width: 12, height: 10, fill: "none", stroke: "#d62728", "stroke-width": 2 }));
   svg.append(el("text", { x: left + 18, y: ly + 18 }, "after detaching them"));

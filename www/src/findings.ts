@@ -6,6 +6,7 @@ import crossUrl from "../../docs/results/cross.json?url";
 import dogUrl from "../../docs/results/dog.json?url";
 import sShapeUrl from "../../docs/results/s-shape.json?url";
 import crossThesisUrl from "../../docs/results/thesis/cross-healthy.json?url";
+import dogThesisUrl from "../../docs/results/thesis/dog-healthy.json?url";
 
 export interface Finding {
   name: string;
@@ -33,6 +34,11 @@ export const FINDINGS: Finding[] = [
     name: "cross, thesis budget",
     url: crossThesisUrl,
     lead: "The healthy cross at the thesis's planning budget, with its gaits of the thesis's learning budget (20 × 200 per primitive): how much of the floor does it cover, and what threshold does that set for its failure cases?",
+  },
+  {
+    name: "dog, thesis budget",
+    url: dogThesisUrl,
+    lead: "The healthy dog at the thesis's planning budget, with its gaits of the thesis's learning budget (20 × 200 per primitive): how much of the floor does it cover, and what threshold does that set for its failure cases?",
   },
 ];
 

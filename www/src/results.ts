@@ -87,7 +87,7 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
     ),
   );
   for (const id of ["svg", "png", "csv"]) ($(id) as HTMLButtonElement).disabled = false;
-  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${r.threshold_percent.toFixed(1)} %${digested ? "" : " (an older file: this page cannot tell whether its numbers were edited by hand)"}`;
+  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${Number(r.threshold_percent.toFixed(2))} %${digested ? "" : " (an older file: this page cannot tell whether its numbers were edited by hand)"}`;
 }
 
 /** A table row of text cells (text from a file, never HTML). */

@@ -29,7 +29,7 @@ test("a tiny experiment plots its box plots and writes the CLI's results", async
   await expect(page.locator("#exp-status")).toContainText("done: 6 units", { timeout: 120_000 });
   await expect(page.locator("#exp-status")).toContainText("1 worker restarts");
   const svg = page.locator("#plot svg");
-  await expect(svg).toContainText("threshold 50.0 %");
+  await expect(svg).toContainText("threshold 50 %");
   await expect(svg.locator('rect[stroke="#1f77b4"][fill="none"]')).toHaveCount(1 + 2 + 1); // + legend
   await expect(svg.locator('rect[stroke="#d62728"][fill="none"]')).toHaveCount(2 + 1);
   expect(await hook<string>(page, "results")).toBe(cli(info.outputPath("tiny.json")));

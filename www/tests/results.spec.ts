@@ -17,11 +17,11 @@ test("a CLI results file loads, plots as box plots, and exports", async ({ page 
   await page.goto("./results.html");
   // Dropped on the page (the picker's path is the other tests').
   await dropFile(page, "body", "tiny.json", readFileSync(json, "utf8"), "application/json");
-  await expect(page.locator("#status")).toContainText("snake: 2 cases, 4 runs, threshold 50.0 %");
+  await expect(page.locator("#status")).toContainText("snake: 2 cases, 4 runs, threshold 50 %");
   // Healthy first, then each case keeping (blue) and after detaching (red): 5 boxes.
   const svg = page.locator("#plot svg");
   await expect(svg).toContainText("healthy");
-  await expect(svg).toContainText("threshold 50.0 %");
+  await expect(svg).toContainText("threshold 50 %");
   await expect(svg.locator('rect[stroke="#1f77b4"][fill="none"]')).toHaveCount(1 + 2 + 1); // + legend
   await expect(svg.locator('rect[stroke="#d62728"][fill="none"]')).toHaveCount(2 + 1);
   await expect(page.locator("#table tr")).toHaveCount(1 + 2 + 4); // header, 2 healthy, 4 runs
@@ -49,7 +49,7 @@ test("a CLI results file loads, plots as box plots, and exports", async ({ page 
   expect(inFile.error).toBe(false);
   expect([inFile.blue, inFile.red]).toEqual([1 + 2 + 1, 2 + 1]);
   expect(inFile.text).toContain("healthy");
-  expect(inFile.text).toContain("threshold 50.0 %");
+  expect(inFile.text).toContain("threshold 50 %");
   const [pngDl] = await Promise.all([page.waitForEvent("download"), page.click("#png")]);
   const png = info.outputPath("plot.png");
   await pngDl.saveAs(png);
@@ -135,7 +135,7 @@ test("the page opens with the shipped findings, each with a caption made from it
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
   const tabs = page.getByRole("tablist", { name: "shipped findings" }).getByRole("tab");
-  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross, thesis budget", "cross on the move", "dog on the move"]);
+  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross, thesis budget", "dog, thesis budget", "cross on the move", "dog on the move"]);
   // Nothing loaded or run: the cross's findings are there, plot, table and caption.
   await expect(page.getByRole("tab", { name: "cross", exact: true })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
@@ -194,28 +194,36 @@ test("healthy runs alone (cosmo experiment --healthy-only) read as the healthy r
   await expect(page.locator("#plot svg")).toContainText("healthy");
 });
 
-test("the thesis-budget tab is the healthy cross's 10 plans of 300 × 10 × 15 s, its caption from the file", async ({ page }) => {
-  const file = JSON.parse(readFileSync(resolve(__dirname, "../../docs/results/thesis/cross-healthy.json"), "utf8")) as {
-    healthy: { coverage_percent: number }[];
-    threshold_percent: number;
-    physics: { dt_s: number; solver_iterations: number; pgs_iterations: number };
-  };
-  const v = file.healthy.map((h) => h.coverage_percent).sort((a, b) => a - b);
-  const pct = (x: number) => `${Number(x.toFixed(2))} %`;
-  const median = v.length % 2 ? v[(v.length - 1) / 2] : (v[v.length / 2 - 1] + v[v.length / 2]) / 2;
-  await page.goto("./results.html");
-  await page.getByRole("tab", { name: "cross, thesis budget" }).click();
-  const caption = page.locator("#caption");
-  const p = file.physics;
-  await expect(caption).toContainText(
-    `The healthy robot alone, ${v.length} runs (no failure case), at the converged physics (steps of 1/${Math.round(1 / p.dt_s)} s, ${p.solver_iterations} solver iterations × ${p.pgs_iterations} passes); the thesis's planning budget (300 plan iterations, at most 10 expansions, 15 s primitives)`,
-  );
-  await expect(caption).toContainText(`plans cover ${pct(v[0])} to ${pct(v[v.length - 1])} (median ${pct(median)})`);
-  await expect(caption).toContainText(`the threshold, 2 points under the lowest, is ${pct(file.threshold_percent)}`);
-  await expect(page.locator("#status")).toContainText("cross: 0 cases, 0 runs");
-  await expect(page.locator("#table tr")).toHaveCount(1 + v.length);
-  await expect(page.locator("#plot svg")).toContainText("healthy");
-});
+// The thesis-budget tabs: each robot's healthy file at 300 × 10 × 15 s (docs/results/thesis).
+for (const robot of ["cross", "dog"]) {
+  test(`the ${robot}'s thesis-budget tab is its 10 healthy plans of 300 × 10 × 15 s, its caption from the file`, async ({ page }) => {
+    const file = JSON.parse(readFileSync(resolve(__dirname, `../../docs/results/thesis/${robot}-healthy.json`), "utf8")) as {
+      healthy: { coverage_percent: number }[];
+      threshold_percent: number;
+      physics: { dt_s: number; solver_iterations: number; pgs_iterations: number };
+    };
+    const v = file.healthy.map((h) => h.coverage_percent).sort((a, b) => a - b);
+    expect(v).toHaveLength(10);
+    const pct = (x: number) => `${Number(x.toFixed(2))} %`;
+    const median = (v[4] + v[5]) / 2;
+    await page.goto("./results.html");
+    await page.getByRole("tab", { name: `${robot}, thesis budget` }).click();
+    const caption = page.locator("#caption");
+    const p = file.physics;
+    await expect(caption).toContainText(
+      `The healthy robot alone, 10 runs (no failure case), at the converged physics (steps of 1/${Math.round(1 / p.dt_s)} s, ${p.solver_iterations} solver iterations × ${p.pgs_iterations} passes); the thesis's planning budget (300 plan iterations, at most 10 expansions, 15 s primitives)`,
+    );
+    await expect(caption).toContainText(`plans cover ${pct(v[0])} to ${pct(v[9])} (median ${pct(median)})`);
+    await expect(caption).toContainText(`the threshold, 2 points under the lowest, is ${pct(file.threshold_percent)}`);
+    await expect(page.locator("#status")).toContainText(`${robot}: 0 cases, 0 runs, threshold ${pct(file.threshold_percent)}`);
+    await expect(page.locator("#table tr")).toHaveCount(1 + 10);
+    // Its plot is of healthy runs, with the threshold as the file gives it.
+    const plot = page.locator("#plot svg");
+    await expect(plot).toContainText("healthy runs");
+    await expect(plot).toContainText(`threshold ${pct(file.threshold_percent)}`);
+    await expect(plot).not.toContainText("detaching");
+  });
+}
 
 test("a file loaded while the findings are still coming is what stays shown", async ({ page }, info) => {
   const json = info.outputPath("tiny.json");

@@ -145,9 +145,14 @@ pub fn write_outputs(
             });
         }
         let title = format!(
-            "{}: {} runs per case{}",
+            "{}: {} {}{}",
             r.experiment.name,
             r.experiment.runs,
+            if r.cases.is_empty() {
+                "healthy runs"
+            } else {
+                "runs per case"
+            },
             r.shard.map_or(String::new(), |s| format!(
                 " (shard {}/{})",
                 s.index, s.count

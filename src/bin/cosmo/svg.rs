@@ -232,6 +232,8 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
                 PathElement::new(vec![(x - w, med), (x + w, med)], colour.stroke_width(3)),
             ]
         };
+        // A file of healthy runs alone has nothing broken to keep or detach: its legend says so.
+        let cases = groups.len() > 1;
         let befores: Vec<_> = groups
             .iter()
             .enumerate()
@@ -243,7 +245,11 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
         chart
             .draw_series(befores)
             .map_err(|e| anyhow!("{e}"))?
-            .label("keeping the broken modules (healthy: as is)")
+            .label(if cases {
+                "keeping the broken modules (healthy: as is)"
+            } else {
+                "healthy runs"
+            })
             .legend(move |(x, y)| {
                 Rectangle::new([(x, y - 5), (x + 14, y + 5)], before_style.stroke_width(2))
             });
@@ -252,20 +258,28 @@ pub fn box_plot(title: &str, groups: &[BoxGroup], threshold: f64) -> Result<Stri
             .enumerate()
             .flat_map(|(i, g)| boxes(&g.after, i as f64 + 0.13, after_style))
             .collect();
-        chart
-            .draw_series(afters)
-            .map_err(|e| anyhow!("{e}"))?
-            .label("after detaching them")
-            .legend(move |(x, y)| {
-                Rectangle::new([(x, y - 5), (x + 14, y + 5)], after_style.stroke_width(2))
-            });
+        if !afters.is_empty() {
+            chart
+                .draw_series(afters)
+                .map_err(|e| anyhow!("{e}"))?
+                .label("after detaching them")
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], after_style.stroke_width(2))
+                });
+        }
         chart
             .draw_series(std::iter::once(PathElement::new(
                 vec![(-0.5, threshold), (n as f64 - 0.5, threshold)],
                 RGBColor(0, 150, 0).stroke_width(2),
             )))
             .map_err(|e| anyhow!("{e}"))?
-            .label(format!("threshold {threshold:.1} %"))
+            // As the files and the captions give it (65.25, 11.5), not rounded to one decimal.
+            .label(format!(
+                "threshold {} %",
+                format!("{threshold:.2}")
+                    .trim_end_matches('0')
+                    .trim_end_matches('.')
+            ))
             .legend(|(x, y)| {
                 PathElement::new(
                     vec![(x, y), (x + 14, y)],

@@ -159,7 +159,7 @@ test("the page opens with the shipped findings, each with a caption made from it
   await expect(caption).toContainText(`Of ${dog.runs} recoveries, ${dog.healthyEnough} were healthy enough as they were, ${dog.relearning} recovered by re-learning`);
   await expect(page.locator("#plot svg")).toContainText(dog.firstCase);
   await expect(page.locator("#table tr")).toHaveCount(1 + dog.healthy + dog.runs);
-  await page.getByRole("tab", { name: "s-shape" }).click();
+  await page.getByRole("tab", { name: "s-shape", exact: true }).click();
   const s = counted("s-shape");
   await expect(caption).toContainText(`${s.cases} failure cases × ${s.runsPerCase} runs`);
   await expect(page.locator("#status")).toContainText(`s-shape: ${s.cases} cases, ${s.runs} runs`);
@@ -305,7 +305,7 @@ for (const robot of ["cross", "dog"]) test(`the ${robot}'s route study tab shows
   await expect(page.locator("#coverage-def")).toBeHidden();
   await expect(page.locator("#box-hint")).toBeHidden();
   // The other tabs still show their experiments after it, with those words again.
-  await page.getByRole("tab", { name: "s-shape" }).click();
+  await page.getByRole("tab", { name: "s-shape", exact: true }).click();
   await expect(page.locator("#status")).toContainText("s-shape:");
   await expect(page.locator("#coverage-def")).toBeVisible();
   await expect(page.locator("#box-hint")).toBeVisible();

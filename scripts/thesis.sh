@@ -8,7 +8,7 @@
 #                                           # gaits and no re-learning (needs the healthy file)
 #   scripts/thesis.sh merge ROBOT N         # join the N shards of `initial` (cosmo merge checks them)
 #   scripts/thesis.sh reduced ROBOT         # the healthy runs of today's gaits at the reduced
-#                                           # budget of scripts/results.sh (into OUT/reduced)
+#                                           # budget (scripts/reduced-budget.sh, into OUT/reduced)
 #
 # COSMO (default target/release/cosmo, built if missing) is the binary, THREADS (default 1) the
 # threads of each step, OUT (default docs/results/thesis) the folder; steps run under nice so

@@ -17,7 +17,7 @@ export interface BoxGroup {
 
 /** An SVG element with these attributes (no inline styles: the page's CSP forbids them). */
 /** The threshold as the files and the captions give it (65.25, 11.5), not rounded further. */
-const thresholdText = (t: number) => `threshold ${Number(t.toFixed(2))} %`;
+export const thresholdText = (t: number) => `threshold ${Number(t.toFixed(2))} %`;
 
 export function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
   const e = document.createElementNS(NS, name);

@@ -5,7 +5,7 @@
 // runs finish, kept in IndexedDB as they go and resumed after a reload.
 // The full build: results, experiments (the page opens on them, so it loads it at once).
 import init, { fiveNumbers, resultsCsv, resultsDigested } from "../pkg-full/cosmo.js";
-import { boxPlot, boxPlotRows, downloadPng, downloadSvg, type BoxGroup } from "./boxplot";
+import { boxPlot, boxPlotRows, downloadPng, downloadSvg, thresholdText, type BoxGroup } from "./boxplot";
 import { saveBlob } from "./download";
 import { WorkerPool } from "./pool";
 import { activeExperiment, forgetActive, runExperiment, type ExperimentOverrides } from "./experiment";
@@ -87,7 +87,7 @@ async function show(text: string, file: string, lead = `${file}:`, finding: stri
     ),
   );
   for (const id of ["svg", "png", "csv"]) ($(id) as HTMLButtonElement).disabled = false;
-  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, threshold ${Number(r.threshold_percent.toFixed(2))} %${digested ? "" : " (an older file: this page cannot tell whether its numbers were edited by hand)"}`;
+  $("status").textContent = `${r.robot}: ${r.cases.length} cases, ${r.cases.reduce((a, c) => a + c.runs.length, 0)} runs, ${thresholdText(r.threshold_percent)}${digested ? "" : " (an older file: this page cannot tell whether its numbers were edited by hand)"}`;
 }
 
 /** A table row of text cells (text from a file, never HTML). */

@@ -7,11 +7,21 @@ import dogUrl from "../../docs/results/dog.json?url";
 import sShapeUrl from "../../docs/results/s-shape.json?url";
 import crossThesisUrl from "../../docs/results/thesis/cross-healthy.json?url";
 import dogThesisUrl from "../../docs/results/thesis/dog-healthy.json?url";
+import sShapeThesisUrl from "../../docs/results/thesis/s-shape-healthy.json?url";
 
 export interface Finding {
   name: string;
   url: string;
   lead: string;
+}
+
+/** A tab of a robot's healthy runs at the thesis's budget (docs/results/thesis). */
+function healthyAtThesisBudget(robot: string, url: string): Finding {
+  return {
+    name: `${robot}, thesis budget`,
+    url,
+    lead: `The healthy ${robot} at the thesis's planning budget, with its gaits of the thesis's learning budget (20 × 200 per primitive): how much of the floor does it cover, and what threshold does that set for its failure cases?`,
+  };
 }
 
 export const FINDINGS: Finding[] = [
@@ -30,16 +40,9 @@ export const FINDINGS: Finding[] = [
     url: sShapeUrl,
     lead: "The s-shape (a bent line of modules): its 4 cases break an end module or the middle one, stuck or limp.",
   },
-  {
-    name: "cross, thesis budget",
-    url: crossThesisUrl,
-    lead: "The healthy cross at the thesis's planning budget, with its gaits of the thesis's learning budget (20 × 200 per primitive): how much of the floor does it cover, and what threshold does that set for its failure cases?",
-  },
-  {
-    name: "dog, thesis budget",
-    url: dogThesisUrl,
-    lead: "The healthy dog at the thesis's planning budget, with its gaits of the thesis's learning budget (20 × 200 per primitive): how much of the floor does it cover, and what threshold does that set for its failure cases?",
-  },
+  healthyAtThesisBudget("cross", crossThesisUrl),
+  healthyAtThesisBudget("dog", dogThesisUrl),
+  healthyAtThesisBudget("s-shape", sShapeThesisUrl),
 ];
 
 interface Run { before_detaching_percent: number; after_detaching_percent: number | null; outcome: string }

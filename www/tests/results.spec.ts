@@ -135,7 +135,7 @@ test("the page opens with the shipped findings, each with a caption made from it
   page.on("console", (m) => m.type() === "error" && errors.push(m.text()));
   await page.goto("./results.html");
   const tabs = page.getByRole("tablist", { name: "shipped findings" }).getByRole("tab");
-  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross, thesis budget", "dog, thesis budget", "cross on the move", "dog on the move"]);
+  await expect(tabs).toHaveText(["cross", "dog", "s-shape", "cross, thesis budget", "dog, thesis budget", "s-shape, thesis budget", "cross on the move", "dog on the move"]);
   // Nothing loaded or run: the cross's findings are there, plot, table and caption.
   await expect(page.getByRole("tab", { name: "cross", exact: true })).toHaveAttribute("aria-selected", "true");
   const caption = page.locator("#caption");
@@ -195,7 +195,7 @@ test("healthy runs alone (cosmo experiment --healthy-only) read as the healthy r
 });
 
 // The thesis-budget tabs: each robot's healthy file at 300 × 10 × 15 s (docs/results/thesis).
-for (const robot of ["cross", "dog"]) {
+for (const robot of ["cross", "dog", "s-shape"]) {
   test(`the ${robot}'s thesis-budget tab is its 10 healthy plans of 300 × 10 × 15 s, its caption from the file`, async ({ page }) => {
     const file = JSON.parse(readFileSync(resolve(__dirname, `../../docs/results/thesis/${robot}-healthy.json`), "utf8")) as {
       healthy: { coverage_percent: number }[];

@@ -564,7 +564,8 @@ fn the_thesis_script_s_steps_merge_to_the_unsharded_run() {
 /// file whole and sealed, at its experiment file's seed, at the thesis's planning budget (the
 /// file's) or the reduced one (scripts/reduced-budget.sh's), of the robot's shipped gaits and their
 /// physics; a healthy file holds every healthy run it was asked for; each CSV and SVG beside a
-/// file is what `cosmo merge` writes from it.
+/// file is what `cosmo merge` writes from it (a lone shard, which merge will not take, is checked
+/// for the rest).
 #[test]
 fn the_thesis_budget_results_are_of_their_files_budgets_and_the_shipped_gaits() {
     use cosmo::study::{parse_experiment, ExperimentResults, Sealed};
@@ -620,6 +621,11 @@ fn the_thesis_budget_results_are_of_their_files_budgets_and_the_shipped_gaits() 
             if name.ends_with("-healthy.json") {
                 assert!(r.cases.is_empty(), "{name}");
                 assert_eq!((r.experiment.runs, r.healthy.len()), (runs, runs), "{name}");
+            }
+            // One shard of several is checked whole when they are merged (`cosmo merge` will not
+            // take it alone); a shard file is kept so the merge can be made from it.
+            if r.shard.is_some_and(|s| s.count > 1) {
+                continue;
             }
             let stem = name.trim_end_matches(".json");
             let (csv, svg) = (

@@ -15,10 +15,10 @@ export interface BoxGroup {
   after: number[];
 }
 
-/** An SVG element with these attributes (no inline styles: the page's CSP forbids them). */
 /** The threshold as the files and the captions give it (65.25, 11.5), not rounded further. */
 export const thresholdText = (t: number) => `threshold ${Number(t.toFixed(2))} %`;
 
+/** An SVG element with these attributes (no inline styles: the page's CSP forbids them). */
 export function el(name: string, attrs: Record<string, string | number>, text?: string): SVGElement {
   const e = document.createElementNS(NS, name);
   for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, String(v));

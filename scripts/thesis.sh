@@ -5,7 +5,8 @@
 #
 #   scripts/thesis.sh healthy ROBOT         # the healthy runs of robots/experiments/ROBOT.experiment
 #   scripts/thesis.sh initial ROBOT I/N R   # shard I/N of its cases, R runs each, with the healthy
-#                                           # gaits and no re-learning (needs the healthy file)
+#                                           # gaits and no re-learning (needs the healthy file;
+#                                           # reuses the other shards' work from their checkpoints)
 #   scripts/thesis.sh merge ROBOT N         # join the N shards of `initial` (cosmo merge checks them)
 #   scripts/thesis.sh reduced ROBOT         # the healthy runs of today's gaits at the reduced
 #                                           # budget (scripts/reduced-budget.sh, into OUT/reduced)
@@ -34,11 +35,17 @@ initial)
   shard=${3:?usage: thesis.sh initial ROBOT I/N RUNS}
   runs=${4:?usage: thesis.sh initial ROBOT I/N RUNS}
   name="$robot-initial-${shard%/*}-of-${shard#*/}"
+  # What the other shards of the robot already did is reused where it is the same work (the
+  # fix-joint and free-joint cases of one module set plan the same detached robot).
+  memo=()
+  for c in "$out/$robot"-initial-*-of-*.checkpoint.json; do
+    [ -e "$c" ] && [ "$c" != "$out/$name.checkpoint.json" ] && memo+=(--memo-from "$c")
+  done
   # The broken robot with the healthy gaits (what it has before any recovery), then detached,
   # again with the gaits it had: --rounds 0 re-learns nothing. The healthy runs (the first RUNS
   # of the healthy file's) are taken, not planned again.
   exec nice -n 19 "$cosmo" experiment "$exp" --runs "$runs" --rounds 0 --shard "$shard" \
-    --healthy-from "$out/$robot-healthy.json" --threads "$threads" \
+    --healthy-from "$out/$robot-healthy.json" --threads "$threads" "${memo[@]}" \
     --checkpoint "$out/$name.checkpoint.json" --out "$out/$name.json"
   ;;
 merge)

@@ -296,6 +296,45 @@ fn work_two_runs_share_is_done_once_and_changes_nothing() {
         "--out",
         &p("merged.json"),
     ]));
+    // Apart, the second shard told what the first did (its checkpoint): the plan after
+    // detaching is reused, and the results are the same.
+    ok(&cosmo(&[
+        "experiment",
+        f,
+        "--shard",
+        "0/2",
+        "--checkpoint",
+        &p("c0.json"),
+    ]));
+    let o = cosmo(&[
+        "experiment",
+        f,
+        "--shard",
+        "1/2",
+        "--memo-from",
+        &p("c0.json"),
+        "--out",
+        &p("s1-memo.json"),
+    ]);
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("2 plans and 0 re-learnings remembered from"),
+        "{err}"
+    );
+    assert!(err.contains("1 computed, 1 reused"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(p("s1.json")).unwrap(),
+        std::fs::read_to_string(p("s1-memo.json")).unwrap()
+    );
+    // Results are not a checkpoint: refused, naming the file.
+    let o = cosmo(&["experiment", f, "--memo-from", &p("s0.json")]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("s0.json") && err.contains("--checkpoint"),
+        "{err}"
+    );
     ok(&cosmo(&[
         "experiment",
         f,
@@ -536,6 +575,12 @@ fn the_thesis_script_s_steps_merge_to_the_unsharded_run() {
     for shard in ["0/2", "1/2"] {
         let log = step(&["initial", "tiny", shard, "2"]);
         assert!(log.contains("2 healthy runs taken from"), "{log}");
+        // Each shard is handed what the ones before it did.
+        assert_eq!(
+            log.contains("remembered from") && log.contains("tiny-initial-0-of-2.checkpoint"),
+            shard == "1/2",
+            "{log}"
+        );
     }
     step(&["merge", "tiny", "2"]);
     let whole = dir.join("whole.json");

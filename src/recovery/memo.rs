@@ -48,6 +48,13 @@ impl RecoveryMemo {
         k
     }
 
+    /// How many plans and re-learnings it holds.
+    pub fn sizes(&self) -> (usize, usize) {
+        let plans = self.plans.lock().unwrap_or_else(|e| e.into_inner()).len();
+        let learned = self.learned.lock().unwrap_or_else(|e| e.into_inner()).len();
+        (plans, learned)
+    }
+
     /// Results served from memory so far.
     pub fn hits(&self) -> usize {
         self.hits.load(Ordering::Relaxed)

@@ -84,6 +84,14 @@ pub struct Args {
     /// results are those of one uninterrupted run.
     #[arg(long)]
     pub checkpoint: Option<String>,
+    /// Reuse what other runs already did: the plans and re-learnings kept in these checkpoints
+    /// (of any shard, any experiment). One is reused only where its inputs (robot, failures,
+    /// gaits to the bit, seed, budget, physics) are this run's, so the results are those of a
+    /// run without it. Shards that share work do it once: the fix-joint and free-joint cases
+    /// of one module set plan the same detached robot, and a recovery's first plan is the plan
+    /// of the same run without re-learning.
+    #[arg(long, value_name = "CHECKPOINT.json")]
+    pub memo_from: Vec<String>,
 }
 
 /// When runs go side by side (`--parallel-runs`).
@@ -283,6 +291,21 @@ pub fn run(a: Args) -> Result<()> {
     let store: Option<&(dyn Fn(&Checkpoint) + Sync)> = a.checkpoint.as_ref().map(|_| &store as _);
     let started = Instant::now();
     let memo = RecoveryMemo::default();
+    for path in &a.memo_from {
+        let c = Checkpoint::from_json(&read_input(path, "checkpoint")?, path).map_err(|e| {
+            anyhow::anyhow!("--memo-from: {e} (expected a file `--checkpoint` wrote)")
+        })?;
+        let before = memo.sizes();
+        if !c.memo.is_empty() {
+            memo.restore(&c.memo, &format!("{path}: memo"))?;
+        }
+        let after = memo.sizes();
+        eprintln!(
+            "experiment: {} plans and {} re-learnings remembered from {path}",
+            after.0 - before.0,
+            after.1 - before.1
+        );
+    }
     let results = run_experiment(
         &exp,
         &robot,

@@ -7,7 +7,11 @@
 #   scripts/thesis.sh initial ROBOT I/N R   # shard I/N of its cases, R runs each, with the healthy
 #                                           # gaits and no re-learning (needs the healthy file;
 #                                           # reuses the other shards' work from their checkpoints)
-#   scripts/thesis.sh merge ROBOT N         # join the N shards of `initial` (cosmo merge checks them)
+#   scripts/thesis.sh recover ROBOT I/N R   # the same with the full recovery (A5): re-learning at
+#                                           # the file's budget (20 × 200, up to 3 rounds a phase);
+#                                           # reuses every `initial` and `recover` checkpoint's work
+#   scripts/thesis.sh merge ROBOT N [STEP]  # join the N shards of STEP (initial, the default, or
+#                                           # recover; cosmo merge checks them)
 #   scripts/thesis.sh reduced ROBOT         # the healthy runs of today's gaits at the reduced
 #                                           # budget (scripts/reduced-budget.sh, into OUT/reduced)
 #
@@ -21,7 +25,7 @@ mkdir -p "$out"
 cosmo=${COSMO:-target/release/cosmo}
 [ -n "${COSMO:-}" ] || [ -x "$cosmo" ] || cargo build --release --quiet --bin cosmo
 threads=${THREADS:-1}
-step=${1:?usage: thesis.sh healthy ROBOT | initial ROBOT I/N RUNS | merge ROBOT N | reduced ROBOT}
+step=${1:?usage: thesis.sh healthy ROBOT | initial ROBOT I/N RUNS | recover ROBOT I/N RUNS | merge ROBOT N [STEP] | reduced ROBOT}
 robot=${2:?usage: thesis.sh $step ROBOT ...}
 exp=robots/experiments/$robot.experiment
 case $step in
@@ -31,29 +35,35 @@ healthy)
     --checkpoint "$out/$robot-healthy.checkpoint.json" \
     --out "$out/$robot-healthy.json" --csv "$out/$robot-healthy.csv" --svg "$out/$robot-healthy.svg"
   ;;
-initial)
-  shard=${3:?usage: thesis.sh initial ROBOT I/N RUNS}
-  runs=${4:?usage: thesis.sh initial ROBOT I/N RUNS}
-  name="$robot-initial-${shard%/*}-of-${shard#*/}"
-  # What the other shards of the robot already did is reused where it is the same work (the
-  # fix-joint and free-joint cases of one module set plan the same detached robot).
+initial | recover)
+  shard=${3:?usage: thesis.sh $step ROBOT I/N RUNS}
+  runs=${4:?usage: thesis.sh $step ROBOT I/N RUNS}
+  name="$robot-$step-${shard%/*}-of-${shard#*/}"
+  # What the robot's other shards already did is reused where it is the same work: the
+  # fix-joint and free-joint cases of one module set plan the same detached robot, and a
+  # recovery's first plan is its run's plan in `initial`.
   memo=()
-  for c in "$out/$robot"-initial-*-of-*.checkpoint.json; do
+  sources=("$out/$robot"-initial-*-of-*.checkpoint.json)
+  [ "$step" = recover ] && sources+=("$out/$robot"-recover-*-of-*.checkpoint.json)
+  for c in "${sources[@]}"; do
     [ -e "$c" ] && [ "$c" != "$out/$name.checkpoint.json" ] && memo+=(--memo-from "$c")
   done
-  # The broken robot with the healthy gaits (what it has before any recovery), then detached,
-  # again with the gaits it had: --rounds 0 re-learns nothing. The healthy runs (the first RUNS
-  # of the healthy file's) are taken, not planned again.
-  exec nice -n 19 "$cosmo" experiment "$exp" --runs "$runs" --rounds 0 --shard "$shard" \
+  # initial: the broken robot with the healthy gaits (what it has before any recovery), then
+  # detached, again with the gaits it had: --rounds 0 re-learns nothing. recover: the file's
+  # rounds. The healthy runs (the first RUNS of the healthy file's) are taken, not planned again.
+  rounds=()
+  [ "$step" = initial ] && rounds=(--rounds 0)
+  exec nice -n 19 "$cosmo" experiment "$exp" --runs "$runs" "${rounds[@]}" --shard "$shard" \
     --healthy-from "$out/$robot-healthy.json" --threads "$threads" "${memo[@]}" \
     --checkpoint "$out/$name.checkpoint.json" --out "$out/$name.json"
   ;;
 merge)
-  count=${3:?usage: thesis.sh merge ROBOT N}
+  count=${3:?usage: thesis.sh merge ROBOT N [initial|recover]}
+  of=${4:-initial}
   parts=()
-  for ((i = 0; i < count; i++)); do parts+=("$out/$robot-initial-$i-of-$count.json"); done
+  for ((i = 0; i < count; i++)); do parts+=("$out/$robot-$of-$i-of-$count.json"); done
   exec "$cosmo" merge "${parts[@]}" \
-    --out "$out/$robot-initial.json" --csv "$out/$robot-initial.csv" --svg "$out/$robot-initial.svg"
+    --out "$out/$robot-$of.json" --csv "$out/$robot-$of.csv" --svg "$out/$robot-$of.svg"
   ;;
 reduced)
   # What the gaits alone changed: today's gaits planned at the budget the reduced-budget
@@ -65,7 +75,7 @@ reduced)
     --svg "$out/reduced/$robot-healthy.svg"
   ;;
 *)
-  echo "thesis.sh: unknown step '$step' (healthy, initial, merge or reduced)" >&2
+  echo "thesis.sh: unknown step '$step' (healthy, initial, recover, merge or reduced)" >&2
   exit 2
   ;;
 esac

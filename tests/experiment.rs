@@ -601,6 +601,31 @@ fn the_thesis_script_s_steps_merge_to_the_unsharded_run() {
             assert_eq!(r["step_coverages"].as_array().unwrap().len(), 2, "{r}");
         }
     }
+    // The full recovery, in shards handed what `initial` did: each run's first plan is its
+    // plan there, reused; merged, the file's own unsharded experiment.
+    for shard in ["0/2", "1/2"] {
+        let log = step(&["recover", "tiny", shard, "2"]);
+        assert!(log.contains("tiny-initial-1-of-2.checkpoint"), "{log}");
+        let reused = log.lines().find_map(|l| {
+            l.strip_suffix(" reused")?
+                .rsplit(' ')
+                .next()?
+                .parse::<usize>()
+                .ok()
+        });
+        assert!(reused >= Some(2), "{log}");
+    }
+    step(&["merge", "tiny", "2", "recover"]);
+    ok(&cosmo(&[
+        "experiment",
+        TINY,
+        "--out",
+        whole.to_str().unwrap(),
+    ]));
+    assert_eq!(
+        std::fs::read_to_string(dir.join("tiny-recover.json")).unwrap(),
+        std::fs::read_to_string(&whole).unwrap()
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -12,6 +12,9 @@
 # (requeued, or submitted again), with the results of one uninterrupted run. HEALTHY, if set,
 # names results holding the experiment's healthy runs (`cosmo experiment FILE --healthy-only`,
 # run once before the array): the tasks take them from there instead of each planning them.
+# MEMO, if set, lists checkpoints (separated by spaces) whose plans and re-learnings the tasks
+# reuse wherever the inputs are the same, with the same results: an earlier array's, such as
+# the same cases' runs without re-learning (`--rounds 0`), whose plans are each run's first.
 #SBATCH --job-name=cosmo-experiment
 #SBATCH --requeue
 #SBATCH --cpus-per-task=2
@@ -25,6 +28,8 @@ count=${SLURM_ARRAY_TASK_COUNT:?not a Slurm array task}
 mkdir -p "$outdir"
 healthy=()
 [ -n "${HEALTHY:-}" ] && healthy=(--healthy-from "$HEALTHY")
-exec "$cosmo" experiment "$experiment" --shard "$index/$count" "${healthy[@]}" \
+memo=()
+for c in ${MEMO:-}; do memo+=(--memo-from "$c"); done
+exec "$cosmo" experiment "$experiment" --shard "$index/$count" "${healthy[@]}" "${memo[@]}" \
   --threads "${THREADS:-${SLURM_CPUS_PER_TASK:-1}}" \
   --checkpoint "$outdir/checkpoint-$index.json" --out "$outdir/shard-$index.json"

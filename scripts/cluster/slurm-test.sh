@@ -103,9 +103,11 @@ fi
 
 # The healthy runs planned once, in a job of their own, and handed to the array through HEALTHY
 # (docs/cluster.md): the array waits for that job, plans none of them, and merges to the same file.
+# Handed the first array's checkpoints through MEMO as well, it reuses their plans and re-learnings.
 healthy=$(cd "$work/out" && sbatch --parsable --cpus-per-task=1 \
   --wrap "$cosmo experiment $exp --healthy-only --out $work/out/healthy.json")
-job=$(cd "$work/out" && COSMO=$cosmo HEALTHY=$work/out/healthy.json sbatch --parsable \
+job=$(cd "$work/out" && COSMO=$cosmo HEALTHY=$work/out/healthy.json \
+  MEMO="$work/out/shards/checkpoint-0.json $work/out/shards/checkpoint-1.json" sbatch --parsable \
   --dependency=afterok:"$healthy" --export=ALL --array=0-1 --cpus-per-task=1 \
   "$root/scripts/cluster/experiment.sbatch" "$exp" "$work/out/shards-healthy")
 echo "submitted healthy job $healthy and job array $job after it"
@@ -116,6 +118,9 @@ done
 [ -z "$(squeue -h -j "$healthy,$job")" ] || { echo "the healthy job and its array did not finish in 5 minutes"; exit 1; }
 grep -q "2 healthy runs taken from" "$work/out"/cosmo-experiment-"$job"_0.log ||
   { echo "the array's task 0 did not take the healthy runs"; cat "$work/out"/cosmo-experiment-"$job"_0.log; exit 1; }
+grep -q "remembered from $work/out/shards/checkpoint-1.json" "$work/out"/cosmo-experiment-"$job"_0.log &&
+  ! grep -q " 0 reused" "$work/out"/cosmo-experiment-"$job"_0.log ||
+  { echo "the array's task 0 did not reuse the first array's work"; cat "$work/out"/cosmo-experiment-"$job"_0.log; exit 1; }
 "$cosmo" merge "$work/out/shards-healthy"/shard-*.json --out "$work/merged-healthy.json"
 if cmp -s "$work/merged-healthy.json" "$work/whole.json"; then
   echo "slurm: healthy job, then a 2-task array taking its runs: merged = unsharded run, bit for bit"

@@ -1,7 +1,9 @@
-//! The checkpoint of a running experiment: its finished units, kept as each one finishes, so
+//! The checkpoint of a running experiment: its finished units, kept as each one finishes (and
+//! the plans and re-learnings of the units under way, in its memo, as each one finishes), so
 //! that a run killed part way (a batch job's time limit, a reboot, a closed laptop) resumes
-//! where it stopped and ends with the results of one uninterrupted run, byte for byte. The
-//! browser keeps the same in IndexedDB; the CLI in a file (`cosmo experiment --checkpoint`).
+//! where it stopped and ends with the results of one uninterrupted run, byte for byte. The CLI
+//! keeps it in a file (`cosmo experiment --checkpoint`); the browser keeps the same in IndexedDB,
+//! as each unit finishes.
 
 use super::{ExperimentResults, ExperimentRun, RunResult, Shard};
 use crate::json::JsonError;

@@ -142,7 +142,7 @@ mod tests {
         let robot = crate::assets::shipped_robot(&exp.robot).unwrap().unwrap();
         let gaits = crate::assets::shipped_gaits(&exp.robot).unwrap().unwrap();
         // One driver of run_experiment for every run below; `computed` counts its plans.
-        let drive = |resume: Resume<'_>, computed: &AtomicUsize| {
+        let drive = |resume: Resume<'_>, computed: &AtomicUsize, memo: &RecoveryMemo| {
             run_experiment(
                 &exp,
                 &robot,
@@ -151,7 +151,7 @@ mod tests {
                 &crate::cosmo_plan::sequential,
                 &|p, b| p.evaluate_all(b),
                 &units_in_order,
-                &RecoveryMemo::default(),
+                memo,
                 resume,
                 &|p| {
                     if matches!(p.phase, RecoveryPhase::HealthyPlan | RecoveryPhase::Plan) {
@@ -161,7 +161,11 @@ mod tests {
             )
             .unwrap()
         };
-        let whole = drive(Resume::none(), &AtomicUsize::new(0));
+        let whole = drive(
+            Resume::none(),
+            &AtomicUsize::new(0),
+            &RecoveryMemo::default(),
+        );
         let plan = |r: &Robot, f: &FailureSet, g: &GaitFile, c: &CosmoPlanConfig| {
             plan_cosmo(
                 r,
@@ -319,25 +323,52 @@ mod tests {
                 store: Some(&store),
             },
             &all,
+            &RecoveryMemo::default(),
         );
         assert_eq!(kept_run, whole);
-        let history = kept.lock().unwrap().clone();
-        assert_eq!(history.len(), 6, "one checkpoint per finished unit");
-        let after_four = Checkpoint::from_json(&history[3], "cp.json").unwrap();
-        assert_eq!(
-            after_four.healthy.iter().flatten().count() + after_four.runs.len(),
-            4
+        let history: Vec<Checkpoint> = kept
+            .lock()
+            .unwrap()
+            .iter()
+            .map(|t| Checkpoint::from_json(t, "cp.json").unwrap())
+            .collect();
+        let finished = |c: &Checkpoint| c.healthy.iter().flatten().count() + c.runs.len();
+        // One checkpoint per finished unit, and within a recovery one per finished step.
+        let after_four = history.iter().find(|c| finished(c) == 4).unwrap();
+        let mid_fifth = history.iter().rev().find(|c| finished(c) == 4).unwrap();
+        assert!(history.len() > 6, "{}", history.len());
+        assert_ne!(
+            after_four.memo, mid_fifth.memo,
+            "the fifth unit's steps kept"
         );
         let rest = AtomicUsize::new(0);
+        let (memo_four, memo_mid) = (RecoveryMemo::default(), RecoveryMemo::default());
         let resumed = drive(
             Resume {
                 from: Some(after_four.clone()),
                 store: Some(&store),
             },
             &rest,
+            &memo_four,
         );
         assert_eq!(resumed, whole);
         assert!(rest.load(Ordering::Relaxed) < all.load(Ordering::Relaxed));
+        // Killed part way through the fifth unit: its finished steps are not done again.
+        let resumed = drive(
+            Resume {
+                from: Some(mid_fifth.clone()),
+                store: None,
+            },
+            &AtomicUsize::new(0),
+            &memo_mid,
+        );
+        assert_eq!(resumed, whole);
+        assert!(
+            memo_mid.misses() < memo_four.misses(),
+            "{} {}",
+            memo_mid.misses(),
+            memo_four.misses()
+        );
         // Another experiment's checkpoint, or another shard's, is refused.
         let mut wrong = after_four.clone();
         wrong.key = "0000000000000000".into();

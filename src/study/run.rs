@@ -82,8 +82,9 @@ pub fn units_in_order(
 /// each through `units`. Plans run their primitives through `parallel`, learning batches
 /// through `evaluate`. Plans and re-learnings with the same inputs are computed once (a
 /// [`RecoveryMemo`] shared by the runs); the results do not depend on the order the units run in.
-/// `resume` skips the units an interrupted run finished and hears every unit as it finishes
-/// ([`Checkpoint`]); a resumed run's results are those of one uninterrupted run.
+/// `resume` skips the units an interrupted run finished and hears every unit as it finishes,
+/// and every plan and re-learning within a unit ([`Checkpoint`]'s memo); a resumed run's
+/// results are those of one uninterrupted run.
 #[allow(clippy::too_many_arguments)]
 pub fn run_experiment(
     exp: &Experiment,
@@ -105,7 +106,7 @@ pub fn run_experiment(
         .collect();
     let total = exp.runs + mine.len();
     // The checkpoint: what an interrupted run finished is not run again, and every unit that
-    // finishes is added to it and handed to the store.
+    // finishes is added to it and handed to the store (as is the memo after every step).
     let checkpoint = match resume.from {
         Some(c) => {
             c.check_for(&state, shard, "checkpoint")?;
@@ -205,7 +206,15 @@ pub fn run_experiment(
             }
             let rec = state.recovery(unit)?;
             let mut eval = |p: &FitnessProblem, batch: &[Vec<f64>]| evaluate(p, batch);
+            // Every step that finishes is kept too (in the checkpoint's memo), so a unit killed
+            // part way resumes from its last finished plan or re-learning: a recovery at the
+            // thesis's budget runs for hours.
+            let mut steps = 0;
             let r = crate::recovery::run::drive(rec, parallel, &mut eval, memo, &mut |phase| {
+                if steps > 0 {
+                    keep(&|_| {});
+                }
+                steps += 1;
                 report(exp.runs + i, phase)
             })?
             .recovery;

@@ -99,8 +99,11 @@ impl RecoveryMemo {
     }
 
     /// Remember what [`RecoveryMemo::to_json`] wrote (`file` names it in errors), beside what
-    /// is remembered already.
+    /// is remembered already. Empty text (a checkpoint before its first step) remembers nothing.
     pub fn restore(&self, text: &str, file: &str) -> Result<()> {
+        if text.is_empty() {
+            return Ok(());
+        }
         let m: MemoFile = crate::json::read(text, file)?;
         for (i, (_, c)) in m.plans.iter().enumerate() {
             crate::json::finite(*c, file, &format!("plans[{i}]"))?;

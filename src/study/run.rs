@@ -110,9 +110,7 @@ pub fn run_experiment(
     let checkpoint = match resume.from {
         Some(c) => {
             c.check_for(&state, shard, "checkpoint")?;
-            if !c.memo.is_empty() {
-                memo.restore(&c.memo, "checkpoint: memo")?;
-            }
+            memo.restore(&c.memo, "checkpoint: memo")?;
             c
         }
         None => Checkpoint::new(&state, shard),

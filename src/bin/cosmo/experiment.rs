@@ -296,9 +296,7 @@ pub fn run(a: Args) -> Result<()> {
             anyhow::anyhow!("--memo-from: {e} (expected a file `--checkpoint` wrote)")
         })?;
         let before = memo.sizes();
-        if !c.memo.is_empty() {
-            memo.restore(&c.memo, &format!("{path}: memo"))?;
-        }
+        memo.restore(&c.memo, &format!("{path}: memo"))?;
         let after = memo.sizes();
         eprintln!(
             "experiment: {} plans and {} re-learnings remembered from {path}",
